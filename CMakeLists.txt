@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(coop_landing)
+
+find_package(catkin REQUIRED COMPONENTS
+  message_generation
+  std_msgs
+  geometry_msgs
+  sensor_msgs
+  nav_msgs
+  visualization_msgs
+  diagnostic_msgs
+)
+
+# The library lives in src/coop_landing and is importable without ROS.
+catkin_python_setup()
+
+file(GLOB COOP_MSGS RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
+add_message_files(FILES ${COOP_MSGS})
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs
+               nav_msgs visualization_msgs diagnostic_msgs)
+
+file(GLOB COOP_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
+catkin_install_python(PROGRAMS ${COOP_NODES} scripts/coop-landing
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(DIRECTORY launch config urdf rviz msg
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # Every rostest file is registered; `catkin_make run_tests` runs them.
+  file(GLOB COOP_ROSTESTS ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
+  foreach(T ${COOP_ROSTESTS})
+    add_rostest(${T})
+  endforeach()
+  # pytest tiers (no ROS master): unit and in-process simulation.
+  foreach(TIER unit sim)
+    catkin_run_tests_target("pytest" ${TIER} "pytest-${TIER}.xml"
+      COMMAND "${PYTHON_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/test/${TIER} --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-${TIER}.xml"
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endforeach()
+endif()

@@ -1,0 +1,5 @@
+# The quadrotor as planner and controller see it: the paper's 1.86 kg, TWR 2.33 airframe.
+mass_kg: 1.86               # [kg] take-off mass with battery
+thrust_to_weight: 2.33      # [-] max collective thrust / weight
+thrust_min_ratio: 0.05      # [-] min collective thrust as a fraction of max (motor idle)
+body_rate_max_rad_s: 6.0    # [rad/s] body-rate limit used by the feasibility check

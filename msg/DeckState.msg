@@ -1,0 +1,12 @@
+# State of the tilting deck as the platform reports it. Angles about the platform's
+# FLU axes: pitch about y (positive tilts the front edge down), roll about x.
+std_msgs/Header header
+float64 pitch          # [rad]
+float64 roll           # [rad]
+float64 pitch_rate     # [rad/s]
+float64 roll_rate      # [rad/s]
+float64 pitch_target   # [rad] what the deck is currently driving to
+geometry_msgs/Point position     # [m] deck centre, world ENU
+geometry_msgs/Vector3 velocity   # [m/s] platform velocity, world ENU
+float64 heading        # [rad] platform yaw, world ENU
+uint8 mode             # DeckCommand.MODE_*

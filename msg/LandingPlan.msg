@@ -1,0 +1,24 @@
+# A cooperative landing plan: stage one (Eq. 2) terminal state + stage two (Eq. 5-7)
+# minimum-jerk trajectory. World frame ENU, SI units.
+uint8 STATUS_OK=0
+uint8 STATUS_INFEASIBLE=1
+uint8 STATUS_WINDOW_MISSED=2
+uint8 STATUS_SOLVER_FAILED=3
+uint8 STATUS_HOLD=4
+
+std_msgs/Header header          # stamp = trajectory start time t0, frame_id = world
+uint8 status
+string reason
+uint32 sequence                 # increments on every (re)plan
+float64 phi_opt                 # [rad] terminal pitch the deck tilts to
+float64 t_f                     # [s] duration from t0 to touchdown
+float64 t_f_time_optimal        # [s] time-optimal bound under the same constraints
+time touchdown_stamp            # t0 + t_f
+geometry_msgs/Point touchdown_point        # [m] predicted deck centre at touchdown
+geometry_msgs/Vector3 terminal_velocity    # [m/s]
+geometry_msgs/Vector3 terminal_acceleration  # [m/s^2] a_opt rotated into the world
+float64 platform_heading        # [rad] yaw of the platform's plane of travel
+# p_k(t) = sum_i c_k[i] * t^i for t in [0, t_f], i = 0..5
+float64[6] coeffs_x
+float64[6] coeffs_y
+float64[6] coeffs_z

@@ -1,0 +1,93 @@
+"""The `coop-landing` command line: argument parsing and the subcommand table.
+
+Bad arguments and bad configuration exit 2 with one line on stderr, never a traceback.
+Each subcommand lives in its own module and is imported only when it runs.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import sys
+from collections.abc import Sequence
+
+from coop_landing.config import CONFIG_DIR, ConfigError
+
+PROG = "coop-landing"
+
+
+class UsageError(Exception):
+    """A user-facing argument or input error: one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's multi-line usage dump becomes one line
+        raise UsageError(f"{self.prog}: {message} (see --help)")
+
+
+# name -> (module with add_arguments(parser) and run(args) -> int, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "check-config": ("coop_landing.commands.check_config",
+                     "validate a configuration folder (config/*.yaml)"),
+}
+
+
+def parse_vector(text: str, length: int, name: str) -> tuple[float, ...]:
+    """'X,Y,Z' -> floats; UsageError naming the argument when malformed or non-finite."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{name}: expected {length} comma-separated numbers, "
+                         f"got {text!r}") from None
+    if len(values) != length or not all(v == v and abs(v) != float("inf") for v in values):
+        raise UsageError(f"{name}: expected {length} finite comma-separated numbers, "
+                         f"got {text!r}")
+    return values
+
+
+def write_json(obj: object, target: str | None) -> None:
+    """Write `obj` as JSON to a file, or to stdout when target is '-'."""
+    if target is None:
+        return
+    text = json.dumps(obj, indent=2, sort_keys=True, allow_nan=False)
+    if target == "-":
+        sys.stdout.write(text + "\n")
+        return
+    try:
+        with open(target, "w", encoding="utf-8") as stream:
+            stream.write(text + "\n")
+    except OSError as exc:
+        raise UsageError(f"--json {target}: cannot write ({exc.strerror})") from None
+
+
+def build_parser() -> _Parser:
+    parser = _Parser(prog=PROG, description="Cooperative landing on a tilting moving deck.")
+    parser.add_argument("--config-dir", default=str(CONFIG_DIR),
+                        help="folder with the subsystem YAML files (default: %(default)s)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name, (module, help_text) in COMMANDS.items():
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        importlib.import_module(module).add_arguments(command)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        module = importlib.import_module(COMMANDS[args.command][0])
+        return int(module.run(args))
+    except (UsageError, ConfigError) as exc:
+        sys.stderr.write(f"{PROG}: {exc}\n".replace(f"{PROG}: {PROG}", PROG))
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG}: interrupted\n")
+        return 130
+    except Exception as exc:  # a bug, not bad input: one line unless asked for more
+        if os.environ.get("COOP_LANDING_DEBUG"):
+            raise
+        sys.stderr.write(f"{PROG}: internal error: {type(exc).__name__}: {exc} "
+                         f"(COOP_LANDING_DEBUG=1 shows the traceback)\n")
+        return 1

@@ -1,0 +1,248 @@
+"""Typed, frozen configuration per subsystem, loaded from `config/<subsystem>.yaml`.
+
+Every value is required: a key that is unknown, missing, of the wrong type or outside its
+allowed range raises `ConfigError` naming the file, the key, the value and the range.
+There are no silent defaults. Units are part of each key's name and its metadata; SI
+throughout (angles in radians).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+
+import yaml
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+
+
+class ConfigError(ValueError):
+    """A configuration value is unknown, missing, mistyped or out of range."""
+
+
+def spec(unit: str, lo: float | None = None, hi: float | None = None, *,
+         length: int | None = None) -> typing.Any:
+    """A required dataclass field with its unit and inclusive allowed range [lo, hi]."""
+    return dataclasses.field(metadata={"unit": unit, "lo": lo, "hi": hi, "length": length})
+
+
+def _range_text(meta: Mapping) -> str:
+    lo = "-inf" if meta["lo"] is None else f"{meta['lo']:g}"
+    hi = "inf" if meta["hi"] is None else f"{meta['hi']:g}"
+    unit = f" {meta['unit']}" if meta["unit"] else ""
+    return f"[{lo}, {hi}]{unit}"
+
+
+def _number(value: object, where: str, want_int: bool) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        hint = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint = " (YAML reads '1e-3' as text: write 1.0e-3)"
+            except ValueError:
+                pass
+        kind = "an integer" if want_int else "a number"
+        raise ConfigError(f"{where}: expected {kind}, got {type(value).__name__} "
+                          f"{value!r}{hint}")
+    if want_int and not isinstance(value, int):
+        raise ConfigError(f"{where}: expected an integer, got {value!r}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{where}: {value!r} is not a finite number")
+    return value if want_int else float(value)
+
+
+def _check_range(value: float, meta: Mapping, where: str) -> None:
+    lo, hi = meta["lo"], meta["hi"]
+    if (lo is not None and value < lo) or (hi is not None and value > hi):
+        raise ConfigError(f"{where}: {value!r} is out of range {_range_text(meta)}")
+
+
+def _coerce(hint: object, meta: Mapping, value: object, where: str) -> object:
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint):
+        return from_dict(hint, value, where)
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if hint is str:
+        if not isinstance(value, str) or not value:
+            raise ConfigError(f"{where}: expected a non-empty string, got {value!r}")
+        return value
+    if hint in (int, float):
+        number = _number(value, where, want_int=hint is int)
+        _check_range(number, meta, where)
+        return number
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{where}: expected a list of {meta['length']} numbers, "
+                              f"got {value!r}")
+        if meta["length"] is not None and len(value) != meta["length"]:
+            raise ConfigError(f"{where}: expected {meta['length']} numbers, got {len(value)}")
+        items = []
+        for i, item in enumerate(value):
+            number = _number(item, f"{where}[{i}]", want_int=False)
+            _check_range(number, meta, f"{where}[{i}]")
+            items.append(number)
+        return tuple(items)
+    raise TypeError(f"{where}: unsupported config field type {hint!r}")
+
+
+def from_dict(cls: type, data: object, where: str):
+    """Build dataclass `cls` from a mapping, checking every key; `where` prefixes errors."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where}: expected a mapping of keys, got {type(data).__name__}")
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    unknown = sorted(str(k) for k in data if k not in names)
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(unknown)} "
+                          f"(allowed: {', '.join(names)})")
+    missing = [n for n in names if n not in data]
+    if missing:
+        raise ConfigError(f"{where}: missing key(s) {', '.join(missing)}")
+    values = {f.name: _coerce(hints[f.name], f.metadata, data[f.name], f"{where}.{f.name}")
+              for f in dataclasses.fields(cls)}
+    obj = cls(**values)
+    check = getattr(obj, "validate", None)
+    if check is not None:
+        try:
+            check()
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+    return obj
+
+
+def to_dict(obj) -> dict:
+    """Plain nested dict of a config dataclass (tuples become lists), for YAML/JSON."""
+    out = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value):
+            value = to_dict(value)
+        elif isinstance(value, tuple):
+            value = list(value)
+        out[f.name] = value
+    return out
+
+
+def read_yaml(path: Path) -> object:
+    """Parse one YAML file; a syntax error becomes a ConfigError naming the file."""
+    try:
+        with open(path, encoding="utf-8") as stream:
+            return yaml.safe_load(stream)
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})".replace("\n", " ")) from None
+
+
+@dataclasses.dataclass(frozen=True)
+class QuadrotorConfig:
+    """The quadrotor as the planner and controller see it (config/quadrotor.yaml)."""
+
+    mass_kg: float = spec("kg", 0.05, 50.0)
+    thrust_to_weight: float = spec("", 1.1, 10.0)
+    thrust_min_ratio: float = spec("of max thrust", 0.0, 0.5)
+    body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
+
+    @property
+    def thrust_max_m_s2(self) -> float:
+        """Largest mass-normalised collective thrust [m/s**2] (at g = 9.81)."""
+        return self.thrust_to_weight * 9.81
+
+    @property
+    def thrust_min_m_s2(self) -> float:
+        """Smallest mass-normalised collective thrust [m/s**2]."""
+        return self.thrust_min_ratio * self.thrust_max_m_s2
+
+
+@dataclasses.dataclass(frozen=True)
+class PlatformConfig:
+    """The AGV and its tilting deck (config/platform.yaml)."""
+
+    deck_size_m: float = spec("m", 0.1, 5.0)
+    tilt_max_rad: float = spec("rad", 0.0, 1.2)
+    tilt_rate_max_rad_s: float = spec("rad/s", 0.01, 10.0)
+    actuation_delay_s: float = spec("s", 0.0, 5.0)
+    upward_camera_tilt_rad: float = spec("rad", 0.0, 1.571)
+    tag_id: int = spec("", 0, 586)
+    tag_size_m: float = spec("m", 0.02, 3.0)
+
+    def validate(self) -> None:
+        if self.tag_size_m > self.deck_size_m:
+            raise ConfigError(f"tag_size_m {self.tag_size_m} exceeds deck_size_m "
+                              f"{self.deck_size_m}")
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerConfig:
+    """Stage one (Eq. 2) and stage two of the cooperative planner (config/planner.yaml)."""
+
+    v_max_m_s: float = spec("m/s", 0.1, 50.0)
+    a_max_m_s2: float = spec("m/s^2", 0.1, 50.0)
+    w_a: float = spec("s^3/m^2", 0.0, 1.0e6)
+    w_j: float = spec("s^5/m^2", 0.0, 1.0e6)
+    w_T: float = spec("1/s", 0.0, 1.0e6)
+    n_intervals: int = spec("", 4, 400)
+    touchdown_speed_m_s: float = spec("m/s", 0.0, 3.0)
+    gravity_m_s2: float = spec("m/s^2", 9.0, 10.0)
+    t_f_min_s: float = spec("s", 0.05, 60.0)
+    t_f_max_s: float = spec("s", 0.1, 120.0)
+    replan_period_s: float = spec("s", 0.01, 5.0)
+    solver_max_iter: int = spec("", 10, 10000)
+    solver_tol: float = spec("", 1.0e-12, 1.0e-2)
+
+    def validate(self) -> None:
+        if self.t_f_min_s >= self.t_f_max_s:
+            raise ConfigError(f"t_f_min_s {self.t_f_min_s} must be below t_f_max_s "
+                              f"{self.t_f_max_s}")
+        if self.w_T <= 0.0 and self.w_a <= 0.0 and self.w_j <= 0.0:
+            raise ConfigError("w_a, w_j and w_T are all zero: the cost is empty")
+
+
+SUBSYSTEMS: dict[str, type] = {
+    "quadrotor": QuadrotorConfig,
+    "platform": PlatformConfig,
+    "planner": PlannerConfig,
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """All subsystems; each is one YAML file `config/<name>.yaml`."""
+
+    quadrotor: QuadrotorConfig
+    platform: PlatformConfig
+    planner: PlannerConfig
+
+    @classmethod
+    def from_dict(cls, data: object, where: str = "config") -> Config:
+        """Every subsystem from one mapping {subsystem: {key: value}} (e.g. rosparam)."""
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{where}: expected a mapping of subsystems, "
+                              f"got {type(data).__name__}")
+        missing = [name for name in SUBSYSTEMS if name not in data]
+        if missing:
+            raise ConfigError(f"{where}: missing subsystem(s) {', '.join(missing)}")
+        return cls(**{name: from_dict(kind, data[name], f"{where}/{name}")
+                      for name, kind in SUBSYSTEMS.items()})
+
+    def to_dict(self) -> dict:
+        return {name: to_dict(getattr(self, name)) for name in SUBSYSTEMS}
+
+
+def load_subsystem(name: str, directory: Path | str = CONFIG_DIR):
+    """Load `<directory>/<name>.yaml` into its dataclass."""
+    if name not in SUBSYSTEMS:
+        raise ConfigError(f"unknown subsystem {name!r} (known: {', '.join(SUBSYSTEMS)})")
+    path = Path(directory) / f"{name}.yaml"
+    return from_dict(SUBSYSTEMS[name], read_yaml(path), path.name)
+
+
+def load_config(directory: Path | str = CONFIG_DIR) -> Config:
+    """Load every subsystem's YAML from `directory` (default: the package's config/)."""
+    return Config(**{name: load_subsystem(name, directory) for name in SUBSYSTEMS})

@@ -1,0 +1,1 @@
+"""ROS side: node classes and message conversions. The only package importing rospy."""
