@@ -18,7 +18,9 @@ geometry_msgs/Point touchdown_point        # [m] predicted deck centre at touchd
 geometry_msgs/Vector3 terminal_velocity    # [m/s]
 geometry_msgs/Vector3 terminal_acceleration  # [m/s^2] a_opt rotated into the world
 float64 platform_heading        # [rad] yaw of the platform's plane of travel
-# p_k(t) = sum_i c_k[i] * t^i for t in [0, t_f], i = 0..5
-float64[6] coeffs_x
-float64[6] coeffs_y
-float64[6] coeffs_z
+# Piecewise quintic (K segments): on segment k, with tau = t - t0 - knots[k] in
+# [0, knots[k+1] - knots[k]], p_axis(t) = sum_i coeffs_axis[6 k + i] * tau^i, i = 0..5.
+float64[] knots        # [s] K + 1 values, knots[0] = 0, knots[K] = t_f
+float64[] coeffs_x     # 6 K values
+float64[] coeffs_y
+float64[] coeffs_z

@@ -28,6 +28,9 @@ class _Parser(argparse.ArgumentParser):
 
 # name -> (module with add_arguments(parser) and run(args) -> int, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
+    "plan": ("coop_landing.commands.plan",
+             "two-stage cooperative plan for one scenario (Eq. 2 + min-jerk primitives)"),
+    "bench": ("coop_landing.commands.bench", "benchmarks: planner solve times, primitives/s"),
     "check-config": ("coop_landing.commands.check_config",
                      "validate a configuration folder (config/*.yaml)"),
 }

@@ -148,6 +148,7 @@ class QuadrotorConfig:
     thrust_to_weight: float = spec("", 1.1, 10.0)
     thrust_min_ratio: float = spec("of max thrust", 0.0, 0.5)
     body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
+    gear_height_m: float = spec("m", 0.0, 1.0)
 
     @property
     def thrust_max_m_s2(self) -> float:

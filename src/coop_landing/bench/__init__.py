@@ -1,0 +1,1 @@
+"""Benchmarks behind `coop-landing bench`: each module measures one subsystem."""

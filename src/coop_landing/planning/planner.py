@@ -1,0 +1,316 @@
+"""The two-stage cooperative planner: Eq. 2 terminal state, then a 3-D min-jerk trajectory.
+
+Stage one (`terminal.py`) runs in the platform's vertical plane of travel: x along the
+platform heading psi, z up, origin at the drone. Its terminal accelerations (a_x, a_z) and
+T_f fix the end state of stage two (Eq. 7): per axis a closed-form min-jerk primitive, x and
+z ending at stage one's position, velocity and a_opt, the lateral axis y ending on the deck
+centre line with the platform's lateral velocity and a_y(T_f) = 0. The plane-frame
+polynomial is rotated into the world (ENU) by psi.
+
+Replanning starts from the current state, warm-starting stage one from the previous
+solution. If stage one fails, the previous plan is kept while it has not expired, otherwise
+a safe hold (brake to rest, never lower) is returned; no plan ever contains NaN.
+"""
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from coop_landing.config import Config
+from coop_landing.planning.primitives import Feasibility, Primitives, check_feasibility, generate
+from coop_landing.planning.terminal import (
+    NO_WINDOW,
+    TerminalProblem,
+    TerminalSolution,
+    TerminalStateSolver,
+    TerminalStatus,
+)
+
+# Segment counts tried by stage two, smoothest first (1 = the paper's single quintic).
+SEGMENT_COUNTS = (1, 2, 3, 5, 6, 10, 15)
+# Stage one bounds the speed at its nodes only; its curve may pass a node's limit by this
+# much in between ([m/s], [m/s**2]) and still count as meeting the limit in stage two.
+STAGE_TWO_SLACK = 0.05
+
+
+class PlanKind(enum.Enum):
+    """What a Plan is: a fresh cooperative plan, the previous one kept, or a safe hold."""
+
+    COOPERATIVE = "cooperative"
+    PREVIOUS = "previous"
+    HOLD = "hold"
+
+
+@dataclass(frozen=True)
+class DroneState:
+    """Quadrotor state in the world frame (ENU): [m], [m/s], [m/s**2]."""
+
+    p_world: np.ndarray
+    v_world: np.ndarray
+    a_world: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+@dataclass(frozen=True)
+class PlatformState:
+    """Deck centre (top surface) and platform motion in the world frame (ENU).
+
+    heading_rad: yaw of the plane of travel [rad]; deck_pitch_rad: current deck pitch
+    about the platform's y axis, FLU sign convention [rad].
+    """
+
+    p_deck_world: np.ndarray
+    v_world: np.ndarray
+    a_world: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    heading_rad: float = 0.0
+    deck_pitch_rad: float = 0.0
+
+
+def plane_rotation(heading_rad: float) -> np.ndarray:
+    """R_world_plane: columns are the plane's x (heading), y (left) and z (up) axes."""
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A piecewise-quintic trajectory in the world frame (ENU): on segment k,
+    p(t) = sum_i coeffs[k, i] (t - t0 - knots[k])^i for knots[k] <= t - t0 <= knots[k+1],
+    knots[0] = 0 and knots[-1] = t_f."""
+
+    kind: PlanKind
+    reason: str
+    sequence: int
+    t0: float                      # [s] start time (clock of the caller)
+    t_f: float                     # [s] duration to touchdown
+    phi_opt: float                 # [rad] FLU pitch at touchdown; the deck's target
+    heading_rad: float             # [rad] plane of travel
+    knots: np.ndarray              # (K + 1,) [s] segment boundaries from t0
+    coeffs: np.ndarray             # (K, 6, 3) power-basis coefficients per segment
+    touchdown_point: np.ndarray    # [m] predicted deck centre at t0 + t_f
+    terminal_velocity: np.ndarray  # [m/s] world
+    terminal_acceleration: np.ndarray  # [m/s**2] world
+    feasibility: Feasibility
+    stage_one: TerminalSolution | None = None
+    t_f_time_optimal: float | None = None   # [s] the physical bound, when computed
+    stage_two_margins: dict = field(default_factory=dict)
+
+    @property
+    def touchdown_time(self) -> float:
+        return self.t0 + self.t_f
+
+    def sample(self, t: float | np.ndarray):
+        """(p, v, a, j) at absolute times t, clamped to [t0, t0 + t_f]; arrays (..., 3)."""
+        rel = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.t_f)
+        k = np.clip(np.searchsorted(self.knots, rel, side="right") - 1, 0,
+                    len(self.knots) - 2)
+        tau = (rel - self.knots[k])[..., None]
+        c = np.moveaxis(self.coeffs[k], -2, 0)       # (6, ..., 3)
+        p = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
+        v = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+        a = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
+        j = 6 * c[3] + tau * (24 * c[4] + tau * 60 * c[5])
+        return p, v, a, j
+
+
+def _finite(*arrays) -> bool:
+    return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
+
+
+class CooperativePlanner:
+    """Stage one + stage two, with replanning and the fallbacks described above.
+
+    contact_offset_m: height of the drone's reference point above the bottom of its gear
+    [m]; the plan puts the reference point that far along the deck normal at touchdown.
+    """
+
+    def __init__(self, config: Config, contact_offset_m: float = 0.0) -> None:
+        self.config = config
+        self.contact_offset_m = contact_offset_m
+        self.stage_one = TerminalStateSolver(config.planner, config.platform)
+        self._bound_solver: TerminalStateSolver | None = None
+        self.previous: Plan | None = None
+        self.sequence = 0
+
+    @property
+    def bound_solver(self) -> TerminalStateSolver:
+        """Eq. 2 with w_a = w_j = 0: the time-optimal bound (built on first use)."""
+        if self._bound_solver is None:
+            self._bound_solver = TerminalStateSolver(self.config.planner, self.config.platform,
+                                                     time_optimal=True)
+        return self._bound_solver
+
+    def problem(self, drone: DroneState, platform: PlatformState,
+                window_s: float = NO_WINDOW) -> TerminalProblem:
+        """The stage-one problem in the plane of travel, origin at the drone."""
+        R = plane_rotation(platform.heading_rad)
+        rel = R.T @ (np.asarray(platform.p_deck_world, float) - np.asarray(drone.p_world, float))
+        v_d = R.T @ np.asarray(drone.v_world, float)
+        a_d = R.T @ np.asarray(drone.a_world, float)
+        v_p = R.T @ np.asarray(platform.v_world, float)
+        a_p = R.T @ np.asarray(platform.a_world, float)
+        return TerminalProblem(
+            x0=np.array([0.0, 0.0, v_d[0], v_d[2], a_d[0], a_d[2]]),
+            target_p=rel[[0, 2]], target_v=v_p[[0, 2]], target_a=a_p[[0, 2]],
+            deck_pitch_rad=platform.deck_pitch_rad, window_s=window_s,
+            contact_offset_m=self.contact_offset_m)
+
+    def plan(self, now_s: float, drone: DroneState, platform: PlatformState,
+             window_end_s: float | None = None, with_bound: bool = False) -> Plan:
+        """(Re)plan from the current state at time now_s [s].
+
+        window_end_s: absolute latest touchdown time (the platform reaches a no-landing
+        zone), or None. with_bound: also solve the time-optimal bound.
+        """
+        if not _finite(drone.p_world, drone.v_world, drone.a_world, platform.p_deck_world,
+                       platform.v_world, platform.a_world, platform.heading_rad,
+                       platform.deck_pitch_rad, now_s):
+            return self._fallback(now_s, drone, "non-finite state given to the planner")
+        window_s = NO_WINDOW if window_end_s is None else window_end_s - now_s
+        if window_s <= 0.0:
+            return self._fallback(now_s, drone, "landing window already closed",
+                                  TerminalStatus.WINDOW_MISSED)
+        problem = self.problem(drone, platform, window_s)
+        elapsed = now_s - self.previous.t0 if self.previous is not None else 0.0
+        solution = self.stage_one.solve(problem, warm_start=self.previous is not None,
+                                        elapsed_s=max(elapsed, 0.0))
+        if not solution.ok:
+            return self._fallback(now_s, drone, f"stage one {solution.status.value}: "
+                                  f"{solution.reason}", solution.status)
+        bound = None
+        if with_bound:
+            bound_solution = self.bound_solver.solve(problem, warm_start=False)
+            bound = bound_solution.t_f if bound_solution.ok else None
+        plan = self._stage_two(now_s, drone, platform, problem, solution, bound)
+        self.previous = plan
+        return plan
+
+    def _stage_two(self, now_s, drone, platform, problem, solution, bound) -> Plan:
+        """Eq. 5-7 from stage one's terminal state, in K closed-form segments.
+
+        K = 1 is the paper's single quintic per axis. It is not stage one's curve and can
+        break the speed or acceleration limit that stage one respects; then the smallest
+        K among SEGMENT_COUNTS whose curve meets every limit is used, with x and z knots
+        on stage one's nodes (K = N reproduces stage one exactly: its cubic pieces are
+        the min-jerk solutions between their own end states) and y from the single
+        lateral quintic. The end state and T_f are those of stage one in every case.
+        """
+        R = plane_rotation(platform.heading_rad)
+        p0_w = np.asarray(drone.p_world, float)
+        T = solution.t_f
+        v0 = R.T @ np.asarray(drone.v_world, float)
+        a0 = R.T @ np.asarray(drone.a_world, float)
+        deck_at_T = (np.asarray(platform.p_deck_world, float)
+                     + np.asarray(platform.v_world, float) * T
+                     + np.asarray(platform.a_world, float) * T**2 / 2)
+        v_deck_T = R.T @ (np.asarray(platform.v_world, float)
+                          + np.asarray(platform.a_world, float) * T)
+        end = solution.states[-1]                       # [px, pz, vx, vz, ax, az], plane
+        y_f = (R.T @ (deck_at_T - p0_w))[1]
+        lateral = generate(np.zeros(3), v0, a0, [end[0], y_f, end[1]],
+                           [end[2], v_deck_T[1], end[3]], [end[4], 0.0, end[5]], T)
+        n = self.stage_one.n
+        options = [k for k in SEGMENT_COUNTS if k < n] + [n]
+        knot_sets = [np.unique(np.round(np.linspace(0, n, k + 1)).astype(int))
+                     for k in options]
+        # Every candidate's segments in one batch: one generate, one limits check.
+        starts = np.concatenate([knots[:-1] for knots in knot_sets])
+        ends = np.concatenate([knots[1:] for knots in knot_sets])
+        owner = np.concatenate([np.full(len(knots) - 1, i)
+                                for i, knots in enumerate(knot_sets)])
+        t_all = solution.times
+        y_p, y_v, y_a = (f(t_all)[0, :, 1] for f in
+                         (lateral.position, lateral.velocity, lateral.acceleration))
+        X = solution.states
+
+        def knot_state(idx):
+            return (np.column_stack([X[idx, 0], y_p[idx], X[idx, 1]]),
+                    np.column_stack([X[idx, 2], y_v[idx], X[idx, 3]]),
+                    np.column_stack([X[idx, 4], y_a[idx], X[idx, 5]]))
+
+        (p_s, v_s, a_s), (p_e, v_e, a_e) = knot_state(starts), knot_state(ends)
+        batch = generate(p_s, v_s, a_s, p_e, v_e, a_e, t_all[ends] - t_all[starts])
+        ok, verdict, speed, accel = self._limits(batch)
+        passing = [i for i in range(len(options)) if ok[owner == i].all()]
+        chosen = passing[0] if passing else len(options) - 1
+        mine = owner == chosen
+        segments = Primitives(*(getattr(batch, name)[mine] for name in
+                                ("p0", "v0", "a0", "alpha", "beta", "gamma", "T")))
+        coeffs = segments.coefficients() @ R.T       # (K, 6, 3), rows rotated into world
+        coeffs[:, 0] += p0_w
+        cfg = self.config.planner
+        margins = {"stage_two_speed": float(cfg.v_max_m_s - speed[mine].max()),
+                   "stage_two_acceleration": float(cfg.a_max_m_s2 - accel[mine].max()),
+                   "stage_two_segments": float(segments.size)}
+        self.sequence += 1
+        phi = solution.phi_opt
+        return Plan(
+            kind=PlanKind.COOPERATIVE, reason="ok", sequence=self.sequence, t0=now_s, t_f=T,
+            phi_opt=phi, heading_rad=platform.heading_rad, knots=t_all[knot_sets[chosen]],
+            coeffs=coeffs, touchdown_point=deck_at_T,
+            terminal_velocity=R @ np.array([end[2], v_deck_T[1], end[3]]),
+            terminal_acceleration=R @ np.array([end[4], 0.0, end[5]]),
+            feasibility=Feasibility(int(verdict[mine].max())), stage_one=solution,
+            t_f_time_optimal=bound, stage_two_margins=margins)
+
+    def _limits(self, prims: Primitives, samples: int = 40):
+        """Per primitive: (meets every limit, Mueller verdict, peak speed, peak accel).
+
+        Speed and acceleration are Eq. 2's limits, sampled densely; thrust and body rates
+        are the quadrotor's, by Mueller's test."""
+        cfg = self.config.planner
+        t = prims.T[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+        speed = np.sqrt(np.max(np.sum(prims.velocity(t)**2, axis=-1), axis=1))
+        accel = np.sqrt(np.max(np.sum(prims.acceleration(t)**2, axis=-1), axis=1))
+        quad = self.config.quadrotor
+        verdict = check_feasibility(prims, quad.thrust_min_m_s2, quad.thrust_max_m_s2,
+                                    quad.body_rate_max_rad_s, g=cfg.gravity_m_s2)
+        ok = ((speed <= cfg.v_max_m_s + STAGE_TWO_SLACK)
+              & (accel <= cfg.a_max_m_s2 + STAGE_TWO_SLACK)
+              & (verdict == Feasibility.FEASIBLE))
+        return ok, verdict, speed, accel
+
+    def _check(self, prims: Primitives) -> Feasibility:
+        """Mueller's test over all segments: the worst verdict."""
+        quad = self.config.quadrotor
+        return Feasibility(int(np.max(check_feasibility(
+            prims, quad.thrust_min_m_s2, quad.thrust_max_m_s2, quad.body_rate_max_rad_s,
+            g=self.config.planner.gravity_m_s2))))
+
+    def _fallback(self, now_s: float, drone: DroneState, reason: str,
+                  status: TerminalStatus = TerminalStatus.INVALID_INPUT) -> Plan:
+        prev = self.previous
+        if (prev is not None and prev.kind is PlanKind.COOPERATIVE
+                and now_s < prev.touchdown_time and status is not TerminalStatus.WINDOW_MISSED):
+            return dataclasses.replace(prev, kind=PlanKind.PREVIOUS,
+                                       reason=f"{reason}; keeping plan {prev.sequence}")
+        return self.hold(now_s, drone, reason)
+
+    def hold(self, now_s: float, drone: DroneState, reason: str) -> Plan:
+        """Brake to rest at the current height or above: a min-jerk primitive to a point
+        half the stopping distance ahead, zero end velocity and acceleration."""
+        p = np.asarray(drone.p_world, float)
+        v = np.asarray(drone.v_world, float)
+        a = np.asarray(drone.a_world, float)
+        if not _finite(p):
+            p = np.zeros(3)   # nothing better is known; the caller has lost its state
+        v = v if _finite(v) else np.zeros(3)
+        a = a if _finite(a) else np.zeros(3)
+        if not math.isfinite(now_s):
+            now_s = 0.0
+        a_max = self.config.planner.a_max_m_s2
+        T = max(1.0, 3.0 * float(np.linalg.norm(v)) / a_max)
+        pf = p + v * T / 2
+        pf[2] = max(pf[2], p[2])
+        prim = generate(p, v, a, pf, np.zeros(3), np.zeros(3), T)
+        self.sequence += 1
+        plan = Plan(kind=PlanKind.HOLD, reason=reason, sequence=self.sequence, t0=now_s,
+                    t_f=T, phi_opt=0.0, heading_rad=0.0, knots=np.array([0.0, T]),
+                    coeffs=prim.coefficients(), touchdown_point=pf,
+                    terminal_velocity=np.zeros(3), terminal_acceleration=np.zeros(3),
+                    feasibility=self._check(prim))
+        self.previous = None
+        return plan

@@ -1,0 +1,419 @@
+"""Stage one: the terminal-state optimal control problem of Eq. 2 (CasADi + IPOPT).
+
+The quadrotor is modelled in the platform's vertical plane of travel: x along the
+platform's heading, z up (both [m], origin wherever the caller puts it, usually the drone's
+start). State X = [p_x, p_z, v_x, v_z, a_x, a_z], input U = [j_x, j_z] (Eq. 2b, a triple
+integrator). The problem is
+
+    min_{U, T_f}  int_0^T_f w_a |a|^2 + w_j |j|^2 dt + w_T T_f                       (2a)
+    X(0) = X_0                                                                     (2c)
+    p(T_f) = p_target(T_f)   (the platform's *predicted* touchdown point)           (2d)
+    v(T_f) = v_platform + s_td * (-n(phi_opt))   (touchdown speed along the normal)  (2e)
+    |v|^2 <= v_max^2, |a|^2 <= a_max^2                         at every node        (2f, 2g)
+    |a_x(T_f) / (a_z(T_f) + g)| <= tan(phi_max)                                      (2h)
+    T_f >= |phi_opt - phi_deck| / omega_plat + tau_delay                             (2i)
+    T_f <= T_window                            (optional landing window, not in the paper)
+
+with phi_opt = atan2(a_x(T_f), a_z(T_f) + g), the pitch (FLU, positive = nose down, i.e.
+thrust tilted forward) the quadrotor has at touchdown and the deck tilts to; the deck normal
+at that tilt is n = (sin phi, cos phi). With phi_deck = 0 (level deck at the start), (2i) is
+the paper's constraint; replanning passes the deck's current pitch.
+
+Transcription: N intervals of length T_f / N, piecewise-constant jerk, the triple integrator
+integrated exactly over each interval (multiple shooting). The acceleration is linear on
+each interval, so the acceleration cost is integrated exactly and |a| <= a_max at the nodes
+implies it in between; the speed is quadratic in between and is bounded at the nodes only.
+
+The NLP is built once per solver instance; every solve passes the scenario as parameters
+and can warm-start from the previous solution (primal and dual).
+"""
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from coop_landing.config import PlannerConfig, PlatformConfig
+from coop_landing.planning.primitives import coefficients_free_acceleration
+
+N_STATE = 6
+N_INPUT = 2
+# Parameter vector layout: x0(6), target p(2), target v(2), target a(2), touchdown speed,
+# deck pitch now, window end, contact offset.
+N_PARAM = 16
+NO_WINDOW = math.inf
+
+
+class TerminalStatus(enum.Enum):
+    """Outcome of one stage-one solve."""
+
+    OK = "ok"
+    INFEASIBLE = "infeasible"
+    WINDOW_MISSED = "window_missed"
+    SOLVER_FAILED = "solver_failed"
+    INVALID_INPUT = "invalid_input"
+
+
+@dataclass(frozen=True)
+class TerminalProblem:
+    """One instance of Eq. 2, in the plane of travel (x forward, z up).
+
+    x0: [p_x, p_z, v_x, v_z, a_x, a_z] of the quadrotor now [m, m/s, m/s**2].
+    target_p, target_v, target_a: touchdown point of the deck now, and its velocity and
+        acceleration [m, m/s, m/s**2]; its prediction is p + v t + a t**2 / 2.
+    deck_pitch_rad: the deck's pitch now [rad] (0 = level) for (2i).
+    window_s: latest touchdown time from now [s], or inf for no landing window.
+    contact_offset_m: height of the quadrotor's reference point above its gear [m]; at
+        touchdown the reference point is there along the deck normal n(phi_opt).
+    """
+
+    x0: np.ndarray
+    target_p: np.ndarray
+    target_v: np.ndarray
+    target_a: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    deck_pitch_rad: float = 0.0
+    window_s: float = NO_WINDOW
+    contact_offset_m: float = 0.0
+
+    def check(self) -> str | None:
+        """None if every field is finite and well-shaped, else what is wrong."""
+        for name, size in (("x0", 6), ("target_p", 2), ("target_v", 2), ("target_a", 2)):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (size,):
+                return f"{name} has shape {value.shape}, expected ({size},)"
+            if not np.all(np.isfinite(value)):
+                return f"{name} is not finite: {value.tolist()}"
+        if not math.isfinite(self.deck_pitch_rad):
+            return f"deck_pitch_rad is not finite: {self.deck_pitch_rad}"
+        if not math.isfinite(self.contact_offset_m) or self.contact_offset_m < 0.0:
+            return f"contact_offset_m must be finite and >= 0, got {self.contact_offset_m}"
+        if math.isnan(self.window_s) or self.window_s <= 0.0:
+            return f"window_s must be positive or inf, got {self.window_s}"
+        return None
+
+
+@dataclass(frozen=True)
+class TerminalSolution:
+    """Result of stage one. On any status but OK, only status, reason and timing are
+    meaningful; the arrays are then empty and t_f / phi_opt are NaN-free zeros."""
+
+    status: TerminalStatus
+    reason: str
+    t_f: float = 0.0                                      # [s]
+    a_opt: np.ndarray = field(default_factory=lambda: np.zeros(2))   # [m/s**2] (x, z)
+    phi_opt: float = 0.0                                  # [rad] FLU pitch at touchdown
+    times: np.ndarray = field(default_factory=lambda: np.zeros(0))   # [s] node times
+    states: np.ndarray = field(default_factory=lambda: np.zeros((0, N_STATE)))
+    jerks: np.ndarray = field(default_factory=lambda: np.zeros((0, N_INPUT)))
+    margins: dict = field(default_factory=dict)           # smallest margin per constraint
+    iterations: int = 0
+    solve_time_s: float = 0.0
+    cost: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status is TerminalStatus.OK
+
+
+def step_function() -> ca.Function:
+    """Exact discrete triple integrator: (X, U, dt) -> X after dt of constant jerk U."""
+    x = ca.SX.sym("x", N_STATE)
+    u = ca.SX.sym("u", N_INPUT)
+    dt = ca.SX.sym("dt")
+    p, v, a = x[0:2], x[2:4], x[4:6]
+    p_next = p + v * dt + a * dt**2 / 2 + u * dt**3 / 6
+    v_next = v + a * dt + u * dt**2 / 2
+    a_next = a + u * dt
+    return ca.Function("triple_integrator_step", [x, u, dt],
+                       [ca.vertcat(p_next, v_next, a_next)], ["x", "u", "dt"], ["x_next"])
+
+
+def step_numpy(states: np.ndarray, jerks: np.ndarray, dt: float) -> np.ndarray:
+    """`step_function` over many nodes at once: rows of states (n, 6) and jerks (n, 2)."""
+    p, v, a = states[:, 0:2], states[:, 2:4], states[:, 4:6]
+    return np.hstack([p + v * dt + a * dt**2 / 2 + jerks * dt**3 / 6,
+                      v + a * dt + jerks * dt**2 / 2,
+                      a + jerks * dt])
+
+
+class TerminalStateSolver:
+    """Eq. 2 built once; `solve(problem)` re-solves it with new parameters.
+
+    time_optimal=True builds the same constraints with w_a = w_j = 0 and w_T = 1: its T_f
+    is the physical lower bound that landing times are reported against.
+    """
+
+    def __init__(self, planner: PlannerConfig, platform: PlatformConfig,
+                 time_optimal: bool = False) -> None:
+        self.cfg = planner
+        self.platform = platform
+        self.time_optimal = time_optimal
+        self.n = planner.n_intervals
+        self._last: dict | None = None
+        self._build()
+
+    # -- construction -------------------------------------------------------------------
+    def _build(self) -> None:
+        cfg, n, g = self.cfg, self.n, self.cfg.gravity_m_s2
+        w_a, w_j, w_T = (0.0, 0.0, 1.0) if self.time_optimal else (cfg.w_a, cfg.w_j, cfg.w_T)
+        step = step_function()
+
+        T = ca.SX.sym("T_f")
+        X = ca.SX.sym("X", N_STATE, n)      # nodes 1..N; node 0 is the parameter x0
+        U = ca.SX.sym("U", N_INPUT, n)
+        P = ca.SX.sym("P", N_PARAM)
+        x0, tp, tv, ta = P[0:6], P[6:8], P[8:10], P[10:12]
+        s_td, deck_pitch, window, offset = P[12], P[13], P[14], P[15]
+        dt = T / n
+
+        g_dyn, g_vel, g_acc = [], [], []
+        cost = w_T * T
+        prev = x0
+        for k in range(n):
+            xk = X[:, k]
+            g_dyn.append(xk - step(prev, U[:, k], dt))
+            a0, a1 = prev[4:6], xk[4:6]
+            cost += dt * (w_a * ca.sum1(a0 * a0 + a0 * a1 + a1 * a1) / 3
+                          + w_j * ca.sumsqr(U[:, k]))
+            g_vel.append(ca.sumsqr(xk[2:4]))
+            g_acc.append(ca.sumsqr(xk[4:6]))
+            prev = xk
+
+        xf = X[:, n - 1]
+        ax, az = xf[4], xf[5]
+        phi = ca.atan2(ax, az + g)
+        normal = ca.vertcat(ca.sin(phi), ca.cos(phi))
+        p_goal = tp + tv * T + ta * T**2 / 2 + offset * normal
+        v_goal = tv + ta * T - s_td * normal
+        g_term_p = xf[0:2] - p_goal
+        g_term_v = xf[2:4] - v_goal
+        tan_max = math.tan(self.platform.tilt_max_rad)
+        # (2h) as two smooth inequalities, with a_z + g kept positive (thrust upward).
+        g_tilt = ca.vertcat(tan_max * (az + g) - ax, tan_max * (az + g) + ax, az + g)
+        omega, tau = self.platform.tilt_rate_max_rad_s, self.platform.actuation_delay_s
+        # (2i) with |.| split into two smooth inequalities.
+        g_act = ca.vertcat(T - (phi - deck_pitch) / omega - tau,
+                           T - (deck_pitch - phi) / omega - tau)
+        g_win = window - T
+
+        self._groups = {}   # name -> (start, stop) in the constraint vector
+        parts, lbg, ubg = [], [], []
+
+        def add(name, expr, lo, hi):
+            start = sum(int(p.numel()) for p in parts)
+            parts.append(expr)
+            self._groups[name] = (start, start + int(expr.numel()))
+            lbg.append(np.full(int(expr.numel()), lo))
+            ubg.append(np.full(int(expr.numel()), hi))
+
+        add("dynamics", ca.vertcat(*g_dyn), 0.0, 0.0)
+        add("terminal_position", g_term_p, 0.0, 0.0)
+        add("terminal_velocity", g_term_v, 0.0, 0.0)
+        add("speed", ca.vertcat(*g_vel), -ca.inf, cfg.v_max_m_s**2)
+        add("acceleration", ca.vertcat(*g_acc), -ca.inf, cfg.a_max_m_s2**2)
+        add("tilt", g_tilt, 0.0, ca.inf)
+        add("actuation_time", g_act, 0.0, ca.inf)
+        add("window", g_win, 0.0, ca.inf)
+
+        w = ca.vertcat(T, ca.vec(X), ca.vec(U))
+        self._nw = int(w.numel())
+        self._lbg = np.concatenate(lbg)
+        self._ubg = np.concatenate(ubg)
+        self._lbw = np.full(self._nw, -np.inf)
+        self._ubw = np.full(self._nw, np.inf)
+        self._lbw[0], self._ubw[0] = cfg.t_f_min_s, cfg.t_f_max_s
+        nlp = {"x": w, "p": P, "f": cost, "g": ca.vertcat(*parts)}
+        opts = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": cfg.solver_max_iter,
+            "ipopt.tol": cfg.solver_tol,
+            "ipopt.acceptable_tol": 1e-6,
+            "ipopt.constr_viol_tol": 1e-8,
+            "ipopt.mu_strategy": "adaptive",
+        }
+        self._solver = ca.nlpsol("eq2_terminal_state", "ipopt", nlp, opts)
+        self._warm_opts = dict(opts, **{"ipopt.warm_start_init_point": "yes",
+                                        "ipopt.warm_start_bound_push": 1e-9,
+                                        "ipopt.warm_start_mult_bound_push": 1e-9,
+                                        "ipopt.mu_init": 1e-4})
+        self._warm_solver = ca.nlpsol("eq2_terminal_state_warm", "ipopt", nlp,
+                                      self._warm_opts)
+
+    # -- solving ------------------------------------------------------------------------
+    def _unpack(self, w: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        n = self.n
+        T = float(w[0])
+        X = w[1:1 + N_STATE * n].reshape(n, N_STATE)
+        U = w[1 + N_STATE * n:].reshape(n, N_INPUT)
+        return T, X, U
+
+    def _initial_guess(self, problem: TerminalProblem) -> np.ndarray:
+        """Cold-start guess: T from the gap and the limits, then the closed-form min-jerk
+        primitive (free end acceleration) to the predicted target, sampled at the nodes,
+        so that the guess satisfies the dynamics and the end conditions."""
+        cfg = self.cfg
+        x0 = np.asarray(problem.x0, float)
+        tp, tv, ta = (np.asarray(v, float) for v in
+                      (problem.target_p, problem.target_v, problem.target_a))
+        dist = float(np.linalg.norm(tp - x0[:2]))
+        closing = max(cfg.v_max_m_s - abs(float(tv[0])), 0.5)
+        T = max(2.0 * math.sqrt(dist / cfg.a_max_m_s2), dist / closing, cfg.t_f_min_s)
+        T = min(T, 0.9 * cfg.t_f_max_s, 0.95 * problem.window_s)
+        p_end = tp + tv * T + ta * T**2 / 2 + np.array([0.0, problem.contact_offset_m])
+        v_end = tv + ta * T - np.array([0.0, cfg.touchdown_speed_m_s])
+        alpha, beta, gamma = coefficients_free_acceleration(
+            p_end - x0[:2] - x0[2:4] * T - x0[4:6] * T**2 / 2,
+            v_end - x0[2:4] - x0[4:6] * T, T)
+        t = np.linspace(0.0, T, self.n + 1)[1:, None]
+        p0, v0, a0 = x0[0:2], x0[2:4], x0[4:6]
+        X = np.hstack([
+            p0 + v0 * t + a0 * t**2 / 2 + gamma * t**3 / 6 + beta * t**4 / 24
+            + alpha * t**5 / 120,
+            v0 + a0 * t + gamma * t**2 / 2 + beta * t**3 / 6 + alpha * t**4 / 24,
+            a0 + gamma * t + beta * t**2 / 2 + alpha * t**3 / 6])
+        t_mid = (np.arange(self.n)[:, None] + 0.5) * T / self.n
+        U = gamma + beta * t_mid + alpha * t_mid**2 / 2
+        return np.concatenate([[T], X.ravel(), U.ravel()])
+
+    def _shifted_guess(self, problem: TerminalProblem, elapsed_s: float) -> np.ndarray:
+        """Previous solution resampled on the remaining horizon (receding start)."""
+        last = self._last
+        T_prev, X_prev, U_prev = self._unpack(last["w"])
+        T = min(max(T_prev - elapsed_s, self.cfg.t_f_min_s), 0.95 * problem.window_s)
+        t_prev = np.linspace(0.0, T_prev, self.n + 1)
+        full = np.vstack([last["x0"], X_prev])
+        t_new = elapsed_s + np.linspace(0.0, T, self.n + 1)[1:]
+        X = np.column_stack([np.interp(t_new, t_prev, full[:, i]) for i in range(N_STATE)])
+        t_mid = t_prev[:-1] + 0.5 * T_prev / self.n
+        t_new_mid = elapsed_s + (np.arange(self.n) + 0.5) * T / self.n
+        U = np.column_stack([np.interp(t_new_mid, t_mid, U_prev[:, i])
+                             for i in range(N_INPUT)])
+        return np.concatenate([[T], X.ravel(), U.ravel()])
+
+    def parameters(self, problem: TerminalProblem) -> np.ndarray:
+        window = problem.window_s if math.isfinite(problem.window_s) else 1e3 * self.cfg.t_f_max_s
+        return np.concatenate([
+            np.asarray(problem.x0, float), np.asarray(problem.target_p, float),
+            np.asarray(problem.target_v, float), np.asarray(problem.target_a, float),
+            [self.cfg.touchdown_speed_m_s, problem.deck_pitch_rad, window,
+             problem.contact_offset_m]])
+
+    def solve(self, problem: TerminalProblem, warm_start: bool = True,
+              elapsed_s: float = 0.0) -> TerminalSolution:
+        """Solve Eq. 2 for `problem`.
+
+        warm_start: start from the previous solution of this instance (resampled
+            `elapsed_s` [s] later along it) with its multipliers; a cold start otherwise.
+        Never raises on bad numbers: the status says what went wrong.
+        """
+        started = time.perf_counter()
+        problem_error = problem.check()
+        if problem_error is not None:
+            return TerminalSolution(TerminalStatus.INVALID_INPUT, problem_error)
+        params = self.parameters(problem)
+        use_warm = warm_start and self._last is not None
+        if use_warm:
+            guess = self._shifted_guess(problem, elapsed_s)
+            solver = self._warm_solver
+            args = {"lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
+        else:
+            guess, solver, args = self._initial_guess(problem), self._solver, {}
+        result = solver(x0=guess, p=params, lbx=self._lbw, ubx=self._ubw,
+                        lbg=self._lbg, ubg=self._ubg, **args)
+        stats = solver.stats()
+        if use_warm and not stats["success"]:
+            # A warm start that fails is retried cold before giving up.
+            solver = self._solver
+            result = solver(x0=self._initial_guess(problem), p=params, lbx=self._lbw,
+                            ubx=self._ubw, lbg=self._lbg, ubg=self._ubg)
+            stats = solver.stats()
+        elapsed = time.perf_counter() - started
+        w = np.asarray(result["x"]).ravel()
+        return self._interpret(problem, params, w, result, stats, elapsed)
+
+    def _interpret(self, problem, params, w, result, stats, elapsed) -> TerminalSolution:
+        iterations = int(stats.get("iter_count", 0))
+        status_text = str(stats.get("return_status", "unknown"))
+        if not np.all(np.isfinite(w)):
+            return TerminalSolution(TerminalStatus.SOLVER_FAILED,
+                                    f"IPOPT returned non-finite values ({status_text})",
+                                    iterations=iterations, solve_time_s=elapsed)
+        T, X, U = self._unpack(w)
+        g = self.cfg.gravity_m_s2
+        states = np.vstack([np.asarray(problem.x0, float), X])
+        margins = self.margins(problem, T, states, U, np.asarray(result["g"]).ravel())
+        feasible = min(margins.values()) >= -1e-5
+        if not stats["success"] or not feasible:
+            if status_text == "Infeasible_Problem_Detected" or not feasible:
+                status, reason = self._classify_infeasible(problem, margins, status_text)
+            else:
+                status = TerminalStatus.SOLVER_FAILED
+                reason = f"IPOPT: {status_text} after {iterations} iterations"
+            return TerminalSolution(status, reason, iterations=iterations,
+                                    solve_time_s=elapsed, margins=margins)
+        self._last = {"w": w, "x0": np.asarray(problem.x0, float),
+                      "lam_g": np.asarray(result["lam_g"]).ravel(),
+                      "lam_x": np.asarray(result["lam_x"]).ravel()}
+        a_opt = X[-1, 4:6].copy()
+        return TerminalSolution(
+            TerminalStatus.OK, "ok", t_f=T, a_opt=a_opt,
+            phi_opt=math.atan2(a_opt[0], a_opt[1] + g),
+            times=np.linspace(0.0, T, self.n + 1), states=states, jerks=U.copy(),
+            margins=margins, iterations=iterations, solve_time_s=elapsed,
+            cost=float(result["f"]))
+
+    def _classify_infeasible(self, problem, margins, status_text):
+        """Name the cause. With a landing window, the same problem is solved once more
+        without it: if that succeeds, the window is what made it infeasible."""
+        worst = min(margins, key=margins.get)
+        if math.isfinite(problem.window_s):
+            free = TerminalProblem(**{**problem.__dict__, "window_s": NO_WINDOW})
+            guess = self._initial_guess(free)
+            result = self._solver(x0=guess, p=self.parameters(free), lbx=self._lbw,
+                                  ubx=self._ubw, lbg=self._lbg, ubg=self._ubg)
+            if self._solver.stats()["success"]:
+                t_free = float(np.asarray(result["x"]).ravel()[0])
+                return (TerminalStatus.WINDOW_MISSED,
+                        f"no feasible touchdown within the landing window of "
+                        f"{problem.window_s:.3f} s (without it: T_f = {t_free:.3f} s)")
+        return (TerminalStatus.INFEASIBLE,
+                f"constraint {worst} violated by {-margins[worst]:.3g} (IPOPT: {status_text})")
+
+    def margins(self, problem: TerminalProblem, T: float, states: np.ndarray,
+                jerks: np.ndarray, g_values: np.ndarray | None = None) -> dict[str, float]:
+        """Smallest margin of every constraint of Eq. 2 over all nodes (>= 0: satisfied).
+
+        Inequalities in their own units ([m/s], [m/s**2], [rad], [s]); equalities as minus
+        the largest residual ([m], [m/s], and [m, m/s, m/s**2] for the dynamics).
+        """
+        cfg, g = self.cfg, self.cfg.gravity_m_s2
+        dyn = float(np.max(np.abs(step_numpy(states[:-1], jerks, T / self.n) - states[1:])))
+        speed = np.linalg.norm(states[1:, 2:4], axis=1)
+        accel = np.linalg.norm(states[1:, 4:6], axis=1)
+        ax, az = states[-1, 4], states[-1, 5]
+        phi = math.atan2(ax, az + g)
+        normal = np.array([math.sin(phi), math.cos(phi)])
+        tp, tv, ta = (np.asarray(v, float) for v in
+                      (problem.target_p, problem.target_v, problem.target_a))
+        p_goal = tp + tv * T + ta * T**2 / 2 + problem.contact_offset_m * normal
+        v_goal = tv + ta * T - cfg.touchdown_speed_m_s * normal
+        actuation = (abs(phi - problem.deck_pitch_rad) / self.platform.tilt_rate_max_rad_s
+                     + self.platform.actuation_delay_s)
+        window = problem.window_s if math.isfinite(problem.window_s) else math.inf
+        return {
+            "dynamics": -dyn,
+            "terminal_position": -float(np.max(np.abs(states[-1, 0:2] - p_goal))),
+            "terminal_velocity": -float(np.max(np.abs(states[-1, 2:4] - v_goal))),
+            "speed": float(cfg.v_max_m_s - np.max(speed)),
+            "acceleration": float(cfg.a_max_m_s2 - np.max(accel)),
+            "tilt": float(self.platform.tilt_max_rad - abs(phi)) if az + g > 0 else -1.0,
+            "actuation_time": float(T - actuation),
+            "window": float(window - T) if math.isfinite(window) else 1e9,
+            "t_f_bounds": float(min(T - cfg.t_f_min_s, cfg.t_f_max_s - T)),
+        }
