@@ -77,9 +77,29 @@ def build_parser() -> _Parser:
     return parser
 
 
+# Options whose value may start with '-' ("--start -5,0,5"): argparse would read the value
+# as an option, so they are joined to it first ("--start=-5,0,5").
+VALUE_MAY_BE_NEGATIVE = ("--start",)
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    out: list[str] = []
+    tokens = list(argv)
+    i = 0
+    while i < len(tokens):
+        if tokens[i] in VALUE_MAY_BE_NEGATIVE and i + 1 < len(tokens):
+            out.append(f"{tokens[i]}={tokens[i + 1]}")
+            i += 2
+        else:
+            out.append(tokens[i])
+            i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else argv
+        args = build_parser().parse_args(_join_negative_values(argv))
         module = importlib.import_module(COMMANDS[args.command][0])
         return int(module.run(args))
     except (UsageError, ConfigError) as exc:

@@ -16,7 +16,8 @@ def run(*args: str) -> subprocess.CompletedProcess:
 def test_help_lists_subcommands():
     result = run("--help")
     assert result.returncode == 0
-    assert "check-config" in result.stdout
+    for command in ("plan", "bench", "check-config"):
+        assert command in result.stdout
 
 
 def test_wrong_argument_is_one_line_exit_2():
@@ -40,3 +41,37 @@ def test_bad_config_dir_is_one_line_exit_2(tmp_path: Path):
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert "quadrotor.yaml" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_plan_json_has_the_documented_fields():
+    result = run("plan", "--platform-speed", "1.0", "--start", "-5,0,5", "--samples", "11",
+                 "--json", "-")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    for key in ("t_f_s", "phi_opt_deg", "a_opt_mps2", "time_optimal_bound_s",
+                "stage_one_margins", "stage_two_margins", "trajectory", "stage_one_solve_ms"):
+        assert key in report
+    assert report["status"] == "ok"
+    assert report["time_optimal_bound_s"] <= report["t_f_s"]
+    assert min(report["stage_one_margins"].values()) >= -1e-6
+    assert len(report["trajectory"]["t"]) == 11
+    assert report["trajectory"]["p"][0] == [-5.0, 0.0, 5.0]
+
+
+def test_plan_bad_arguments_exit_2_with_one_line():
+    for args in (["plan", "--platform-speed", "1.0", "--start", "-5,0"],
+                 ["plan", "--platform-speed", "nan", "--start", "-5,0,5"],
+                 ["plan", "--platform-speed", "1.0", "--start", "-5,0,-1"],
+                 ["plan", "--platform-speed", "fast", "--start", "-5,0,5"],
+                 ["plan", "--platform-speed", "1.0", "--start", "a,b,c"],
+                 ["plan", "--platform-speed", "1.0", "--start", "-5,0,5", "--window", "-2"]):
+        result = run(*args)
+        assert result.returncode == 2, (args, result.stdout, result.stderr)
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "Traceback" not in result.stderr
+
+
+def test_plan_unreachable_platform_says_so():
+    result = run("plan", "--platform-speed", "8.0", "--start", "-5,0,5")
+    assert result.returncode == 3
+    assert "no cooperative plan" in result.stdout

@@ -7,6 +7,7 @@ drone's reference point relative to the deck centre (DESIGN.md: [-5, 0, 5] = 5 m
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy as np
 from coop_landing.cli import UsageError, parse_vector, write_json
 from coop_landing.config import load_config
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
+from coop_landing.planning.terminal import TerminalStateSolver
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,6 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="landing window: latest touchdown [s from now]")
     parser.add_argument("--samples", type=int, default=51, metavar="N",
                         help="trajectory samples in the JSON output (default 51)")
+    parser.add_argument("--vmax-for", type=float, metavar="S",
+                        help="also report the smallest v_max whose time-optimal bound "
+                             "reaches touchdown within S seconds")
     parser.add_argument("--json", metavar="FILE|-", help="write the plan as JSON")
 
 
@@ -33,6 +38,8 @@ def _check_args(args) -> tuple[float, ...]:
         raise UsageError(f"--platform-speed: {args.platform_speed} is outside [0, 20] m/s")
     if args.window is not None and not (math.isfinite(args.window) and args.window > 0):
         raise UsageError(f"--window: {args.window} must be a positive number of seconds")
+    if args.vmax_for is not None and not (math.isfinite(args.vmax_for) and args.vmax_for > 0):
+        raise UsageError(f"--vmax-for: {args.vmax_for} must be a positive number of seconds")
     if not 2 <= args.samples <= 10000:
         raise UsageError(f"--samples: {args.samples} is outside [2, 10000]")
     start = parse_vector(args.start, 3, "--start")
@@ -53,10 +60,37 @@ def run(args: argparse.Namespace) -> int:
     report = plan_report(plan, args.samples)
     report.update(platform_speed_mps=args.platform_speed, start=list(start),
                   window_s=args.window)
+    if args.vmax_for is not None:
+        report["vmax_for"] = {"time_s": args.vmax_for,
+                              "v_max_mps": implied_v_max(config, planner.problem(drone, platform),
+                                                         args.vmax_for)}
     if args.json != "-":
         print(summary(report))
+        if "vmax_for" in report:
+            vmax = report["vmax_for"]["v_max_mps"]
+            print(f"touchdown within {args.vmax_for:.3f} s needs v_max >= "
+                  f"{vmax:.2f} m/s" if vmax is not None else
+                  f"touchdown within {args.vmax_for:.3f} s: not reachable with v_max <= 50")
     write_json(report, args.json)
     return 0 if report["status"] == "ok" else 3
+
+
+def implied_v_max(config, problem, time_s: float, hi: float = 50.0) -> float | None:
+    """Smallest speed limit [m/s] (0.01 m/s resolution) whose time-optimal bound is within
+    time_s, all other limits as configured; None if even `hi` is not enough."""
+    def bound(v_max: float) -> float:
+        planner = dataclasses.replace(config.planner, v_max_m_s=v_max)
+        solution = TerminalStateSolver(planner, config.platform, time_optimal=True).solve(
+            problem, warm_start=False)
+        return solution.t_f if solution.ok else math.inf
+
+    lo = max(abs(float(problem.target_v[0])), 0.1)
+    if bound(hi) > time_s:
+        return None
+    while hi - lo > 0.01:
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if bound(mid) <= time_s else (mid, hi)
+    return hi
 
 
 def plan_report(plan, samples: int) -> dict:
