@@ -6,5 +6,7 @@
     <rosparam command="load" file="$(arg config_dir)/quadrotor.yaml" ns="quadrotor"/>
     <rosparam command="load" file="$(arg config_dir)/platform.yaml" ns="platform"/>
     <rosparam command="load" file="$(arg config_dir)/planner.yaml" ns="planner"/>
+    <rosparam command="load" file="$(arg config_dir)/controller.yaml" ns="controller"/>
+    <rosparam command="load" file="$(arg config_dir)/camera.yaml" ns="camera"/>
   </group>
 </launch>

@@ -205,10 +205,67 @@ class PlannerConfig:
             raise ConfigError("w_a, w_j and w_T are all zero: the cost is empty")
 
 
+@dataclasses.dataclass(frozen=True)
+class ControllerConfig:
+    """Geometric tracking controller, Eq. 8-10 (config/controller.yaml)."""
+
+    rate_hz: float = spec("Hz", 50.0, 1000.0)
+    kp_pos_1_s2: tuple[float, ...] = spec("1/s^2", 0.0, 100.0, length=3)
+    kv_vel_1_s: tuple[float, ...] = spec("1/s", 0.0, 50.0, length=3)
+    k_att_1_s: tuple[float, ...] = spec("1/s", 0.1, 100.0, length=3)
+    k_h: float = spec("1/m", 0.0, 1.0)
+    a_feedback_max_m_s2: float = spec("m/s^2", 0.5, 50.0)
+    thrust_min_m_s2: float = spec("m/s^2", 0.0, 10.0)
+    thrust_max_m_s2: float = spec("m/s^2", 5.0, 100.0)
+    body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
+
+    def validate(self) -> None:
+        if self.thrust_min_m_s2 >= self.thrust_max_m_s2:
+            raise ConfigError(f"thrust_min_m_s2 {self.thrust_min_m_s2} must be below "
+                              f"thrust_max_m_s2 {self.thrust_max_m_s2}")
+
+
+@dataclasses.dataclass(frozen=True)
+class CameraConfig:
+    """A pinhole camera (D435i-like colour stream) and its frame rate."""
+
+    width_px: int = spec("px", 16, 4096)
+    height_px: int = spec("px", 16, 4096)
+    fx_px: float = spec("px", 10.0, 10000.0)
+    fy_px: float = spec("px", 10.0, 10000.0)
+    cx_px: float = spec("px", 0.0, 4096.0)
+    cy_px: float = spec("px", 0.0, 4096.0)
+    rate_hz: float = spec("Hz", 1.0, 240.0)
+    noise_std: float = spec("grey levels", 0.0, 100.0)
+    exposure_s: float = spec("s", 0.0, 0.1)
+    near_m: float = spec("m", 0.01, 10.0)
+    far_m: float = spec("m", 1.0, 1000.0)
+
+    def validate(self) -> None:
+        if not (0 <= self.cx_px <= self.width_px and 0 <= self.cy_px <= self.height_px):
+            raise ConfigError(f"principal point ({self.cx_px}, {self.cy_px}) is outside "
+                              f"the {self.width_px}x{self.height_px} image")
+        if self.near_m >= self.far_m:
+            raise ConfigError(f"near_m {self.near_m} must be below far_m {self.far_m}")
+
+
+@dataclasses.dataclass(frozen=True)
+class CamerasConfig:
+    """Both cameras of the landing (config/camera.yaml): the drone's downward camera and
+    the platform's upward camera, with the tag the upward camera sees under the drone."""
+
+    drone: CameraConfig
+    platform: CameraConfig
+    drone_tag_id: int = spec("", 0, 586)
+    drone_tag_size_m: float = spec("m", 0.02, 1.0)
+
+
 SUBSYSTEMS: dict[str, type] = {
     "quadrotor": QuadrotorConfig,
     "platform": PlatformConfig,
     "planner": PlannerConfig,
+    "controller": ControllerConfig,
+    "camera": CamerasConfig,
 }
 
 
@@ -219,6 +276,8 @@ class Config:
     quadrotor: QuadrotorConfig
     platform: PlatformConfig
     planner: PlannerConfig
+    controller: ControllerConfig
+    camera: CamerasConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:

@@ -10,6 +10,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rostest_helpers import LatestMessage, wait_for
 
 from coop_landing.config import load_config, to_dict
+from coop_landing.ros.config_check import flatten
 
 
 class ConfigCheckTest(unittest.TestCase):
@@ -20,12 +21,11 @@ class ConfigCheckTest(unittest.TestCase):
         report = status.msg.status[0]
         self.assertEqual(report.level, DiagnosticStatus.OK, report.message)
         published = {kv.key: kv.value for kv in report.values}
-        expected = load_config().to_dict()
-        for subsystem, values in expected.items():
-            for key, value in values.items():
-                self.assertEqual(published[f"{subsystem}/{key}"], repr(value),
-                                 f"{subsystem}/{key}")
-        self.assertEqual(len(published), sum(len(v) for v in expected.values()))
+        expected = dict(flatten(load_config().to_dict()))
+        self.assertGreater(len(expected), 40)
+        for key, value in expected.items():
+            self.assertEqual(published[key], value, key)
+        self.assertEqual(set(published), set(expected))
         self.assertEqual(to_dict(load_config().platform)["tilt_rate_max_rad_s"],
                          float(published["platform/tilt_rate_max_rad_s"]))
 

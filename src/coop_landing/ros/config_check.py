@@ -15,12 +15,13 @@ from coop_landing.config import ConfigError
 from coop_landing.ros.params import load_config_from_rosparam
 
 
-def _flatten(tree: dict, prefix: str = "") -> list[tuple[str, str]]:
+def flatten(tree: dict, prefix: str = "") -> list[tuple[str, str]]:
+    """Nested config dict -> [("subsystem/key", repr(value))], depth first."""
     items = []
     for key, value in tree.items():
         name = f"{prefix}{key}"
         if isinstance(value, dict):
-            items.extend(_flatten(value, f"{name}/"))
+            items.extend(flatten(value, f"{name}/"))
         else:
             items.append((name, repr(value)))
     return items
@@ -35,7 +36,7 @@ def main() -> None:
         sys.exit(1)
     status = DiagnosticStatus(level=DiagnosticStatus.OK, name=rospy.get_name(),
                               message="configuration loaded")
-    status.values = [KeyValue(key=k, value=v) for k, v in _flatten(config.to_dict())]
+    status.values = [KeyValue(key=k, value=v) for k, v in flatten(config.to_dict())]
     publisher = rospy.Publisher("~status", DiagnosticArray, queue_size=1, latch=True)
     report = DiagnosticArray(status=[status])
     report.header.stamp = rospy.Time.now()

@@ -1,0 +1,1 @@
+"""Controllers: the quadrotor's geometric tracking controller (Eq. 8-10)."""
