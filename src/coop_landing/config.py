@@ -306,3 +306,95 @@ def load_subsystem(name: str, directory: Path | str = CONFIG_DIR):
 def load_config(directory: Path | str = CONFIG_DIR) -> Config:
     """Load every subsystem's YAML from `directory` (default: the package's config/)."""
     return Config(**{name: load_subsystem(name, directory) for name in SUBSYSTEMS})
+
+
+# -- simulation-only subsystems (the field has real hardware in their place) -------------
+
+AIRFRAMES = ("paper", "iris")
+
+
+@dataclasses.dataclass(frozen=True)
+class AirframeConfig:
+    """Simulated airframe: its URDF (mass, inertia, gear) and rotor model."""
+
+    urdf: str = spec("file in urdf/")
+    thrust_to_weight: float = spec("", 1.1, 10.0)
+    arm_length_m: float = spec("m", 0.05, 1.0)
+    motor_time_constant_s: float = spec("s", 0.001, 0.5)
+    yaw_torque_ratio_m: float = spec("m", 0.0, 0.1)
+    rotor_drag_kg_s: tuple[float, ...] = spec("kg/s", 0.0, 10.0, length=3)
+    induced_thrust_1_m: float = spec("1/m", 0.0, 1.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class WorldConfig:
+    """The PyBullet world (config/sim.yaml)."""
+
+    physics_rate_hz: float = spec("Hz", 240.0, 2000.0)
+    airframe: str = spec("paper|iris")
+    paper: AirframeConfig
+    iris: AirframeConfig
+    deck_height_m: float = spec("m", 0.1, 2.0)
+    deck_joint_max_torque_nm: float = spec("N m", 1.0, 5000.0)
+    flat_length_m: float = spec("m", 5.0, 1000.0)
+    flat_half_width_m: float = spec("m", 1.0, 50.0)
+    rough_bump_height_m: float = spec("m", 0.0, 0.5)
+    rough_bump_length_m: float = spec("m", 0.1, 10.0)
+    gust_std_m_s: float = spec("m/s", 0.0, 20.0)
+    gust_time_constant_s: float = spec("s", 0.05, 60.0)
+    landed_dwell_s: float = spec("s", 0.1, 10.0)
+    tip_over_angle_rad: float = spec("rad", 0.2, 1.6)
+
+    def validate(self) -> None:
+        if self.airframe not in AIRFRAMES:
+            raise ConfigError(f"airframe {self.airframe!r} is not one of {', '.join(AIRFRAMES)}")
+
+    @property
+    def selected_airframe(self) -> AirframeConfig:
+        return getattr(self, self.airframe)
+
+
+@dataclasses.dataclass(frozen=True)
+class FlightControllerConfig:
+    """The simulated PX4-like flight controller (config/flight_controller.yaml)."""
+
+    rate_kp_1_s: tuple[float, ...] = spec("1/s", 0.0, 200.0, length=3)
+    rate_ki_1_s2: tuple[float, ...] = spec("1/s^2", 0.0, 500.0, length=3)
+    rate_kd: tuple[float, ...] = spec("", 0.0, 5.0, length=3)
+    rate_integral_max_rad_s2: float = spec("rad/s^2", 0.0, 100.0)
+    offboard_timeout_s: float = spec("s", 0.05, 5.0)
+    hold_before_land_s: float = spec("s", 0.0, 60.0)
+    land_speed_m_s: float = spec("m/s", 0.1, 3.0)
+    hold_kp_1_s2: tuple[float, ...] = spec("1/s^2", 0.0, 50.0, length=3)
+    hold_kv_1_s: tuple[float, ...] = spec("1/s", 0.0, 20.0, length=3)
+    hold_attitude_gain_1_s: float = spec("1/s", 0.5, 50.0)
+    telemetry_rate_hz: float = spec("Hz", 10.0, 1000.0)
+    heartbeat_rate_hz: float = spec("Hz", 0.2, 50.0)
+    system_id: int = spec("", 1, 255)
+    component_id: int = spec("", 1, 255)
+
+
+SIM_SUBSYSTEMS: dict[str, type] = {
+    "sim": WorldConfig,
+    "flight_controller": FlightControllerConfig,
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class SimConfig:
+    """The simulation's own subsystems, loaded beside Config."""
+
+    sim: WorldConfig
+    flight_controller: FlightControllerConfig
+
+    def to_dict(self) -> dict:
+        return {name: to_dict(getattr(self, name)) for name in SIM_SUBSYSTEMS}
+
+
+def load_sim_config(directory: Path | str = CONFIG_DIR) -> SimConfig:
+    """Load config/sim.yaml and config/flight_controller.yaml."""
+    out = {}
+    for name, kind in SIM_SUBSYSTEMS.items():
+        path = Path(directory) / f"{name}.yaml"
+        out[name] = from_dict(kind, read_yaml(path), path.name)
+    return SimConfig(**out)

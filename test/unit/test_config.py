@@ -114,6 +114,6 @@ def test_missing_file_and_bad_yaml(tmp_path: Path):
 def test_every_shipped_value_has_a_unit_comment():
     for path in sorted(CONFIG_DIR.glob("*.yaml")):
         for number, line in enumerate(path.read_text().splitlines(), 1):
-            section = re.fullmatch(r"\s*\w+:\s*", line)   # a nested mapping's key
+            section = re.fullmatch(r"\s*\w+:\s*(#.*)?", line)   # a nested mapping's key
             if line.strip() and not line.lstrip().startswith("#") and not section:
                 assert re.search(r"#\s*\[[^\]]*\]", line), f"{path.name}:{number}: {line}"

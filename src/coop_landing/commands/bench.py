@@ -7,21 +7,31 @@ import platform
 import time
 
 from coop_landing.cli import write_json
-from coop_landing.config import load_config
+from coop_landing.config import load_config, load_sim_config
+
+SECTIONS = ("planner", "world")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="fewer repeats (a smoke run, not for quoting)")
+    parser.add_argument("--only", choices=SECTIONS, help="run one section")
     parser.add_argument("--json", metavar="FILE|-", help="write the figures as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    from coop_landing.bench import planner as planner_bench
-
     config = load_config(args.config_dir)
     started = time.time()
-    results = planner_bench.run(config, quick=args.quick)
+    results = {}
+    if args.only in (None, "planner"):
+        from coop_landing.bench import planner as planner_bench
+
+        results.update(planner_bench.run(config, quick=args.quick))
+    if args.only in (None, "world"):
+        from coop_landing.bench import world as world_bench
+
+        results["world"] = world_bench.run(config, load_sim_config(args.config_dir),
+                                           quick=args.quick)
     results["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor(),
                           "python": platform.python_version(),
                           "date": time.strftime("%Y-%m-%d", time.gmtime(started))}
@@ -32,6 +42,32 @@ def run(args: argparse.Namespace) -> int:
 
 
 def format_table(results: dict) -> str:
+    rows = []
+    if "planner" in results:
+        rows += _planner_rows(results)
+    if "world" in results:
+        rows += _world_rows(results["world"])
+    return "\n".join(rows)
+
+
+def _world_rows(w: dict) -> list[str]:
+    rows = [f"{'physics steps':34s} {w['physics']['steps_per_s']:10.0f} /s  "
+            f"(step rate {w['physics']['physics_rate_hz']:.0f} Hz)"]
+    for key, r in w["cameras"].items():
+        if isinstance(r, dict):
+            rows.append(f"{'camera ' + key:34s} median {r['median_ms']:8.2f} ms  "
+                        f"{r['frames_per_s']:8.1f} frames/s  tag detected in "
+                        f"{100 * r['tag_detected']:.0f} %")
+    rows.append(f"{'render / fast (drone, platform)':34s} "
+                f"{w['cameras']['render_over_fast_drone']:.1f}x, "
+                f"{w['cameras']['render_over_fast_platform']:.1f}x")
+    r = w["whole_world_fast_camera"]
+    rows.append(f"{'whole world, fast cameras at 30 Hz':34s} real-time factor "
+                f"{r['real_time_factor']:.2f} ({r['sim_seconds']:.0f} s simulated)")
+    return rows
+
+
+def _planner_rows(results: dict) -> list[str]:
     rows = []
     p = results["planner"]
     for key in ("stage_one_cold", "stage_one_warm", "replan_warm_stage_one_and_two",
@@ -47,4 +83,4 @@ def format_table(results: dict) -> str:
                 f"(batch {q['batch']})")
     rows.append(f"{'primitives generated + checked':34s} "
                 f"{q['generated_and_checked_per_s']:12.3e} /s  verdicts {q['verdicts']}")
-    return "\n".join(rows)
+    return rows

@@ -1,0 +1,29 @@
+# The PyBullet world that stands in for Gazebo.
+physics_rate_hz: 240.0            # [Hz] fixed physics step rate
+airframe: paper                   # [paper|iris] which airframe below flies
+paper:                            # the paper's 1.86 kg, TWR 2.33, 9.5-inch-prop quadrotor
+  urdf: quadrotor_paper.urdf      # [file in urdf/] mass, inertia and landing gear
+  thrust_to_weight: 2.33          # [-] total max thrust / weight
+  arm_length_m: 0.225             # [m] centre to rotor axis
+  motor_time_constant_s: 0.03     # [s] first-order motor (thrust) lag
+  yaw_torque_ratio_m: 0.016       # [m] rotor drag torque per unit thrust
+  rotor_drag_kg_s: [0.25, 0.25, 0.05]  # [kg/s] linear rotor drag per body axis (x, y, z)
+  induced_thrust_1_m: 0.01        # [1/m] thrust gain with horizontal speed (k_h's cause)
+iris:                             # an Iris-like airframe as in the paper's Gazebo tables
+  urdf: quadrotor_iris.urdf       # [file in urdf/] mass, inertia and landing gear
+  thrust_to_weight: 1.92          # [-] total max thrust / weight (Gazebo Iris motors)
+  arm_length_m: 0.25              # [m] centre to rotor axis
+  motor_time_constant_s: 0.02     # [s] first-order motor (thrust) lag
+  yaw_torque_ratio_m: 0.06        # [m] rotor drag torque per unit thrust
+  rotor_drag_kg_s: [0.2, 0.2, 0.05]    # [kg/s] linear rotor drag per body axis (x, y, z)
+  induced_thrust_1_m: 0.01        # [1/m] thrust gain with horizontal speed
+deck_height_m: 0.61               # [m] deck surface above level ground (urdf/agv.urdf)
+deck_joint_max_torque_nm: 300.0   # [N m] torque the deck servos can apply
+flat_length_m: 60.0               # [m] flat ground ahead of the AGV start; rough beyond
+flat_half_width_m: 2.5            # [m] half width of the flat lane; rough on both sides
+rough_bump_height_m: 0.05         # [m] amplitude of the rough ground's bumps
+rough_bump_length_m: 0.6          # [m] wavelength of the rough ground's bumps
+gust_std_m_s: 0.0                 # [m/s] wind gust standard deviation (0: calm)
+gust_time_constant_s: 1.5         # [s] gust correlation time
+landed_dwell_s: 1.0               # [s] on the deck this long after touchdown = landed
+tip_over_angle_rad: 0.9           # [rad] body-to-deck angle beyond which it has tipped

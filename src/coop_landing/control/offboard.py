@@ -1,0 +1,75 @@
+"""The drone-side control loop over MAVLink: read odometry, run the Eq. 8-10 controller on
+a reference, send body rates + thrust, keep the heartbeat and the offboard handshake going.
+
+Used as it is by the in-process runner and by the controller node; time is the caller's.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coop_landing.control.geometric import ControlOutput, GeometricController
+from coop_landing.link.mavlink import HandshakePhase, MavlinkClient, OffboardHandshake
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Trajectory point in the world frame (ENU): [m], [m/s], [m/s**2], [m/s**3], [rad]."""
+
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    j: np.ndarray
+    yaw: float = 0.0
+
+    @staticmethod
+    def hold(p, yaw: float = 0.0) -> Reference:
+        z = np.zeros(3)
+        return Reference(np.asarray(p, float), z, z, z, yaw)
+
+
+class OffboardLoop:
+    """One `tick(t, reference)` per control period."""
+
+    def __init__(self, client: MavlinkClient, controller: GeometricController,
+                 odometry_timeout_s: float = 0.2) -> None:
+        self.client = client
+        self.controller = controller
+        self.handshake: OffboardHandshake | None = None
+        self.odometry_timeout = odometry_timeout_s
+        self.last_output: ControlOutput | None = None
+        self.stale_odometry = 0
+
+    def start(self, t: float) -> None:
+        """Begin arming / entering OFFBOARD (setpoints stream meanwhile)."""
+        self.handshake = OffboardHandshake(self.client, t)
+
+    @property
+    def in_offboard(self) -> bool:
+        return self.handshake is not None and self.handshake.phase is HandshakePhase.DONE \
+            and self.client.status.offboard
+
+    def tick(self, t: float, reference: Reference, thrust_override_m_s2: float | None = None
+             ) -> ControlOutput | None:
+        """Poll, control, send. Without fresh odometry nothing is sent (PX4's own
+        offboard failsafe then takes over): the controller never sees stale or NaN state.
+        thrust_override_m_s2: send this thrust with zero rates instead (motor cut)."""
+        client = self.client
+        client.heartbeat(t)
+        client.poll(t)
+        odom = client.odometry
+        if odom is None or t - odom.t > self.odometry_timeout:
+            self.stale_odometry += 1
+            return None
+        if thrust_override_m_s2 is not None:
+            client.send_rates_thrust(t, np.zeros(3), thrust_override_m_s2)
+            out = None
+        else:
+            out = self.controller.compute(odom.p, odom.v, odom.R, reference.p, reference.v,
+                                          reference.a, reference.j, reference.yaw)
+            client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2)
+        if self.handshake is not None:
+            self.handshake.tick(t)
+        self.last_output = out
+        return out

@@ -1,0 +1,223 @@
+"""The companion-computer side of MAVLink, as mavros speaks it to PX4.
+
+The same code talks to the simulated flight controller and to a real PX4: `url` is any
+pymavlink connection string ('udpout:127.0.0.1:14540', 'udpin:0.0.0.0:14540',
+'/dev/ttyACM0,921600'). Everything this class hands out is ENU/FLU; NED/FRD exists only
+on the wire, converted through coop_landing.link.frames.
+
+Time is injected: every call that needs it takes `t` [s] from the caller's clock (sim
+time in simulation, ROS time in the field). Nothing here blocks: the arming/offboard
+handshake is a small state machine the caller ticks (`OffboardHandshake`).
+"""
+from __future__ import annotations
+
+import enum
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil  # noqa: E402  (MAVLINK20 must be set first)
+
+from coop_landing.link import frames  # noqa: E402
+
+mav = mavutil.mavlink
+PX4_MAIN_AUTO, PX4_MAIN_OFFBOARD = 4, 6
+PX4_SUB_LOITER, PX4_SUB_LAND = 3, 6
+ATTITUDE_IGNORE = 128      # SET_ATTITUDE_TARGET type_mask: rates + thrust only
+
+
+@dataclass(frozen=True)
+class VehicleOdometry:
+    """The vehicle's state from ODOMETRY, in ENU/FLU: received at t [s] (caller's clock)."""
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    R: np.ndarray
+    omega_body: np.ndarray
+
+
+@dataclass
+class VehicleStatus:
+    armed: bool = False
+    main_mode: int = 0
+    sub_mode: int = 0
+    landed_state: int = mav.MAV_LANDED_STATE_UNDEFINED
+    last_heartbeat_t: float = -math.inf
+    statustext: list = field(default_factory=list)
+
+    @property
+    def offboard(self) -> bool:
+        return self.main_mode == PX4_MAIN_OFFBOARD
+
+    @property
+    def landing(self) -> bool:
+        return self.main_mode == PX4_MAIN_AUTO and self.sub_mode == PX4_SUB_LAND
+
+    @property
+    def holding(self) -> bool:
+        return self.main_mode == PX4_MAIN_AUTO and self.sub_mode == PX4_SUB_LOITER
+
+
+class MavlinkClient:
+    """Telemetry in, setpoints and commands out.
+
+    thrust_max_m_s2: mass-normalised thrust at full throttle (TWR g): SET_ATTITUDE_TARGET's
+    thrust is c / thrust_max (PX4's linear thrust model, hover at 1 / TWR).
+    """
+
+    def __init__(self, url: str, thrust_max_m_s2: float, vehicle_system_id: int = 1,
+                 own_system_id: int = 1, own_component_id: int = 191) -> None:
+        self.conn = mavutil.mavlink_connection(url, source_system=own_system_id,
+                                               source_component=own_component_id,
+                                               dialect="common")
+        self.thrust_max = thrust_max_m_s2
+        self.target_system = vehicle_system_id
+        self.target_component = 1
+        self.odometry: VehicleOdometry | None = None
+        self.status = VehicleStatus()
+        self.acks: dict[int, int] = {}
+        self.foreign_messages = 0
+        self.bad_messages = 0
+        self._next_heartbeat = -math.inf
+
+    # -- in -------------------------------------------------------------------------------
+    def poll(self, t: float) -> int:
+        """Read every pending message; returns how many were used."""
+        used = 0
+        while True:
+            msg = self.conn.recv_match(blocking=False)
+            if msg is None:
+                return used
+            kind = msg.get_type()
+            if kind == "BAD_DATA":
+                self.bad_messages += 1
+                continue
+            if msg.get_srcSystem() != self.target_system:
+                self.foreign_messages += 1
+                continue
+            used += 1
+            if kind == "ODOMETRY":
+                self._odometry(msg, t)
+            elif kind == "HEARTBEAT" and msg.get_srcComponent() == self.target_component:
+                self.status.armed = bool(msg.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED)
+                self.status.main_mode = (msg.custom_mode >> 16) & 0xFF
+                self.status.sub_mode = (msg.custom_mode >> 24) & 0xFF
+                self.status.last_heartbeat_t = t
+            elif kind == "EXTENDED_SYS_STATE":
+                self.status.landed_state = msg.landed_state
+            elif kind == "COMMAND_ACK":
+                self.acks[msg.command] = msg.result
+            elif kind == "STATUSTEXT":
+                self.status.statustext.append((t, msg.text))
+
+    def _odometry(self, msg, t: float) -> None:
+        q = msg.q       # (w, x, y, z): NED <- FRD
+        values = [msg.x, msg.y, msg.z, *q, msg.vx, msg.vy, msg.vz, msg.rollspeed,
+                  msg.pitchspeed, msg.yawspeed]
+        if not all(math.isfinite(v) for v in values):
+            self.bad_messages += 1
+            return
+        R_ned_frd = frames.quat_to_rot([q[1], q[2], q[3], q[0]])
+        R = frames.rot_ned_frd_to_enu_flu(R_ned_frd)
+        v_ned = R_ned_frd @ np.array([msg.vx, msg.vy, msg.vz])    # twist is in FRD
+        self.odometry = VehicleOdometry(
+            t, frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
+            frames.frd_to_flu([msg.rollspeed, msg.pitchspeed, msg.yawspeed]))
+
+    # -- out ------------------------------------------------------------------------------
+    def heartbeat(self, t: float) -> None:
+        """Our own 1 Hz heartbeat (PX4 and mavros expect one from a companion computer)."""
+        if t >= self._next_heartbeat:
+            self._next_heartbeat = t + 1.0
+            self.conn.mav.heartbeat_send(mav.MAV_TYPE_ONBOARD_CONTROLLER,
+                                         mav.MAV_AUTOPILOT_INVALID, 0, 0, mav.MAV_STATE_ACTIVE)
+
+    def send_rates_thrust(self, t: float, omega_flu: np.ndarray, thrust_m_s2: float) -> None:
+        """Body rates [rad/s] FLU and mass-normalised collective thrust [m/s**2]. A
+        non-finite value is never sent: zero rates at the same thrust go instead."""
+        omega = np.asarray(omega_flu, dtype=float)
+        if not (np.all(np.isfinite(omega)) and math.isfinite(thrust_m_s2)):
+            raise ValueError(f"refusing non-finite setpoint rates={omega} "
+                             f"thrust={thrust_m_s2}")
+        w = frames.flu_to_frd(omega)
+        u = min(max(thrust_m_s2 / self.thrust_max, 0.0), 1.0)
+        self.conn.mav.set_attitude_target_send(
+            int(t * 1000) & 0xFFFFFFFF, self.target_system, self.target_component,
+            ATTITUDE_IGNORE, [1.0, 0.0, 0.0, 0.0], float(w[0]), float(w[1]), float(w[2]), u)
+
+    def _command(self, command: int, *params: float) -> None:
+        self.acks.pop(command, None)
+        p = list(params) + [0.0] * (7 - len(params))
+        self.conn.mav.command_long_send(self.target_system, self.target_component, command,
+                                        0, *p)
+
+    def arm(self, arm: bool = True) -> None:
+        self._command(mav.MAV_CMD_COMPONENT_ARM_DISARM, 1.0 if arm else 0.0)
+
+    def set_offboard(self) -> None:
+        self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                      PX4_MAIN_OFFBOARD)
+
+    def set_hold(self) -> None:
+        self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                      PX4_MAIN_AUTO, PX4_SUB_LOITER)
+
+    def land(self) -> None:
+        self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                      PX4_MAIN_AUTO, PX4_SUB_LAND)
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+class HandshakePhase(enum.Enum):
+    STREAM = "stream"
+    ARM = "arm"
+    OFFBOARD = "offboard"
+    DONE = "done"
+    FAILED = "failed"
+
+
+class OffboardHandshake:
+    """Arm and enter OFFBOARD the way PX4 wants it: stream setpoints first, then arm, then
+    switch mode, each confirmed by the vehicle's heartbeat, retried every `retry_s`.
+    The caller keeps sending setpoints and calls `tick(t)` at its own rate."""
+
+    def __init__(self, client: MavlinkClient, t_start: float, stream_s: float = 0.3,
+                 retry_s: float = 0.5, timeout_s: float = 10.0) -> None:
+        self.client = client
+        self.phase = HandshakePhase.STREAM
+        self.reason = ""
+        self._t0 = t_start
+        self._stream_s, self._retry_s, self._timeout = stream_s, retry_s, timeout_s
+        self._last_try = -math.inf
+
+    def tick(self, t: float) -> HandshakePhase:
+        status = self.client.status
+        if self.phase in (HandshakePhase.DONE, HandshakePhase.FAILED):
+            return self.phase
+        if t - self._t0 > self._timeout:
+            self.reason = (f"no {self.phase.value} confirmation within {self._timeout} s "
+                           f"(armed={status.armed}, main_mode={status.main_mode})")
+            self.phase = HandshakePhase.FAILED
+            return self.phase
+        if self.phase is HandshakePhase.STREAM and t - self._t0 >= self._stream_s:
+            self.phase = HandshakePhase.ARM
+        if self.phase is HandshakePhase.ARM:
+            if status.armed:
+                self.phase = HandshakePhase.OFFBOARD
+                self._last_try = -math.inf
+            elif t - self._last_try >= self._retry_s:
+                self.client.arm(True)
+                self._last_try = t
+        if self.phase is HandshakePhase.OFFBOARD:
+            if status.offboard and status.armed:
+                self.phase = HandshakePhase.DONE
+            elif t - self._last_try >= self._retry_s:
+                self.client.set_offboard()
+                self._last_try = t
+        return self.phase

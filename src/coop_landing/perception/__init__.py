@@ -1,0 +1,1 @@
+"""Perception: the AprilTag pattern and (later) detection and pose."""

@@ -1,0 +1,60 @@
+"""Fixtures for the in-process simulation tier: a world, its FC and a MAVLink client."""
+import numpy as np
+import pytest
+
+from coop_landing.config import load_config, load_sim_config
+from coop_landing.control.geometric import GeometricController
+from coop_landing.control.offboard import OffboardLoop
+from coop_landing.link.mavlink import MavlinkClient
+from coop_landing.sim.vehicle import SimulatedVehicle
+from coop_landing.sim.world import World
+
+CONFIG = load_config()
+SIM = load_sim_config()
+
+
+class Flight:
+    """A vehicle flown through the whole MAVLink path at the controller's rate."""
+
+    def __init__(self, start):
+        self.world = World(SIM.sim, CONFIG.platform)
+        self.vehicle = SimulatedVehicle(self.world, SIM.flight_controller)
+        self.vehicle.spawn_hovering(np.asarray(start, float))
+        self.client = MavlinkClient(f"udpout:127.0.0.1:{self.vehicle.fc.port}",
+                                    CONFIG.quadrotor.thrust_to_weight * 9.81)
+        self.loop = OffboardLoop(self.client, GeometricController(CONFIG.controller))
+        self.dt = 1.0 / CONFIG.controller.rate_hz
+
+    def fly(self, duration_s, reference_at, send=True):
+        """Tick the loop for duration_s; reference_at(t) -> Reference. send=False stops
+        the setpoint stream (the vehicle keeps running). Returns the samples
+        (t, true position, reference position)."""
+        samples = []
+        t_start = self.vehicle.t
+        for k in range(int(round(duration_s / self.dt))):
+            t = self.vehicle.t
+            ref = reference_at(t)
+            if send:
+                self.loop.tick(t, ref)
+            else:
+                self.client.poll(t)
+            samples.append((t, self.world.quad_state().p.copy(), ref.p.copy()))
+            self.vehicle.advance_until(t_start + (k + 1) * self.dt)
+        return samples
+
+    def close(self):
+        self.client.close()
+        self.vehicle.close()
+
+
+@pytest.fixture
+def flight_at():
+    made = []
+
+    def make(start):
+        made.append(Flight(start))
+        return made[-1]
+
+    yield make
+    for f in made:
+        f.close()

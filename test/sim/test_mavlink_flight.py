@@ -1,0 +1,68 @@
+"""Flights through the whole field path: controller -> pymavlink -> UDP -> simulated FC
+-> PyBullet, and PX4's offboard-loss failsafe seen from the MAVLink side."""
+import numpy as np
+
+from coop_landing.control.offboard import Reference
+from coop_landing.link.mavlink import HandshakePhase
+from coop_landing.planning.primitives import generate
+from coop_landing.sim.flight_controller import FCMode
+
+START = np.array([-5.0, 0.0, 5.0])
+
+
+def test_hover_10_s_drifts_less_than_5_cm(flight_at):
+    f = flight_at(START)
+    f.loop.start(f.vehicle.t)
+    f.fly(2.0, lambda t: Reference.hold(START))
+    assert f.loop.handshake.phase is HandshakePhase.DONE, f.loop.handshake.reason
+    assert f.client.status.offboard and f.client.status.armed
+    samples = f.fly(10.0, lambda t: Reference.hold(START))
+    drift = max(np.linalg.norm(p - START) for _, p, _ in samples)
+    assert drift < 0.05, f"drift {drift:.4f} m"
+    # What the client sees over MAVLink is the truth, converted back to ENU.
+    np.testing.assert_allclose(f.client.odometry.p, f.world.quad_state().p, atol=0.02)
+
+
+def test_tracks_a_5_m_s2_min_jerk_primitive(flight_at):
+    f = flight_at(START)
+    f.loop.start(f.vehicle.t)
+    f.fly(2.0, lambda t: Reference.hold(START))
+    t0 = f.vehicle.t
+    # Rest to rest, 6 m forward and 2 m down in 2.7 s: peak acceleration 5.0 m/s^2.
+    prim = generate(START, np.zeros(3), np.zeros(3), START + [6.0, 0.0, -2.0], np.zeros(3),
+                    np.zeros(3), 2.7)
+    ts = np.linspace(0, 2.7, 271)
+    peak = np.linalg.norm(prim.acceleration(ts)[0], axis=1).max()
+    assert 4.9 < peak < 5.1
+
+    def ref(t):
+        tau = min(max(t - t0, 0.0), 2.7)
+        return Reference(prim.position(tau)[0, 0], prim.velocity(tau)[0, 0],
+                         prim.acceleration(tau)[0, 0], prim.jerk(tau)[0, 0])
+
+    samples = f.fly(3.5, ref)
+    errors = np.array([np.linalg.norm(p - r) for _, p, r in samples])
+    rms = float(np.sqrt(np.mean(errors**2)))
+    assert rms < 0.10, f"RMS tracking error {rms:.3f} m"
+
+
+def test_offboard_loss_holds_then_lands(flight_at):
+    f = flight_at(START)
+    f.loop.start(f.vehicle.t)
+    f.fly(2.0, lambda t: Reference.hold(START))
+    assert f.client.status.offboard
+    stop = f.vehicle.t
+    # The setpoint stream stops; the client keeps listening.
+    samples = f.fly(1.5, lambda t: Reference.hold(START), send=False)
+    status = f.client.status
+    assert status.holding, f"main {status.main_mode} sub {status.sub_mode}"
+    assert any("offboard lost" in text for _, text in status.statustext)
+    held = [p for t, p, _ in samples if t > stop + 0.6]
+    assert max(np.linalg.norm(p - START) for p in held) < 0.3
+    # After hold_before_land_s the FC lands by itself and disarms on the ground.
+    f.fly(12.0, lambda t: Reference.hold(START), send=False)
+    status = f.client.status
+    assert not status.armed
+    assert status.landed_state == 1       # MAV_LANDED_STATE_ON_GROUND
+    assert f.vehicle.fc.mode is FCMode.IDLE
+    assert f.client.odometry.p[2] < 0.2
