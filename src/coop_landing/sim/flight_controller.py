@@ -11,7 +11,8 @@ disarms.
 
 MAVLink (common dialect, v2) on UDP: HEARTBEAT with PX4's custom_mode encoding,
 COMMAND_LONG (arm/disarm, DO_SET_MODE, NAV_LAND) with COMMAND_ACK, SET_ATTITUDE_TARGET in;
-ATTITUDE_QUATERNION, LOCAL_POSITION_NED, ODOMETRY, EXTENDED_SYS_STATE, STATUSTEXT out.
+ATTITUDE, ATTITUDE_QUATERNION, LOCAL_POSITION_NED, ODOMETRY, EXTENDED_SYS_STATE,
+STATUSTEXT out.
 Messages addressed to another system are ignored and counted. Frames are converted only
 through coop_landing.link.frames.
 """
@@ -345,6 +346,8 @@ class SimFlightController:
         p_ned = frames.enu_to_ned(state.p)
         v_ned = frames.enu_to_ned(state.v)
         v_frd = R_ned_frd.T @ v_ned
+        roll, pitch, yaw = frames.euler_zyx(R_ned_frd)
+        self.conn.mav.attitude_send(boot_ms, roll, pitch, yaw, *w)
         self.conn.mav.attitude_quaternion_send(boot_ms, qw, qx, qy, qz, *w)
         self.conn.mav.local_position_ned_send(boot_ms, *p_ned, *v_ned)
         nan21 = [float("nan")] * 21

@@ -1,0 +1,78 @@
+"""The MAVLink client against a scripted vehicle on UDP loopback: ENU/FLU out of NED/FRD
+on the wire, setpoints converted back, foreign systems and bad values ignored."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil  # noqa: E402
+
+from coop_landing.link.mavlink import MavlinkClient  # noqa: E402
+
+NAN21 = [float("nan")] * 21
+
+
+@pytest.fixture
+def pair():
+    vehicle = mavutil.mavlink_connection("udpin:127.0.0.1:0", source_system=1,
+                                         source_component=1, dialect="common")
+    port = vehicle.port.getsockname()[1]
+    client = MavlinkClient(f"udpout:127.0.0.1:{port}", thrust_max_m_s2=2.33 * 9.81)
+    client.heartbeat(0.0)                      # lets the vehicle learn our address
+    assert vehicle.recv_match(type="HEARTBEAT", blocking=True, timeout=2.0) is not None
+    client_port = client.conn.port.getsockname()[1]
+    foreign = mavutil.mavlink_connection(f"udpout:127.0.0.1:{client_port}", source_system=7,
+                                         source_component=1, dialect="common")
+    yield vehicle, client, foreign
+    client.close()
+    vehicle.close()
+    foreign.close()
+
+
+def receive(client, t=1.0):
+    for _ in range(200):
+        if client.poll(t):
+            return
+    raise AssertionError("nothing received")
+
+
+def test_odometry_arrives_in_enu_flu(pair):
+    vehicle, client, _ = pair
+    # Level, nose north (NED yaw 0), 1 m north, 2 m east, 3 m up; moving forward at 4 m/s
+    # (FRD twist), rolling right at 0.1 rad/s.
+    vehicle.mav.odometry_send(1000, 1, 12, 1.0, 2.0, -3.0, [1.0, 0, 0, 0], 4.0, 0.0, 0.0,
+                              0.1, 0.0, 0.0, NAN21, NAN21)
+    receive(client)
+    od = client.odometry
+    np.testing.assert_allclose(od.p, [2.0, 1.0, 3.0], atol=1e-6)
+    np.testing.assert_allclose(od.v, [0.0, 4.0, 0.0], atol=1e-6)     # northwards in ENU
+    np.testing.assert_allclose(od.R[:, 0], [0.0, 1.0, 0.0], atol=1e-6)  # nose north
+    np.testing.assert_allclose(od.omega_body, [0.1, 0.0, 0.0], atol=1e-6)
+
+
+def test_setpoint_goes_out_in_frd_with_normalised_thrust(pair):
+    vehicle, client, _ = pair
+    client.send_rates_thrust(0.5, np.array([0.1, 0.2, 0.3]), 9.81)
+    msg = vehicle.recv_match(type="SET_ATTITUDE_TARGET", blocking=True, timeout=2.0)
+    assert (msg.body_roll_rate, msg.body_pitch_rate, msg.body_yaw_rate) == pytest.approx(
+        (0.1, -0.2, -0.3))
+    assert msg.thrust == pytest.approx(1 / 2.33, rel=1e-6)     # hover at 1 / TWR
+    assert msg.type_mask == 128
+    with pytest.raises(ValueError):
+        client.send_rates_thrust(0.5, np.array([math.nan, 0, 0]), 9.81)
+
+
+def test_foreign_system_and_non_finite_odometry_are_ignored(pair):
+    vehicle, client, foreign = pair
+    foreign.mav.odometry_send(1000, 1, 12, 9.0, 9.0, -9.0, [1.0, 0, 0, 0], 0, 0, 0, 0, 0, 0,
+                              NAN21, NAN21)
+    vehicle.mav.odometry_send(1000, 1, 12, math.nan, 0.0, 0.0, [1.0, 0, 0, 0], 0, 0, 0, 0, 0,
+                              0, NAN21, NAN21)
+    for _ in range(100):
+        client.poll(1.0)
+        if client.foreign_messages and client.bad_messages:
+            break
+    assert client.odometry is None
+    assert client.foreign_messages == 1 and client.bad_messages == 1
