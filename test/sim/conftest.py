@@ -1,4 +1,6 @@
 """Fixtures for the in-process simulation tier: a world, its FC and a MAVLink client."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -16,12 +18,14 @@ SIM = load_sim_config()
 class Flight:
     """A vehicle flown through the whole MAVLink path at the controller's rate."""
 
-    def __init__(self, start):
-        self.world = World(SIM.sim, CONFIG.platform)
+    def __init__(self, start, airframe="paper"):
+        world_cfg = dataclasses.replace(SIM.sim, airframe=airframe)
+        self.world = World(world_cfg, CONFIG.platform)
         self.vehicle = SimulatedVehicle(self.world, SIM.flight_controller)
         self.vehicle.spawn_hovering(np.asarray(start, float))
-        self.client = MavlinkClient(f"udpout:127.0.0.1:{self.vehicle.fc.port}",
-                                    CONFIG.quadrotor.thrust_to_weight * 9.81)
+        # The companion knows the airframe's thrust-to-weight (quadrotor.yaml in the field).
+        twr = world_cfg.selected_airframe.thrust_to_weight
+        self.client = MavlinkClient(f"udpout:127.0.0.1:{self.vehicle.fc.port}", twr * 9.81)
         self.loop = OffboardLoop(self.client, GeometricController(CONFIG.controller))
         self.dt = 1.0 / CONFIG.controller.rate_hz
 
@@ -51,8 +55,8 @@ class Flight:
 def flight_at():
     made = []
 
-    def make(start):
-        made.append(Flight(start))
+    def make(start, airframe="paper"):
+        made.append(Flight(start, airframe))
         return made[-1]
 
     yield make

@@ -1,6 +1,7 @@
 """Flights through the whole field path: controller -> pymavlink -> UDP -> simulated FC
 -> PyBullet, and PX4's offboard-loss failsafe seen from the MAVLink side."""
 import numpy as np
+import pytest
 
 from coop_landing.control.offboard import Reference
 from coop_landing.link.mavlink import HandshakePhase
@@ -10,8 +11,9 @@ from coop_landing.sim.flight_controller import FCMode
 START = np.array([-5.0, 0.0, 5.0])
 
 
-def test_hover_10_s_drifts_less_than_5_cm(flight_at):
-    f = flight_at(START)
+@pytest.mark.parametrize("airframe", ["paper", "iris"])
+def test_hover_10_s_drifts_less_than_5_cm(flight_at, airframe):
+    f = flight_at(START, airframe)
     f.loop.start(f.vehicle.t)
     f.fly(2.0, lambda t: Reference.hold(START))
     assert f.loop.handshake.phase is HandshakePhase.DONE, f.loop.handshake.reason
