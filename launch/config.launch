@@ -8,5 +8,7 @@
     <rosparam command="load" file="$(arg config_dir)/planner.yaml" ns="planner"/>
     <rosparam command="load" file="$(arg config_dir)/controller.yaml" ns="controller"/>
     <rosparam command="load" file="$(arg config_dir)/camera.yaml" ns="camera"/>
+    <rosparam command="load" file="$(arg config_dir)/estimator.yaml" ns="estimator"/>
+    <rosparam command="load" file="$(arg config_dir)/radio.yaml" ns="radio"/>
   </group>
 </launch>

@@ -260,12 +260,51 @@ class CamerasConfig:
     drone_tag_size_m: float = spec("m", 0.02, 1.0)
 
 
+GATE_PROBABILITIES = (0.95, 0.99, 0.999, 0.9999)
+
+
+@dataclasses.dataclass(frozen=True)
+class EstimatorConfig:
+    """The bidirectional EKF, Eq. 11-12 (config/estimator.yaml)."""
+
+    sigma_px: float = spec("px", 0.01, 50.0)
+    k_z: float = spec("", 0.0, 1.0)
+    k_blur_m2: float = spec("m^2", 0.0, 10.0)
+    k_vib_m2_per_m_s2: float = spec("m^2/(m/s^2)", 0.0, 10.0)
+    q_drone_velocity_m2_s: float = spec("m^2/s", 1.0e-8, 10.0)
+    q_platform_accel_m2_s3: float = spec("m^2/s^3", 1.0e-8, 100.0)
+    gate_probability: float = spec("", 0.9, 0.99999)
+    history_s: float = spec("s", 0.05, 10.0)
+
+    def validate(self) -> None:
+        if self.gate_probability not in GATE_PROBABILITIES:
+            raise ConfigError(f"gate_probability {self.gate_probability} is not one of "
+                              f"{', '.join(map(str, GATE_PROBABILITIES))}")
+
+
+@dataclasses.dataclass(frozen=True)
+class RadioConfig:
+    """The drone<->platform radio (config/radio.yaml): the field's serial modem and the
+    emulator that replaces it in simulation."""
+
+    serial_port: str = spec("device path")
+    baudrate: int = spec("baud", 1200, 3000000)
+    latency_s: float = spec("s", 0.0, 5.0)
+    jitter_s: float = spec("s", 0.0, 1.0)
+    loss: float = spec("", 0.0, 1.0)
+    bandwidth_bps: float = spec("bit/s", 100.0, 1.0e7)
+    platform_state_rate_hz: float = spec("Hz", 0.5, 100.0)
+    link_timeout_s: float = spec("s", 0.1, 10.0)
+
+
 SUBSYSTEMS: dict[str, type] = {
     "quadrotor": QuadrotorConfig,
     "platform": PlatformConfig,
     "planner": PlannerConfig,
     "controller": ControllerConfig,
     "camera": CamerasConfig,
+    "estimator": EstimatorConfig,
+    "radio": RadioConfig,
 }
 
 
@@ -278,6 +317,8 @@ class Config:
     planner: PlannerConfig
     controller: ControllerConfig
     camera: CamerasConfig
+    estimator: EstimatorConfig
+    radio: RadioConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:

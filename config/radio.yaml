@@ -1,0 +1,9 @@
+# Drone<->platform radio (LoRa-class serial modem); the emulator uses the same figures.
+serial_port: /dev/ttyUSB0           # [device path] the modem's serial port (field)
+baudrate: 57600                     # [baud] serial port speed to the modem
+latency_s: 0.05                     # [s] one-way latency (emulator)
+jitter_s: 0.01                      # [s] latency standard deviation (emulator)
+loss: 0.02                          # [-] frame loss probability (emulator)
+bandwidth_bps: 19200.0              # [bit/s] air data rate (emulator)
+platform_state_rate_hz: 20.0        # [Hz] platform state frames per second
+link_timeout_s: 1.0                 # [s] no frame for this long: link lost

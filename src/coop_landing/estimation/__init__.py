@@ -1,0 +1,1 @@
+"""State estimation: the bidirectional EKF of the drone and platform positions."""

@@ -1,0 +1,130 @@
+"""The radio frame codec (fuzzed) and the link emulator's statistics."""
+import numpy as np
+import pytest
+
+from coop_landing.link.radio import (
+    FrameDecoder,
+    MessageType,
+    Sender,
+    crc16,
+    crc16_ccitt,
+    encode,
+)
+from coop_landing.link.radio_transport import EmulatedLink, LinkModel
+
+STATE = {"p": [1.0, 2.0, 0.6], "v": [1.0, 0.0, 0.0], "heading": 0.1, "deck_pitch": -0.3,
+         "deck_roll": 0.0, "deck_pitch_rate": 0.2, "deck_roll_rate": 0.0, "accel_norm": 0.5}
+OBS = {"source": 1, "p_rel": [-3.0, 0.1, -2.5], "covariance": [0.01, 0, 0, 0.01, 0, 0.04]}
+
+
+def test_crc_check_value_and_table():
+    assert crc16_ccitt(b"123456789") == 0x29B1
+    data = bytes(range(200))
+    assert crc16(data) == crc16_ccitt(data)
+
+
+def test_round_trip_in_any_chunking():
+    sender = Sender()
+    frames = [sender.frame(MessageType.PLATFORM_STATE, 0.1 * k, STATE) for k in range(5)]
+    frames.append(sender.frame(MessageType.RELATIVE_OBSERVATION, 0.55, OBS))
+    stream = b"junk" + b"".join(frames)
+    decoder = FrameDecoder()
+    out = []
+    for i in range(0, len(stream), 7):     # 7-byte chunks, as a UART delivers them
+        out += decoder.feed(stream[i:i + 7])
+    assert [m.kind for m in out] == [MessageType.PLATFORM_STATE] * 5 + [
+        MessageType.RELATIVE_OBSERVATION]
+    np.testing.assert_allclose(out[0].fields["p"], STATE["p"], rtol=1e-6)
+    assert out[0].fields["deck_pitch"] == pytest.approx(-0.3, rel=1e-6)
+    assert out[-1].stamp_s == pytest.approx(0.55)
+    assert decoder.counts["accepted"] == 6 and decoder.counts["skipped_bytes"] == 4
+
+
+def test_replayed_and_out_of_order_frames_are_dropped():
+    a = encode(MessageType.PLAN_SUMMARY, 10, 1.0, {"plan_sequence": 3, "phi_opt": -0.3,
+               "t_f": 2.7, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3]})
+    b = encode(MessageType.PLAN_SUMMARY, 11, 1.1, {"plan_sequence": 4, "phi_opt": -0.3,
+               "t_f": 2.6, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3]})
+    decoder = FrameDecoder()
+    assert len(decoder.feed(b)) == 1
+    assert decoder.feed(a) == [] and decoder.counts["out_of_order"] == 1
+    assert decoder.feed(b) == [] and decoder.counts["replayed"] == 1
+    # Wrap-around: 65535 -> 0 is newer.
+    c = encode(MessageType.DECK_COMMAND, 65535, 2.0, {"mode": 2, "pitch_target": -0.3,
+               "roll_target": 0.0, "needed_by": 4.0, "plan_sequence": 4})
+    d = encode(MessageType.DECK_COMMAND, 0, 2.1, {"mode": 2, "pitch_target": -0.3,
+               "roll_target": 0.0, "needed_by": 4.0, "plan_sequence": 4})
+    assert len(decoder.feed(c + d)) == 2
+
+
+def test_encoder_refuses_bad_values_with_the_field_named():
+    with pytest.raises(ValueError, match="deck_pitch"):
+        encode(MessageType.PLATFORM_STATE, 0, 0.0, {**STATE, "deck_pitch": float("nan")})
+    with pytest.raises(ValueError, match="'p' has 2 values"):
+        encode(MessageType.PLATFORM_STATE, 0, 0.0, {**STATE, "p": [1.0, 2.0]})
+
+
+def test_fuzz_100k_random_and_mutated_frames():
+    rng = np.random.default_rng(11)
+    sender = Sender()
+    decoder = FrameDecoder()
+    good = [sender.frame(MessageType.PLATFORM_STATE, 0.01 * k, STATE) for k in range(50)]
+    good_set = set(good)
+    accepted_bad_crc = corrupted_but_valid = 0
+    for k in range(100_000):
+        r = rng.random()
+        if r < 0.3:
+            data = rng.integers(0, 256, rng.integers(1, 80)).astype(np.uint8).tobytes()
+        else:
+            frame = bytearray(good[k % len(good)])
+            for _ in range(rng.integers(1, 4)):
+                i = int(rng.integers(0, len(frame)))
+                frame[i] = int(rng.integers(0, 256))
+            if r > 0.9:
+                frame = frame[: int(rng.integers(1, len(frame)))]   # truncated
+            data = bytes(frame)
+        for message in decoder.feed(data):
+            # Anything accepted is a frame whose CRC matches its bytes...
+            raw = message.raw
+            if crc16(raw[2:-2]) != int.from_bytes(raw[-2:], "little"):
+                accepted_bad_crc += 1
+            if raw not in good_set:
+                corrupted_but_valid += 1
+            assert np.all([np.all(np.isfinite(v)) for v in message.fields.values()])
+    assert accepted_bad_crc == 0
+    # ...and a corruption passes only when it happens to produce a valid CRC (CRC-16:
+    # about 1 in 65 536 of the ~70 000 mutated frames).
+    assert corrupted_but_valid <= 5
+    assert decoder.counts["bad_crc"] > 30_000
+    # A clean frame after all that still gets through.
+    fresh = Sender()
+    decoder2 = FrameDecoder()
+    assert decoder2.feed(fresh.frame(MessageType.PLATFORM_STATE, 1.0, STATE))
+
+
+def test_emulator_latency_jitter_and_loss_match_their_settings():
+    model = LinkModel(latency_s=0.2, jitter_s=0.02, loss=0.1, bandwidth_bps=19200.0)
+    link = EmulatedLink(model, seed=3)
+    sender = Sender()
+    t, received = 0.0, 0
+    decoder = FrameDecoder()
+    size = len(sender.frame(MessageType.PLATFORM_STATE, 0.0, STATE))
+    for k in range(5000):
+        t = 0.05 * k                                     # 20 Hz: the air is 51 % busy
+        link.send(sender.frame(MessageType.PLATFORM_STATE, t, STATE), t)
+        received += len(decoder.feed(link.receive(t)))
+    received += len(decoder.feed(link.receive(t + 10.0)))
+    loss = link.lost / link.sent
+    assert abs(loss - 0.1) < 0.015
+    delays = np.array(link.delays)
+    airtime = size * 8 / 19200.0
+    # |N(0, sigma)| has mean sigma sqrt(2/pi).
+    expected = 0.2 + airtime + 0.02 * np.sqrt(2 / np.pi)
+    assert abs(delays.mean() - expected) < 0.003
+    assert delays.min() >= 0.2 + airtime - 1e-9
+    assert received == link.sent - link.lost
+    # Bandwidth: frames sent faster than the air can carry queue up.
+    slow = EmulatedLink(LinkModel(0.0, 0.0, 0.0, bandwidth_bps=800.0))
+    for _ in range(10):
+        slow.send(b"x" * 50, 0.0)                        # 0.5 s of air time each
+    assert slow.delays[-1] == pytest.approx(5.0)
