@@ -10,5 +10,7 @@
     <rosparam command="load" file="$(arg config_dir)/camera.yaml" ns="camera"/>
     <rosparam command="load" file="$(arg config_dir)/estimator.yaml" ns="estimator"/>
     <rosparam command="load" file="$(arg config_dir)/radio.yaml" ns="radio"/>
+    <rosparam command="load" file="$(arg config_dir)/perception.yaml" ns="perception"/>
+    <rosparam command="load" file="$(arg config_dir)/deck_control.yaml" ns="deck_control"/>
   </group>
 </launch>

@@ -260,6 +260,39 @@ class CamerasConfig:
     drone_tag_size_m: float = spec("m", 0.02, 1.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class PerceptionConfig:
+    """AprilTag detection and pose (config/perception.yaml)."""
+
+    threads: int = spec("", 1, 16)
+    max_hamming: int = spec("bits", 0, 3)
+    decimate: float = spec("", 1.0, 8.0)
+    blur_px: float = spec("px", 0.0, 5.0)
+    refine_edges: bool = spec("")
+    accept_hamming: int = spec("bits", 0, 3)
+    min_decision_margin: float = spec("", 0.0, 255.0)
+    max_reprojection_px: float = spec("px", 0.1, 50.0)
+    min_range_m: float = spec("m", 0.05, 10.0)
+    max_range_m: float = spec("m", 1.0, 200.0)
+    max_view_angle_rad: float = spec("rad", 0.1, 1.55)
+
+    def validate(self) -> None:
+        if self.accept_hamming > self.max_hamming:
+            raise ConfigError(f"accept_hamming {self.accept_hamming} exceeds max_hamming "
+                              f"{self.max_hamming}: such detections never happen")
+
+
+@dataclasses.dataclass(frozen=True)
+class DeckControlConfig:
+    """The platform's tilt control, Eq. 17-24 and phi_opt tracking
+    (config/deck_control.yaml)."""
+
+    servo_gain_1_s: float = spec("1/s", 0.0, 50.0)
+    servo_damping: float = spec("", 0.0, 10.0)
+    track_margin_s: float = spec("s", 0.0, 5.0)
+    level_on_link_loss: bool = spec("")
+
+
 GATE_PROBABILITIES = (0.95, 0.99, 0.999, 0.9999)
 
 
@@ -305,6 +338,8 @@ SUBSYSTEMS: dict[str, type] = {
     "camera": CamerasConfig,
     "estimator": EstimatorConfig,
     "radio": RadioConfig,
+    "perception": PerceptionConfig,
+    "deck_control": DeckControlConfig,
 }
 
 
@@ -319,6 +354,8 @@ class Config:
     camera: CamerasConfig
     estimator: EstimatorConfig
     radio: RadioConfig
+    perception: PerceptionConfig
+    deck_control: DeckControlConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:

@@ -9,7 +9,7 @@ import time
 from coop_landing.cli import write_json
 from coop_landing.config import load_config, load_sim_config
 
-SECTIONS = ("planner", "world")
+SECTIONS = ("planner", "world", "perception", "estimator")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,6 +32,18 @@ def run(args: argparse.Namespace) -> int:
 
         results["world"] = world_bench.run(config, load_sim_config(args.config_dir),
                                            quick=args.quick)
+    if args.only in (None, "perception"):
+        from coop_landing.bench import perception as perception_bench
+
+        results["perception"] = perception_bench.run(config, load_sim_config(args.config_dir),
+                                                     quick=args.quick)
+    if args.only in (None, "estimator"):
+        from coop_landing.bench import estimator as estimator_bench
+
+        runs = 5 if args.quick else 20
+        results["estimator"] = {f"latency_{lat:.2f}_s": estimator_bench.evaluate(config, lat,
+                                                                                 runs)
+                                for lat in (0.05, 0.2)}
     results["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor(),
                           "python": platform.python_version(),
                           "date": time.strftime("%Y-%m-%d", time.gmtime(started))}
@@ -47,7 +59,37 @@ def format_table(results: dict) -> str:
         rows += _planner_rows(results)
     if "world" in results:
         rows += _world_rows(results["world"])
+    if "perception" in results:
+        rows += _perception_rows(results["perception"])
+    if "estimator" in results:
+        rows += _estimator_rows(results["estimator"])
     return "\n".join(rows)
+
+
+def _perception_rows(p: dict) -> list[str]:
+    rows = ["tag pose (drone camera, deck tag, 1-6 m): mode angle detected max-err median-err"
+            " detect-ms"]
+    for mode, table in p.items():
+        for angle, r in table.items():
+            err = (f"{r['max_position_error_pct_of_range']:.2f} %"
+                   if r["max_position_error_pct_of_range"] is not None else "-")
+            med = (f"{r['median_position_error_pct_of_range']:.2f} %"
+                   if r["median_position_error_pct_of_range"] is not None else "-")
+            rows.append(f"  {mode:6s} {angle:>3s} deg  {100 * r['detection_rate']:5.0f} %  "
+                        f"{err:>8s}  {med:>8s}  {r['median_detect_ms']:6.2f}")
+    return rows
+
+
+def _estimator_rows(e: dict) -> list[str]:
+    rows = []
+    for key, r in e.items():
+        for label in ("timestamp_aware", "arrival_time"):
+            x = r[label]
+            rows.append(f"EKF {key} {label:16s} RMSE {100 * x['relative_rmse_m']:6.2f} cm  "
+                        f"mean NEES {x['mean_nees']:8.2f} (95 % band {x['nees_band_95'][0]:.2f}"
+                        f"-{x['nees_band_95'][1]:.2f}), steps in band "
+                        f"{100 * x['fraction_of_steps_in_band']:.0f} %")
+    return rows
 
 
 def _world_rows(w: dict) -> list[str]:

@@ -1,0 +1,12 @@
+# AprilTag (tag36h11) detection with Debian's python3-apriltag, and the pose from corners.
+threads: 1                    # [-] detector threads (2 cores: one per camera)
+max_hamming: 1                # [bits] bit errors the detector may correct
+decimate: 2.0                 # [-] quad detection on a half-size image (5x faster on noisy frames)
+blur_px: 0.0                  # [px] Gaussian blur sigma before quad detection (0.8 for noisy images)
+refine_edges: true            # [bool] snap quad edges to gradients
+accept_hamming: 0             # [bits] detections with more corrected bits are rejected
+min_decision_margin: 25.0     # [-] detections with a weaker decoding margin are rejected
+max_reprojection_px: 3.0      # [px] corner reprojection error above this: implausible pose
+min_range_m: 0.15             # [m] closer than this: implausible
+max_range_m: 40.0             # [m] farther than this: implausible
+max_view_angle_rad: 1.50      # [rad] tag normal to line of sight beyond this (86 deg): implausible

@@ -1,0 +1,147 @@
+"""The platform's active tilt control: Eq. 17-24's visual servo, then phi_opt tracking.
+
+Visual servo. The image measurement z is the four corners of the deck tag in the drone
+camera (8 values). With X_c a corner in the camera frame, X_p the same corner in the deck
+frame, R_c = R_world_cam, R_p = R_world_deck and the projection pi (Eq. 17-18):
+
+    X_c   = R_c^T (R_p X_p + p_p - p_b)                                          (Eq. 19)
+    dz/dt = d pi/d X_c [ R_c^T (dp_p - dp_b) + [X_c]x omega_c - R_c^T R_p [X_p]x omega_p ]
+          = J_trans (dp_p - dp_b) + J_omega omega_c + J_p omega_p                (Eq. 20-23)
+
+with omega_c the camera's angular velocity in its own frame and omega_p the deck's in its
+own frame. (The paper writes the camera term with the opposite sign; that is a matter of
+how omega_b is defined, the law cancels it either way.) The law of Eq. 24,
+
+    omega_p = J_p^+ ( -K_p e - J_trans (dp_p - dp_b) - J_omega omega_c ),   e = z - z_d,
+
+is solved for the deck's two joints (roll about its x, pitch about its y) with a damped
+pseudo-inverse and saturated at the deck's rate limit. z_d is the tag as it would appear
+facing the camera (its normal along the line of sight) with the same centre and in-plane
+orientation: driving e to zero turns the tag towards the drone's camera, which is what
+keeps it detectable at the large viewing angles of an aggressive approach.
+
+Tracking. Before touchdown the deck must sit at phi_opt: given the actuation delay and the
+rate limit, `time_to_reach` says how long that takes, and the controller switches from the
+servo to tracking when the touchdown is that close (plus a margin).
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from coop_landing.config import DeckControlConfig, PlatformConfig
+
+
+class DeckMode(enum.IntEnum):
+    """As in msg/DeckCommand.msg."""
+
+    LEVEL = 0
+    SERVO = 1
+    TRACK = 2
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def projection_jacobian(X_c: np.ndarray, fx: float, fy: float) -> np.ndarray:
+    """d pi / d X_c for one point in the camera frame (2 x 3)."""
+    X, Y, Z = X_c
+    return np.array([[fx / Z, 0.0, -fx * X / Z**2], [0.0, fy / Z, -fy * Y / Z**2]])
+
+
+def project(K: np.ndarray, X_c: np.ndarray) -> np.ndarray:
+    uv = K @ X_c
+    return uv[:2] / uv[2]
+
+
+@dataclass(frozen=True)
+class ServoGeometry:
+    """Everything Eq. 19-24 needs at one instant (world frame ENU unless said)."""
+
+    K: np.ndarray                 # camera matrix
+    R_world_cam: np.ndarray
+    p_world_cam: np.ndarray       # [m]
+    omega_cam: np.ndarray         # camera angular velocity, camera frame [rad/s]
+    v_drone: np.ndarray           # dp_b [m/s]
+    R_world_deck: np.ndarray
+    p_world_deck: np.ndarray      # deck frame origin (the joint pivot) [m]
+    v_deck: np.ndarray            # dp_p [m/s]
+    corners_deck: np.ndarray      # (4, 3) tag corners X_p in the deck frame [m]
+
+
+@dataclass(frozen=True)
+class ServoOutput:
+    rates: np.ndarray             # (roll rate, pitch rate) [rad/s], saturated
+    error_px: np.ndarray          # e = z - z_d, (8,)
+    saturated: bool
+
+
+def desired_corners(g: ServoGeometry) -> np.ndarray:
+    """z_d: the tag turned to face the camera about its centre, (4, 2) pixels."""
+    corners_w = g.p_world_deck + g.corners_deck @ g.R_world_deck.T
+    centre = corners_w.mean(axis=0)
+    sight = g.p_world_cam - centre
+    n_d = sight / np.linalg.norm(sight)
+    x_tag = g.R_world_deck[:, 0]
+    x_d = x_tag - (x_tag @ n_d) * n_d
+    x_d /= np.linalg.norm(x_d)
+    R_d = np.column_stack([x_d, np.cross(n_d, x_d), n_d])
+    local = (corners_w - centre) @ g.R_world_deck      # corners in the deck axes
+    faced = centre + local @ R_d.T
+    cam = (faced - g.p_world_cam) @ g.R_world_cam
+    return np.array([project(g.K, c) for c in cam])
+
+
+class DeckTiltController:
+    """The servo law and the switch to phi_opt tracking."""
+
+    def __init__(self, cfg: DeckControlConfig, platform: PlatformConfig) -> None:
+        self.cfg = cfg
+        self.platform = platform
+
+    def servo(self, g: ServoGeometry, corners_px: np.ndarray | None = None) -> ServoOutput:
+        """Eq. 24. corners_px: the measured corners (4, 2) in the order of corners_deck;
+        without a measurement they are predicted from the geometry."""
+        fx, fy = g.K[0, 0], g.K[1, 1]
+        corners_w = g.p_world_deck + g.corners_deck @ g.R_world_deck.T
+        X_c = (corners_w - g.p_world_cam) @ g.R_world_cam       # rows: R_c^T (.)
+        if np.any(X_c[:, 2] <= 1e-3):
+            return ServoOutput(np.zeros(2), np.zeros(8), False)  # tag behind the camera
+        z = (np.array([project(g.K, x) for x in X_c]) if corners_px is None
+             else np.asarray(corners_px, float))
+        e = (z - desired_corners(g)).ravel()
+        J_trans, J_omega, J_p = [], [], []
+        for x_c, x_p in zip(X_c, g.corners_deck, strict=True):
+            d_pi = projection_jacobian(x_c, fx, fy)
+            J_trans.append(d_pi @ g.R_world_cam.T)
+            J_omega.append(d_pi @ skew(x_c))
+            J_p.append(-d_pi @ g.R_world_cam.T @ g.R_world_deck @ skew(x_p))
+        J_trans, J_omega, J_p = np.vstack(J_trans), np.vstack(J_omega), np.vstack(J_p)
+        J = J_p[:, :2]                                          # roll (x), pitch (y)
+        rhs = (-self.cfg.servo_gain_1_s * e - J_trans @ (g.v_deck - g.v_drone)
+               - J_omega @ g.omega_cam)
+        lam = self.cfg.servo_damping * float(np.linalg.norm(J)) / math.sqrt(J.shape[1])
+        rates = np.linalg.solve(J.T @ J + lam**2 * np.eye(2), J.T @ rhs)
+        limit = self.platform.tilt_rate_max_rad_s
+        saturated = bool(np.max(np.abs(rates)) > limit)
+        if saturated:
+            rates = rates * (limit / np.max(np.abs(rates)))
+        return ServoOutput(rates, e, saturated)
+
+    def time_to_reach(self, pitch_now: float, pitch_target: float) -> float:
+        """[s] delay plus the rate-limited travel: Eq. 2i's bound for this deck."""
+        return (self.platform.actuation_delay_s
+                + abs(pitch_target - pitch_now) / self.platform.tilt_rate_max_rad_s)
+
+    def mode_for(self, t: float, touchdown_time: float | None, pitch_now: float,
+                 phi_opt: float | None) -> DeckMode:
+        """SERVO while there is time, TRACK once the deck must start moving to phi_opt,
+        LEVEL without a plan."""
+        if touchdown_time is None or phi_opt is None:
+            return DeckMode.LEVEL
+        needed = self.time_to_reach(pitch_now, phi_opt) + self.cfg.track_margin_s
+        return DeckMode.TRACK if touchdown_time - t <= needed else DeckMode.SERVO
