@@ -30,7 +30,10 @@ class _Parser(argparse.ArgumentParser):
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("coop_landing.commands.plan",
              "two-stage cooperative plan for one scenario (Eq. 2 + min-jerk primitives)"),
-    "bench": ("coop_landing.commands.bench", "benchmarks: planner solve times, primitives/s"),
+    "simulate": ("coop_landing.commands.simulate",
+                 "one landing in the PyBullet world (in process)"),
+    "bench": ("coop_landing.commands.bench",
+              "benchmarks: planner, world, perception, estimator"),
     "check-config": ("coop_landing.commands.check_config",
                      "validate a configuration folder (config/*.yaml)"),
 }

@@ -75,3 +75,14 @@ def test_plan_unreachable_platform_says_so():
     result = run("plan", "--platform-speed", "8.0", "--start", "-5,0,5")
     assert result.returncode == 3
     assert "no cooperative plan" in result.stdout
+
+
+def test_simulate_bad_arguments_exit_2_with_one_line():
+    for args in (["simulate", "--platform-speed", "1.0", "--start", "-5,0,0.1"],
+                 ["simulate", "--platform-speed", "-1", "--start", "-5,0,5"],
+                 ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--method", "x"],
+                 ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--camera",
+                  "render"]):
+        result = run(*args)
+        assert result.returncode == 2, (args, result.stderr)
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr

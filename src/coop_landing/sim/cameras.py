@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-import pybullet as p
 
 from coop_landing.config import CameraConfig, CamerasConfig
 from coop_landing.perception.tag_family import CELLS_BLACK_SQUARE, CELLS_WITH_BORDER, tag_texture
+from coop_landing.sim.bullet import p
 from coop_landing.sim.world import World
 
 # Drone camera: under the body, looking down, image top towards the nose.

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pybullet as p
 
 from coop_landing.config import PlatformConfig, WorldConfig
 from coop_landing.link.frames import quat_to_rot, rot_to_quat, rot_zyx
 from coop_landing.perception.tag_family import tag_texture
+from coop_landing.sim.bullet import p
 from coop_landing.sim.deck_actuator import DeckActuator
 from coop_landing.sim.quad_model import QuadModel
 from coop_landing.sim.terrain import Terrain
@@ -305,9 +305,11 @@ class World:
         pitch_sp, roll_sp = self.deck.step(self.t + dt, dt)
         for j, sp, rate in zip(self.deck_joints, (pitch_sp, roll_sp), self.deck.rate,
                                strict=True):
+            # maxVelocity holds the joint itself to the rate limit, not just its setpoint.
             p.setJointMotorControl2(self.agv, j, p.POSITION_CONTROL, targetPosition=sp,
                                     targetVelocity=rate, positionGain=0.6, velocityGain=1.0,
                                     force=self.cfg.deck_joint_max_torque_nm,
+                                    maxVelocity=self.platform_cfg.tilt_rate_max_rad_s,
                                     physicsClientId=self.cid)
         p.stepSimulation(physicsClientId=self.cid)
         self.t += dt

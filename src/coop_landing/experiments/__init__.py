@@ -1,0 +1,1 @@
+"""Experiments: the in-process runner, scenarios, metrics, tables, Monte Carlo, plots."""

@@ -1,0 +1,34 @@
+"""A whole cooperative landing in process (true platform state): the planner's phi_opt,
+the deck tilted to it within its limits, and the drone touching down on it."""
+import math
+
+import pytest
+
+from coop_landing.config import load_config, load_sim_config
+from coop_landing.experiments.runner import Scenario, run_landing
+from coop_landing.sim.touchdown import Outcome
+
+CONFIG = load_config()
+SIM = load_sim_config()
+
+
+@pytest.mark.parametrize("speed", [0.8, 1.3])
+def test_cooperative_landing_on_the_tilted_deck(speed):
+    result = run_landing(CONFIG, SIM, Scenario(speed, (-5.0, 0.0, 5.0)))
+    assert result.outcome is Outcome.LANDED, result.reason
+    # Braking at touchdown: nose up, the deck tilted back towards the drone to match.
+    assert -30.0 < result.desired_pitch_deg < -15.0
+    assert result.deck_pitch_deg == pytest.approx(result.desired_pitch_deg, abs=1.0)
+    assert result.pitch_error_deg < 3.0
+    assert result.touchdown_normal_speed_mps < 1.0
+    assert result.touchdown_tangential_speed_mps < 0.3
+    assert result.touchdown_offset_m < 0.1
+    assert result.landing_time_s < 4.0
+
+
+def test_deck_stays_within_its_rate_limit_during_the_landing():
+    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0)))
+    t, pitch = result.trace["t"], result.trace["deck_pitch"]
+    rates = [abs(pitch[k + 1] - pitch[k]) / (t[k + 1] - t[k]) for k in range(len(t) - 1)]
+    assert max(rates) <= CONFIG.platform.tilt_rate_max_rad_s * 1.05
+    assert min(pitch) > -CONFIG.platform.tilt_max_rad - math.radians(0.5)
