@@ -256,6 +256,7 @@ class CamerasConfig:
 
     drone: CameraConfig
     platform: CameraConfig
+    drone_camera_tilt_rad: float = spec("rad", 0.0, 1.2)
     drone_tag_id: int = spec("", 0, 586)
     drone_tag_size_m: float = spec("m", 0.02, 1.0)
 

@@ -40,7 +40,9 @@ def detected_corners(detection):
                                   ((-0.2, 0.0, 4.0), 0.5, 0.0)])
 def test_drone_camera_sees_the_deck_tag_where_the_intrinsics_say(world, mode, pose):
     position, yaw, pitch = pose
-    world.place_quad(position, rot_zyx(0.0, pitch, yaw))
+    # Pitched by the camera's forward tilt, the drone's camera looks straight down.
+    tilt = CONFIG.camera.drone_camera_tilt_rad
+    world.place_quad(position, rot_zyx(0.0, pitch + tilt, yaw))
     rig = CameraRig(world, CONFIG.camera, mode, CONFIG.platform.tag_id)
     frame = rig.capture("drone")
     assert frame.image.shape == (480, 640) and frame.image.dtype == np.uint8
@@ -71,7 +73,8 @@ def test_camera_info_matches_the_intrinsics_used_for_both_modes(world):
 
 
 def test_fast_mode_blurs_a_fast_moving_view(world):
-    world.place_quad((-0.4, 0.1, 3.0))
+    down = rot_zyx(0.0, CONFIG.camera.drone_camera_tilt_rad, 0.0)
+    world.place_quad((-0.4, 0.1, 3.0), down)
     quiet = dataclasses.replace(CONFIG.camera, drone=dataclasses.replace(CONFIG.camera.drone,
                                                                          noise_std=0.0))
     rig = CameraRig(world, quiet, CameraMode.FAST, CONFIG.platform.tag_id)
@@ -79,7 +82,8 @@ def test_fast_mode_blurs_a_fast_moving_view(world):
     (x0, y0), (x1, y1) = (projected_corners(rig, frame, "drone").min(axis=0).astype(int),
                           projected_corners(rig, frame, "drone").max(axis=0).astype(int))
     still = frame.image[y0:y1, x0:x1].astype(float)
-    world.place_quad((-0.4, 0.1, 3.0), velocity=(6.0, 0.0, 0.0), omega_world=(0.0, -3.0, 0.0))
+    world.place_quad((-0.4, 0.1, 3.0), down, velocity=(6.0, 0.0, 0.0),
+                     omega_world=(0.0, -3.0, 0.0))
     moving = rig.capture("drone").image[y0:y1, x0:x1].astype(float)
 
     def sharpness(img):      # mean gradient magnitude over the tag

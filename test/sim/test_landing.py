@@ -6,6 +6,7 @@ import pytest
 
 from coop_landing.config import load_config, load_sim_config
 from coop_landing.experiments.runner import Scenario, run_landing
+from coop_landing.sim.cameras import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
 CONFIG = load_config()
@@ -14,7 +15,7 @@ SIM = load_sim_config()
 
 @pytest.mark.parametrize("speed", [0.8, 1.3])
 def test_cooperative_landing_on_the_tilted_deck(speed):
-    result = run_landing(CONFIG, SIM, Scenario(speed, (-5.0, 0.0, 5.0)))
+    result = run_landing(CONFIG, SIM, Scenario(speed, (-5.0, 0.0, 5.0), CameraMode.TRUTH))
     assert result.outcome is Outcome.LANDED, result.reason
     # Braking at touchdown: nose up, the deck tilted back towards the drone to match.
     assert -30.0 < result.desired_pitch_deg < -15.0
@@ -27,8 +28,19 @@ def test_cooperative_landing_on_the_tilted_deck(speed):
 
 
 def test_deck_stays_within_its_rate_limit_during_the_landing():
-    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0)))
+    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.TRUTH))
     t, pitch = result.trace["t"], result.trace["deck_pitch"]
     rates = [abs(pitch[k + 1] - pitch[k]) / (t[k + 1] - t[k]) for k in range(len(t) - 1)]
     assert max(rates) <= CONFIG.platform.tilt_rate_max_rad_s * 1.05
     assert min(pitch) > -CONFIG.platform.tilt_max_rad - math.radians(0.5)
+
+
+def test_landing_with_fast_camera_detection_ekf_and_radio():
+    """The whole drone/platform split: tag detections (real AprilTag detector on the fast
+    images), the EKF, the emulated radio carrying the platform state, z^p and the plan."""
+    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    assert result.outcome is Outcome.LANDED, result.reason
+    assert result.detections > 10
+    assert -30.0 < result.desired_pitch_deg < -15.0
+    assert result.pitch_error_deg < 3.0
+    assert result.touchdown_offset_m < 0.2

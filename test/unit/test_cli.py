@@ -82,7 +82,7 @@ def test_simulate_bad_arguments_exit_2_with_one_line():
                  ["simulate", "--platform-speed", "-1", "--start", "-5,0,5"],
                  ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--method", "x"],
                  ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--camera",
-                  "render"]):
+                  "video"]):
         result = run(*args)
         assert result.returncode == 2, (args, result.stderr)
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr

@@ -29,7 +29,10 @@ def view_tag(world: World, rig: CameraRig, range_m: float, angle_rad: float,
     R_tag, p_tag, _ = rig.target_pose("drone")
     d = np.array([-math.sin(angle_rad) * math.cos(yaw_rad),
                   -math.sin(angle_rad) * math.sin(yaw_rad), math.cos(angle_rad)])
-    R_body = rot_zyx(0.0, 0.0, yaw_rad) @ rot_zyx(0.0, -angle_rad, 0.0)
+    # Pitch so that the (forward-tilted) camera's axis points at the tag.
+    tilt = rig.R_body_drone_optical
+    tilt_rad = math.atan2(tilt[0, 2], -tilt[2, 2])
+    R_body = rot_zyx(0.0, 0.0, yaw_rad) @ rot_zyx(0.0, tilt_rad - angle_rad, 0.0)
     cam = p_tag + range_m * d
     world.place_quad(cam - R_body @ T_BODY_DRONE_CAMERA, R_body)
 

@@ -11,6 +11,7 @@ import numpy as np
 from coop_landing.config import Config, SimConfig
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
+from coop_landing.link.frames import rot_zyx
 from coop_landing.link.mavlink import MavlinkClient
 from coop_landing.sim.cameras import CameraMode, CameraRig
 from coop_landing.sim.vehicle import SimulatedVehicle
@@ -46,8 +47,11 @@ def bench_cameras(config: Config, sim: SimConfig, frames: int) -> dict:
             rig = CameraRig(world, config.camera, mode, config.platform.tag_id)
             for name in ("drone", "platform"):
                 times, seen = [], 0
+                # Pitched by the drone camera's forward tilt, it looks straight down.
+                R = rot_zyx(0.0, config.camera.drone_camera_tilt_rad if name == "drone"
+                            else 0.0, 0.0)
                 for k in range(frames):
-                    world.place_quad(CAMERA_POSES[name] + [0.02 * k, 0.0, 0.0])
+                    world.place_quad(CAMERA_POSES[name] + [0.02 * k, 0.0, 0.0], R)
                     started = time.perf_counter()
                     frame = rig.capture(name)
                     times.append(time.perf_counter() - started)

@@ -1,7 +1,6 @@
 """`coop-landing simulate`: one landing in the PyBullet world, in process (DESIGN.md).
 
-So far: the proposed method on true platform state (`--camera truth`); perception, the
-EKF, the radio and the baselines join with the experiments issue.
+So far the proposed method; the baselines join with the experiments issue.
 """
 from __future__ import annotations
 
@@ -12,7 +11,7 @@ from coop_landing.cli import UsageError, parse_vector, write_json
 from coop_landing.config import load_config, load_sim_config
 
 METHODS = ("proposed",)
-CAMERAS = ("truth",)
+CAMERAS = ("render", "fast", "truth")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -21,7 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="platform speed [m/s]")
     parser.add_argument("--start", required=True, metavar="X,Y,Z",
                         help="drone start relative to the deck centre [m]")
-    parser.add_argument("--camera", choices=CAMERAS, default="truth")
+    parser.add_argument("--camera", choices=CAMERAS, default="fast",
+                        help="render: PyBullet images; fast: warped tag images; truth: no "
+                             "images, true platform state (default fast)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--time-limit", type=float, default=20.0, metavar="S",
                         help="give up after this long [s] (default 20)")
@@ -37,12 +38,13 @@ def run(args: argparse.Namespace) -> int:
     if start[2] <= 0.3:
         raise UsageError(f"--start: Z = {start[2]} must be more than 0.3 m above the deck")
     from coop_landing.experiments.runner import Scenario, result_dict, run_landing
+    from coop_landing.sim.cameras import CameraMode
 
-    scenario = Scenario(args.platform_speed, start, args.seed, args.time_limit)
+    scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,
+                        args.time_limit)
     result = run_landing(load_config(args.config_dir), load_sim_config(args.config_dir),
                          scenario)
     report = result_dict(result, scenario, args.method)
-    report["camera"] = args.camera
     if args.json != "-":
         print(summary(report))
     write_json(report, args.json)

@@ -46,6 +46,22 @@ def camera_covariance(R_world_cam: np.ndarray, depth_m: float, focal_px: float,
     return R_world_cam @ sigma @ R_world_cam.T
 
 
+def observation_covariance(cfg: EstimatorConfig, source: str, R_world_cam, depth_m: float,
+                           focal_px: float, omega_b=(0.0, 0.0, 0.0),
+                           accel_platform_norm: float = 0.0) -> np.ndarray | None:
+    """R^b (Eq. 11) or R^p (Eq. 12) [m^2]; None if an input is not finite."""
+    R_cam = np.asarray(R_world_cam, dtype=float)
+    if not (np.all(np.isfinite(R_cam)) and math.isfinite(depth_m) and depth_m > 0
+            and np.all(np.isfinite(omega_b)) and math.isfinite(accel_platform_norm)):
+        return None
+    R = camera_covariance(R_cam, depth_m, focal_px, cfg.sigma_px, cfg.k_z)
+    if source == "drone_camera":
+        return R + cfg.k_blur_m2 * math.tanh(float(np.linalg.norm(omega_b))) * I3
+    if source == "platform_camera":
+        return R + cfg.k_vib_m2_per_m_s2 * abs(accel_platform_norm) * I3
+    raise ValueError(f"unknown observation source {source!r}")
+
+
 @dataclass
 class Event:
     t: float
@@ -244,20 +260,21 @@ class BidirectionalEKF:
                         ) -> UpdateResult:
         """Relative observation z = p_p - p_b [m] (world) captured at t by `source`
         ('drone_camera': Eq. 11, 'platform_camera': Eq. 12)."""
-        cfg = self.cfg
-        R_cam = np.asarray(R_world_cam, dtype=float)
-        if not (np.all(np.isfinite(R_cam)) and math.isfinite(depth_m) and depth_m > 0
-                and np.all(np.isfinite(omega_b)) and math.isfinite(accel_platform_norm)):
+        R = observation_covariance(self.cfg, source, R_world_cam, depth_m, focal_px, omega_b,
+                                   accel_platform_norm)
+        if R is None:
             self.counters.rejected_non_finite += 1
             return UpdateResult(False, f"{source}: non-finite camera pose, depth or rates")
-        R = camera_covariance(R_cam, depth_m, focal_px, cfg.sigma_px, cfg.k_z)
-        if source == "drone_camera":
-            R = R + cfg.k_blur_m2 * math.tanh(float(np.linalg.norm(omega_b))) * I3
-        elif source == "platform_camera":
-            R = R + cfg.k_vib_m2_per_m_s2 * abs(accel_platform_norm) * I3
-        else:
+        return self.update_relative_covariance(t, z, R, source)
+
+    def update_relative_covariance(self, t: float, z, R, source: str) -> UpdateResult:
+        """Relative observation with its covariance already computed (the platform sends
+        z^p with R^p over the radio)."""
+        R = np.asarray(R, dtype=float)
+        if source not in self._last_trace:
             raise ValueError(f"unknown observation source {source!r}")
-        self._last_trace[source] = float(np.trace(R))
+        if R.shape == (3, 3) and np.all(np.isfinite(R)):
+            self._last_trace[source] = float(np.trace(R))
         tb, tp = self._last_trace["drone_camera"], self._last_trace["platform_camera"]
         if tb is not None and tp is not None:
             self.alpha = tp / (tb + tp)

@@ -1,11 +1,16 @@
 """The in-process runner: one landing in the PyBullet world, every part at its own rate in
-one deterministic loop (sim time).
+one deterministic loop (sim time), the drone and the platform joined only by the emulated
+radio, as in the field.
 
-This first version runs the cooperative method on true platform state (camera mode
-`truth`): planner (Eq. 2 + primitives) replanning at its period, the Eq. 8-10 controller
-at its rate through MAVLink to the simulated flight controller, the deck tracking
-phi_opt within its rate limit and delay, and the touchdown monitor on the physics
-contacts. Perception, the EKF and the radio join in the experiments issue.
+Drone side: MAVLink odometry (100 Hz) drives the EKF; the downward camera (30 Hz) gives
+z^b through the real AprilTag detector; the radio brings the platform state and z^p; the
+planner (Eq. 2 + primitives) replans every `replan_period_s` from the estimate; the
+Eq. 8-10 controller flies the plan through MAVLink; the plan summary goes to the platform.
+Platform side: its state at `platform_state_rate_hz`, the upward camera's z^p (30 Hz), and
+the deck control (level, then phi_opt within rate limit and delay).
+
+Camera mode `truth` skips images, detection and the EKF: the planner gets the platform's
+true state (the reference the perception runs are compared with).
 """
 from __future__ import annotations
 
@@ -19,7 +24,17 @@ from coop_landing.config import Config, SimConfig
 from coop_landing.control.deck import DeckMode, DeckTiltController
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
+from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
+from coop_landing.link.radio import (
+    FrameDecoder,
+    MessageType,
+    Sender,
+    pack_covariance,
+    unpack_covariance,
+)
+from coop_landing.link.radio_transport import EmulatedLink, LinkModel
+from coop_landing.perception.tags import TagDetector
 from coop_landing.planning.planner import (
     CooperativePlanner,
     DroneState,
@@ -27,6 +42,7 @@ from coop_landing.planning.planner import (
     PlanKind,
     PlatformState,
 )
+from coop_landing.sim.cameras import T_BODY_DRONE_CAMERA, CameraMode, CameraRig
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
@@ -34,12 +50,18 @@ from coop_landing.sim.world import World
 HANDSHAKE_LIMIT_S = 5.0
 CUT_HEIGHT_M = 0.03       # gear this close to the deck (along its normal): motors to idle
 COMMIT_S = 0.6            # no replanning this close to the planned touchdown
+ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
+DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
+ODOM_POSITION_PERIOD_S = 0.1
+ODOM_POSITION_SIGMA_M = 0.05
+PLATFORM_VELOCITY_SIGMA = 0.05
 
 
 @dataclass(frozen=True)
 class Scenario:
     platform_speed_mps: float
     start: tuple[float, float, float]      # drone relative to the deck centre [m]
+    camera: CameraMode = CameraMode.TRUTH
     seed: int = 0
     time_limit_s: float = 20.0
 
@@ -57,6 +79,7 @@ class Result:
     touchdown_tangential_speed_mps: float | None
     touchdown_offset_m: float | None
     replans: int
+    detections: int = 0
     trace: dict = field(default_factory=dict)
 
     @property
@@ -64,105 +87,249 @@ class Result:
         return self.outcome is Outcome.LANDED
 
 
+@dataclass
+class PlatformView:
+    """What the drone knows of the platform from the radio."""
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    heading: float
+    deck_pitch: float
+    accel_norm: float
+
+
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
-    world = World(sim.sim, config.platform, seed=scenario.seed)
+    world = World(sim.sim, config.platform, seed=scenario.seed,
+                  deck_tag_id=config.platform.tag_id, drone_tag_id=config.camera.drone_tag_id)
     vehicle = SimulatedVehicle(world, sim.flight_controller)
     twr = sim.sim.selected_airframe.thrust_to_weight
     client = MavlinkClient(f"udpout:127.0.0.1:{vehicle.fc.port}", twr * 9.81)
     try:
-        return _run(config, sim, scenario, world, vehicle, client)
+        return LandingRun(config, sim, scenario, world, vehicle, client).run()
     finally:
         client.close()
         vehicle.close()
 
 
-def _run(config, sim, scenario, world, vehicle, client) -> Result:
-    gear = config.quadrotor.gear_height_m
-    start = world.deck_truth().centre + np.asarray(scenario.start, float)
-    vehicle.spawn_hovering(start)
-    loop = OffboardLoop(client, GeometricController(config.controller))
-    planner = CooperativePlanner(config, contact_offset_m=gear)
-    deck_ctrl = DeckTiltController(config.deck_control, config.platform)
-    dt = 1.0 / config.controller.rate_hz
-    ticks = 0
+class LandingRun:
+    def __init__(self, config: Config, sim: SimConfig, scenario: Scenario, world: World,
+                 vehicle: SimulatedVehicle, client: MavlinkClient) -> None:
+        self.cfg, self.sim, self.scenario = config, sim, scenario
+        self.world, self.vehicle, self.client = world, vehicle, client
+        self.gear = config.quadrotor.gear_height_m
+        self.loop = OffboardLoop(client, GeometricController(config.controller))
+        self.planner = CooperativePlanner(config, contact_offset_m=self.gear)
+        self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
+        self.dt = 1.0 / config.controller.rate_hz
+        self.ticks = 0
+        self.truth = scenario.camera is CameraMode.TRUTH
+        radio = config.radio
+        model = LinkModel(radio.latency_s, radio.jitter_s, radio.loss, radio.bandwidth_bps)
+        self.downlink = EmulatedLink(model, seed=scenario.seed * 2 + 1)    # platform -> drone
+        self.uplink = EmulatedLink(model, seed=scenario.seed * 2 + 2)      # drone -> platform
+        self.drone_tx, self.platform_tx = Sender(), Sender()
+        self.drone_rx, self.platform_rx = FrameDecoder(), FrameDecoder()
+        self.ekf = BidirectionalEKF(config.estimator)
+        self.view: PlatformView | None = None
+        self.detections = 0
+        if not self.truth:
+            self.rig = CameraRig(world, config.camera, scenario.camera, config.platform.tag_id,
+                                 seed=scenario.seed)
+            self.deck_detector = TagDetector(config.perception, config.estimator,
+                                             {config.platform.tag_id: config.platform.tag_size_m})
+            self.drone_detector = TagDetector(
+                config.perception, config.estimator,
+                {config.camera.drone_tag_id: config.camera.drone_tag_size_m})
+        # Platform-side state.
+        self.platform_plan: dict | None = None
+        self.deck_target: float | None = None
+        self._next = {"state": 0.0, "drone_cam": 0.0, "platform_cam": 0.0, "odom_pos": 0.0,
+                      "plan": 0.0}
 
-    def tick(reference: Reference, cut: bool = False) -> None:
-        nonlocal ticks
-        loop.tick(vehicle.t, reference,
-                  thrust_override_m_s2=config.controller.thrust_min_m_s2 if cut else None)
-        ticks += 1
-        vehicle.advance_until(ticks * dt)
+    # -- loop -----------------------------------------------------------------------------
+    def tick(self, reference: Reference, cut: bool = False) -> None:
+        thrust = self.cfg.controller.thrust_min_m_s2 if cut else None
+        self.loop.tick(self.vehicle.t, reference, thrust_override_m_s2=thrust)
+        self.ticks += 1
+        self.vehicle.advance_until(self.ticks * self.dt)
 
-    # The drone hovers while the companion takes over; then the platform is at speed and
-    # the landing command is given.
-    loop.start(vehicle.t)
-    while loop.handshake.phase is not HandshakePhase.DONE:
-        if vehicle.t > HANDSHAKE_LIMIT_S or loop.handshake.phase is HandshakePhase.FAILED:
-            return _failed(Outcome.ABORTED, f"offboard handshake: {loop.handshake.reason}")
-        tick(Reference.hold(start))
-    world.set_platform_speed(scenario.platform_speed_mps)
-    t_command = vehicle.t
-    monitor = TouchdownMonitor(config.platform.deck_size_m, gear, sim.sim.landed_dwell_s,
-                               sim.sim.tip_over_angle_rad)
-    vehicle.step_hooks.append(
-        lambda w: monitor.update(w.t, w.quad_state(), w.deck_truth(), w.contacts()))
-    plan: Plan | None = None
-    next_plan = t_command
-    replans = 0
-    deck_target = None
-    cut = False
-    trace = {"t": [], "p": [], "deck_pitch": [], "quad_pitch": [], "phi_opt": []}
-    while not monitor.done and vehicle.t - t_command < scenario.time_limit_s:
-        t = vehicle.t
-        deck = world.deck_truth()
-        platform = PlatformState(deck.centre, deck.platform_velocity, heading_rad=deck.heading,
-                                 deck_pitch_rad=deck.pitch)
-        committed = plan is not None and plan.touchdown_time - t < COMMIT_S
-        if t >= next_plan and not cut and not committed:
-            # From the measured state, with the reference acceleration (the drone's actual
-            # acceleration is what the controller is producing towards it).
-            od = client.odometry
-            a_ref = plan.sample(t)[2] if plan is not None else np.zeros(3)
-            new = planner.plan(t, DroneState(od.p, od.v, a_ref), platform)
-            if new.kind is PlanKind.COOPERATIVE or plan is None:
-                plan = new
-                replans += 1
-            next_plan = t + config.planner.replan_period_s
-        mode = deck_ctrl.mode_for(t, plan.touchdown_time if plan else None, deck.pitch,
-                                  plan.phi_opt if plan else None)
-        if mode is DeckMode.TRACK and (deck_target is None
-                                       or abs(deck_target - plan.phi_opt) > math.radians(0.5)):
-            deck_target = plan.phi_opt
-            world.deck.command(t, deck_target, 0.0)
-        q = world.quad_state()
-        height = float((q.p - deck.centre) @ deck.normal) - gear
-        if plan is not None and height < CUT_HEIGHT_M:
-            cut = True
+    def due(self, name: str, t: float, period: float) -> bool:
+        if t + 1e-9 >= self._next[name]:
+            self._next[name] = max(self._next[name] + period, t)
+            return True
+        return False
+
+    def run(self) -> Result:
+        world, vehicle, cfg = self.world, self.vehicle, self.cfg
+        start = world.deck_truth().centre + np.asarray(self.scenario.start, float)
+        vehicle.spawn_hovering(start)
+        self.loop.start(vehicle.t)
+        while self.loop.handshake.phase is not HandshakePhase.DONE:
+            if vehicle.t > HANDSHAKE_LIMIT_S or self.loop.handshake.phase is HandshakePhase.FAILED:
+                return _failed(Outcome.ABORTED, f"offboard handshake: {self.loop.handshake.reason}")
+            self.tick(Reference.hold(start))
+        # The platform is at speed; the landing command is given now.
+        world.set_platform_speed(self.scenario.platform_speed_mps)
+        t_command = vehicle.t
+        for key in self._next:
+            self._next[key] = t_command
+        monitor = TouchdownMonitor(cfg.platform.deck_size_m, self.gear, self.sim.sim.landed_dwell_s,
+                                   self.sim.sim.tip_over_angle_rad)
+        vehicle.step_hooks.append(
+            lambda w: monitor.update(w.t, w.quad_state(), w.deck_truth(), w.contacts()))
+        plan: Plan | None = None
+        replans, cut = 0, False
+        trace = {"t": [], "p": [], "deck_pitch": [], "quad_pitch": [], "phi_opt": []}
+        while not monitor.done and vehicle.t - t_command < self.scenario.time_limit_s:
+            t = vehicle.t
+            self.platform_side(t)
+            platform = self.drone_side(t)
+            if platform is None:
+                if t - t_command > ACQUIRE_LIMIT_S:
+                    return _failed(Outcome.TARGET_LOST, "no platform estimate after "
+                                   f"{ACQUIRE_LIMIT_S} s")
+                self.tick(Reference.hold(start))
+                continue
+            committed = plan is not None and plan.touchdown_time - t < COMMIT_S
+            if not cut and not committed and self.due("plan", t, cfg.planner.replan_period_s):
+                od = self.client.odometry
+                a_ref = plan.sample(t)[2] if plan is not None else np.zeros(3)
+                new = self.planner.plan(t, DroneState(od.p, od.v, a_ref), platform)
+                if new.kind is PlanKind.COOPERATIVE or plan is None:
+                    plan = new
+                    replans += 1
+                    self.send_plan(t, plan)
+            deck = world.deck_truth()   # for the reference after touchdown and the trace
+            q = world.quad_state()
+            est_height = float((self.client.odometry.p - platform.p_deck_world)
+                               @ deck.normal) - self.gear
+            if est_height < CUT_HEIGHT_M:
+                cut = True
+            self.tick(self.reference(t, plan, platform, deck), cut=cut)
+            trace["t"].append(t - t_command)
+            trace["p"].append(q.p.tolist())
+            trace["deck_pitch"].append(deck.pitch)
+            trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
+            trace["phi_opt"].append(plan.phi_opt)
+        outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
+        f = monitor.figures
+        deg = math.degrees
+        return Result(
+            outcome, monitor.reason or "no touchdown within the time limit",
+            (f.time_s - t_command) if f else None, deg(plan.phi_opt) if plan else None,
+            deg(f.quad_pitch) if f else None, deg(f.deck_pitch) if f else None,
+            deg(f.pitch_error) if f else None, f.normal_speed if f else None,
+            f.tangential_speed if f else None, f.offset if f else None, replans,
+            self.detections, trace)
+
+    def reference(self, t, plan, platform, deck) -> Reference:
         if t <= plan.touchdown_time:
             p, v, a, j = plan.sample(t)
-            reference = Reference(p, v, a, j, yaw=deck.heading)
-        else:
-            # Past the planned touchdown without contact: keep descending onto the deck
-            # along its normal, moving with it.
-            s_td = config.planner.touchdown_speed_m_s
-            target = deck.centre + deck.normal * (gear - 0.05)
-            reference = Reference(target, deck.platform_velocity - s_td * deck.normal,
-                                  np.zeros(3), np.zeros(3), yaw=deck.heading)
-        tick(reference, cut=cut)
-        trace["t"].append(t - t_command)
-        trace["p"].append(q.p.tolist())
-        trace["deck_pitch"].append(deck.pitch)
-        trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
-        trace["phi_opt"].append(plan.phi_opt)
-    outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
-    f = monitor.figures
-    deg = math.degrees
-    return Result(
-        outcome, monitor.reason or "no touchdown within the time limit",
-        (f.time_s - t_command) if f else None, deg(plan.phi_opt) if plan else None,
-        deg(f.quad_pitch) if f else None, deg(f.deck_pitch) if f else None,
-        deg(f.pitch_error) if f else None, f.normal_speed if f else None,
-        f.tangential_speed if f else None, f.offset if f else None, replans, trace)
+            return Reference(p, v, a, j, yaw=platform.heading_rad)
+        # Past the planned touchdown without contact: keep descending onto the deck along
+        # its normal, moving with it.
+        s_td = self.cfg.planner.touchdown_speed_m_s
+        normal = deck.normal
+        target = platform.p_deck_world + normal * (self.gear - 0.05)
+        return Reference(target, platform.v_world - s_td * normal, np.zeros(3), np.zeros(3),
+                         yaw=platform.heading_rad)
+
+    # -- the drone ------------------------------------------------------------------------
+    def drone_side(self, t: float) -> PlatformState | None:
+        """Radio in, camera, estimator; returns the platform as the planner should see it."""
+        for message in self.drone_rx.feed(self.downlink.receive(t)):
+            self.drone_message(message)
+        if self.truth:
+            d = self.world.deck_truth()
+            return PlatformState(d.centre, d.platform_velocity, heading_rad=d.heading,
+                                 deck_pitch_rad=d.pitch)
+        od = self.client.odometry
+        if od is None or self.view is None:
+            return None
+        if not self.ekf.initialised:
+            self.ekf.initialise(self.view.t, od.p, self.view.p, self.view.v, 0.3, 0.3, od.v)
+        self.ekf.predict_to(t, od.v)
+        if self.due("odom_pos", t, ODOM_POSITION_PERIOD_S):
+            self.ekf.update_drone_position(t, od.p, ODOM_POSITION_SIGMA_M)
+        if self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
+            self.drone_camera(t, od)
+        return PlatformState(self.ekf.p_p, self.ekf.v_p, heading_rad=self.view.heading,
+                             deck_pitch_rad=self.view.deck_pitch)
+
+    def drone_message(self, message) -> None:
+        f = message.fields
+        if message.kind is MessageType.PLATFORM_STATE:
+            self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
+                                     f["deck_pitch"], f["accel_norm"])
+            if self.ekf.initialised:
+                self.ekf.update_platform_velocity(message.stamp_s, f["v"],
+                                                  PLATFORM_VELOCITY_SIGMA)
+        elif message.kind is MessageType.RELATIVE_OBSERVATION and self.ekf.initialised:
+            od = self.client.odometry
+            # z^p measures the deck relative to the drone's tag: add the tag's offset.
+            z = f["p_rel"] + od.R @ DRONE_TAG_IN_BODY
+            self.ekf.update_relative_covariance(message.stamp_s, z,
+                                                unpack_covariance(f["covariance"]),
+                                                "platform_camera")
+
+    def drone_camera(self, t: float, od) -> None:
+        frame = self.rig.capture("drone")
+        found, _ = self.deck_detector.detect(frame.image, frame.camera.K)
+        if not found:
+            return
+        obs = found[0]
+        self.detections += 1
+        # Camera pose from the drone's own attitude (odometry), not the simulator's.
+        R_wc = od.R @ self.rig.R_body_drone_optical
+        z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ obs.p_cam_tag
+        self.ekf.update_relative(frame.stamp, z, R_wc, float(obs.p_cam_tag[2]),
+                                 float(frame.camera.K[0, 0]), "drone_camera",
+                                 omega_b=od.R @ od.omega_body)
+
+    def send_plan(self, t: float, plan: Plan) -> None:
+        frame = self.drone_tx.frame(MessageType.PLAN_SUMMARY, t, {
+            "plan_sequence": plan.sequence, "phi_opt": plan.phi_opt, "t_f": plan.t_f,
+            "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point})
+        self.uplink.send(frame, t)
+
+    # -- the platform ---------------------------------------------------------------------
+    def platform_side(self, t: float) -> None:
+        world, cfg = self.world, self.cfg
+        for message in self.platform_rx.feed(self.uplink.receive(t)):
+            if message.kind is MessageType.PLAN_SUMMARY:
+                self.platform_plan = message.fields
+        deck = world.deck_truth()
+        if self.due("state", t, 1.0 / cfg.radio.platform_state_rate_hz):
+            self.downlink.send(self.platform_tx.frame(MessageType.PLATFORM_STATE, t, {
+                "p": deck.centre, "v": deck.platform_velocity, "heading": deck.heading,
+                "deck_pitch": deck.pitch, "deck_roll": deck.roll,
+                "deck_pitch_rate": deck.pitch_rate, "deck_roll_rate": deck.roll_rate,
+                "accel_norm": 0.0}), t)
+        if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
+            self.platform_camera(t, deck)
+        plan = self.platform_plan
+        mode = self.deck_ctrl.mode_for(t, plan["touchdown_time"] if plan else None, deck.pitch,
+                                       plan["phi_opt"] if plan else None)
+        if mode is DeckMode.TRACK and (self.deck_target is None or
+                                       abs(self.deck_target - plan["phi_opt"]) > math.radians(0.5)):
+            self.deck_target = plan["phi_opt"]
+            world.deck.command(t, self.deck_target, 0.0)
+
+    def platform_camera(self, t: float, deck) -> None:
+        frame = self.rig.capture("platform")
+        found, _ = self.drone_detector.detect(frame.image, frame.camera.K)
+        if not found:
+            return
+        obs = found[0]
+        # The deck centre relative to the drone's tag, in the world frame.
+        p_rel = (deck.centre - frame.p_world_cam) - frame.R_world_cam @ obs.p_cam_tag
+        R = observation_covariance(self.cfg.estimator, "platform_camera", frame.R_world_cam,
+                                   float(obs.p_cam_tag[2]), float(frame.camera.K[0, 0]))
+        self.downlink.send(self.platform_tx.frame(MessageType.RELATIVE_OBSERVATION,
+                                                  frame.stamp, {"source": 1, "p_rel": p_rel,
+                                                                "covariance": pack_covariance(R)}),
+                           t)
 
 
 def _failed(outcome: Outcome, reason: str) -> Result:
@@ -174,5 +341,5 @@ def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
     out = {k: v for k, v in dataclasses.asdict(result).items() if k != "trace"}
     out.update(success=result.success, outcome=result.outcome.value, method=method,
                platform_speed_mps=scenario.platform_speed_mps, start=list(scenario.start),
-               seed=scenario.seed)
+               seed=scenario.seed, camera=scenario.camera.value)
     return out

@@ -205,6 +205,17 @@ class FrameDecoder:
         return Message(kind, sequence, stamp / 1000.0, fields, frame)
 
 
+def pack_covariance(C: np.ndarray) -> list[float]:
+    """Upper triangle (xx, xy, xz, yy, yz, zz) of a symmetric 3x3 matrix."""
+    C = np.asarray(C, dtype=float)
+    return [C[0, 0], C[0, 1], C[0, 2], C[1, 1], C[1, 2], C[2, 2]]
+
+
+def unpack_covariance(values) -> np.ndarray:
+    xx, xy, xz, yy, yz, zz = (float(v) for v in values)
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
 class Sender:
     """Numbers frames per type and encodes them."""
 

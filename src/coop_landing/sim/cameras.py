@@ -24,8 +24,16 @@ from coop_landing.perception.tag_family import CELLS_BLACK_SQUARE, CELLS_WITH_BO
 from coop_landing.sim.bullet import p
 from coop_landing.sim.world import World
 
-# Drone camera: under the body, looking down, image top towards the nose.
-R_BODY_DRONE_OPTICAL = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+# Drone camera: under the body, looking down, image top towards the nose; the mount tilts
+# it forward by `drone_camera_tilt_rad` (config/camera.yaml).
+R_BODY_DRONE_OPTICAL_DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def drone_camera_rotation(tilt_rad: float) -> np.ndarray:
+    """R_body_optical of the drone camera tilted forward by tilt_rad from straight down."""
+    c, s = math.cos(tilt_rad), math.sin(tilt_rad)
+    forward_tilt = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])   # Ry(-tilt)
+    return forward_tilt @ R_BODY_DRONE_OPTICAL_DOWN
 T_BODY_DRONE_CAMERA = np.array([0.06, 0.0, -0.04])
 # Upward camera link: x along the optical axis (ROS camera_link) -> optical frame.
 R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
@@ -102,6 +110,7 @@ class CameraRig:
                  deck_tag_id: int, seed: int = 0) -> None:
         self.world = world
         self.mode = mode
+        self.R_body_drone_optical = drone_camera_rotation(cfg.drone_camera_tilt_rad)
         self.cameras = {"drone": PinholeCamera(cfg.drone, "drone"),
                         "platform": PinholeCamera(cfg.platform, "platform")}
         self.rng = np.random.default_rng(seed)
@@ -129,7 +138,7 @@ class CameraRig:
         w = self.world
         if name == "drone":
             q = w.quad_state()
-            return q.R @ R_BODY_DRONE_OPTICAL, q.p + q.R @ T_BODY_DRONE_CAMERA
+            return q.R @ self.R_body_drone_optical, q.p + q.R @ T_BODY_DRONE_CAMERA
         p_link, R_link = w.link_pose(w.agv, "upward_camera")
         return R_link @ R_LINK_OPTICAL, p_link
 
