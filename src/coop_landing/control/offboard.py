@@ -66,10 +66,18 @@ class OffboardLoop:
             client.send_rates_thrust(t, np.zeros(3), thrust_override_m_s2)
             out = None
         else:
-            out = self.controller.compute(odom.p, odom.v, odom.R, reference.p, reference.v,
+            # The odometry is a few ms old: carry it forward to now with the acceleration
+            # last asked for (the vehicle is producing it).
+            age = max(t - odom.t, 0.0)
+            a = (self.last_output.a_des - [0.0, 0.0, self.controller.g]
+                 if self.last_output is not None else np.zeros(3))
+            p = odom.p + odom.v * age + 0.5 * a * age**2
+            v = odom.v + a * age
+            out = self.controller.compute(p, v, odom.R, reference.p, reference.v,
                                           reference.a, reference.j, reference.yaw)
             client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2)
         if self.handshake is not None:
             self.handshake.tick(t)
-        self.last_output = out
+        if out is not None:
+            self.last_output = out
         return out

@@ -104,7 +104,9 @@ def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
                   deck_tag_id=config.platform.tag_id, drone_tag_id=config.camera.drone_tag_id)
     vehicle = SimulatedVehicle(world, sim.flight_controller)
     twr = sim.sim.selected_airframe.thrust_to_weight
-    client = MavlinkClient(f"udpout:127.0.0.1:{vehicle.fc.port}", twr * 9.81)
+    # The simulated FC stamps odometry with the same (sim) clock.
+    client = MavlinkClient(f"udpout:127.0.0.1:{vehicle.fc.port}", twr * 9.81,
+                           vehicle_clock_offset_s=0.0)
     try:
         return LandingRun(config, sim, scenario, world, vehicle, client).run()
     finally:
@@ -229,11 +231,12 @@ class LandingRun:
             return Reference(p, v, a, j, yaw=platform.heading_rad)
         # Past the planned touchdown without contact: keep descending onto the deck along
         # its normal, moving with it.
+        # The terminal acceleration is kept, so the attitude stays that of the deck.
         s_td = self.cfg.planner.touchdown_speed_m_s
         normal = deck.normal
         target = platform.p_deck_world + normal * (self.gear - 0.05)
-        return Reference(target, platform.v_world - s_td * normal, np.zeros(3), np.zeros(3),
-                         yaw=platform.heading_rad)
+        return Reference(target, platform.v_world - s_td * normal, plan.terminal_acceleration,
+                         np.zeros(3), yaw=platform.heading_rad)
 
     # -- the drone ------------------------------------------------------------------------
     def drone_side(self, t: float) -> PlatformState | None:
@@ -248,14 +251,17 @@ class LandingRun:
         if od is None or self.view is None:
             return None
         if not self.ekf.initialised:
-            self.ekf.initialise(self.view.t, od.p, self.view.p, self.view.v, 0.3, 0.3, od.v)
-        self.ekf.predict_to(t, od.v)
+            self.ekf.initialise(min(self.view.t, od.t), od.p, self.view.p, self.view.v, 0.3,
+                                0.3, od.v)
+        self.ekf.predict_to(od.t, od.v)
         if self.due("odom_pos", t, ODOM_POSITION_PERIOD_S):
-            self.ekf.update_drone_position(t, od.p, ODOM_POSITION_SIGMA_M)
+            self.ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
         if self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
             self.drone_camera(t, od)
-        return PlatformState(self.ekf.p_p, self.ekf.v_p, heading_rad=self.view.heading,
-                             deck_pitch_rad=self.view.deck_pitch)
+        # The estimate runs to the newest odometry stamp; carry the platform to now.
+        ahead = max(t - self.ekf.t, 0.0)
+        return PlatformState(self.ekf.p_p + self.ekf.v_p * ahead, self.ekf.v_p,
+                             heading_rad=self.view.heading, deck_pitch_rad=self.view.deck_pitch)
 
     def drone_message(self, message) -> None:
         f = message.fields

@@ -31,7 +31,8 @@ ATTITUDE_IGNORE = 128      # SET_ATTITUDE_TARGET type_mask: rates + thrust only
 
 @dataclass(frozen=True)
 class VehicleOdometry:
-    """The vehicle's state from ODOMETRY, in ENU/FLU: received at t [s] (caller's clock)."""
+    """The vehicle's state from ODOMETRY, in ENU/FLU, valid at t [s] (caller's clock: the
+    message's own stamp when the clock offset is known, else its arrival time)."""
 
     t: float
     p: np.ndarray
@@ -70,11 +71,16 @@ class MavlinkClient:
     """
 
     def __init__(self, url: str, thrust_max_m_s2: float, vehicle_system_id: int = 1,
-                 own_system_id: int = 1, own_component_id: int = 191) -> None:
+                 own_system_id: int = 1, own_component_id: int = 191,
+                 vehicle_clock_offset_s: float | None = None) -> None:
+        """vehicle_clock_offset_s: our clock minus the vehicle's (ODOMETRY.time_usec), when
+        known (the simulated FC runs on the same clock: 0); None stamps odometry with its
+        arrival time (what is left without a TIMESYNC estimate)."""
         self.conn = mavutil.mavlink_connection(url, source_system=own_system_id,
                                                source_component=own_component_id,
                                                dialect="common")
         self.thrust_max = thrust_max_m_s2
+        self.clock_offset = vehicle_clock_offset_s
         self.target_system = vehicle_system_id
         self.target_component = 1
         self.odometry: VehicleOdometry | None = None
@@ -124,8 +130,9 @@ class MavlinkClient:
         R_ned_frd = frames.quat_to_rot([q[1], q[2], q[3], q[0]])
         R = frames.rot_ned_frd_to_enu_flu(R_ned_frd)
         v_ned = R_ned_frd @ np.array([msg.vx, msg.vy, msg.vz])    # twist is in FRD
+        stamp = t if self.clock_offset is None else msg.time_usec * 1e-6 + self.clock_offset
         self.odometry = VehicleOdometry(
-            t, frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
+            min(stamp, t), frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
             frames.frd_to_flu([msg.rollspeed, msg.pitchspeed, msg.yawspeed]))
 
     # -- out ------------------------------------------------------------------------------
