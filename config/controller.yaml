@@ -4,6 +4,7 @@ kp_pos_1_s2: [10.0, 10.0, 12.0]   # [1/s^2] position gain K_p per world axis (x,
 kv_vel_1_s: [6.0, 6.0, 7.0]        # [1/s] velocity gain K_v per world axis
 k_att_1_s: [12.0, 12.0, 4.0]      # [1/s] attitude gain K_R per body axis (roll, pitch, yaw)
 k_h: 0.01                         # [1/m] thrust correction for horizontal speed k_h, Eq. 9
+rotor_drag_1_s: [0.13, 0.13, 0.03]  # [1/s] body-frame linear rotor drag / mass, compensated (Faessler)
 a_feedback_max_m_s2: 6.0          # [m/s^2] cap on the feedback part of a_des
 thrust_min_m_s2: 1.0              # [m/s^2] smallest commanded collective thrust
 thrust_max_m_s2: 22.0             # [m/s^2] largest commanded collective thrust

@@ -4,7 +4,8 @@ Frames: world ENU, body FLU; R_world_body maps body vectors into the world. Outp
 the mass-normalised collective thrust c_cmd [m/s**2] and the desired body rates [rad/s]
 (FLU), as PX4's SET_ATTITUDE_TARGET takes them after conversion in the MAVLink link.
 
-    a_des = a_ref + K_p (p_ref - p) + K_v (v_ref - v) + g e_z
+    a_des = a_ref + K_p (p_ref - p) + K_v (v_ref - v) + g e_z + R D R^T v
+                                  (the last term: linear rotor drag, after Faessler et al.)
     z_des = a_des / |a_des|; x_des = heading vector projected onto the plane normal to z_des
     e_R = 1/2 (R_des^T R - R^T R_des)^vee                                             (Eq. 8)
     c_cmd = a_des . e3 - k_h (v . (e1 + e2))^2     (e_i: the current body axes)       (Eq. 9)
@@ -71,6 +72,7 @@ class GeometricController:
         self.kp = np.asarray(config.kp_pos_1_s2, dtype=float)
         self.kv = np.asarray(config.kv_vel_1_s, dtype=float)
         self.kr = np.asarray(config.k_att_1_s, dtype=float)
+        self.drag = np.asarray(config.rotor_drag_1_s, dtype=float)
 
     def compute(self, p: np.ndarray, v: np.ndarray, R: np.ndarray,
                 p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
@@ -82,7 +84,8 @@ class GeometricController:
         cfg = self.cfg
         a_fb = self.kp * (p_ref - p) + self.kv * (v_ref - v)
         a_fb = _clip_norm(a_fb, cfg.a_feedback_max_m_s2)
-        a_des = a_ref + a_fb + self.g * E_Z
+        drag = R @ (self.drag * (R.T @ v))
+        a_des = a_ref + a_fb + self.g * E_Z + drag
         # Never ask for thrust pointing down or for less than the configured minimum.
         if a_des[2] < cfg.thrust_min_m_s2:
             a_des[2] = cfg.thrust_min_m_s2

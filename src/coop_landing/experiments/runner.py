@@ -50,6 +50,7 @@ from coop_landing.sim.world import World
 HANDSHAKE_LIMIT_S = 5.0
 CUT_HEIGHT_M = 0.03       # gear this close to the deck (along its normal): motors to idle
 COMMIT_S = 0.6            # no replanning this close to the planned touchdown
+AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
 ODOM_POSITION_PERIOD_S = 0.1
@@ -121,7 +122,8 @@ class LandingRun:
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(client, GeometricController(config.controller))
-        self.planner = CooperativePlanner(config, contact_offset_m=self.gear)
+        # The plan aims a little into the deck so that contact comes before its end.
+        self.planner = CooperativePlanner(config, contact_offset_m=self.gear - AIM_BELOW_M)
         self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
         self.dt = 1.0 / config.controller.rate_hz
         self.ticks = 0

@@ -226,6 +226,13 @@ class TerminalStateSolver:
         self._lbw = np.full(self._nw, -np.inf)
         self._ubw = np.full(self._nw, np.inf)
         self._lbw[0], self._ubw[0] = cfg.t_f_min_s, cfg.t_f_max_s
+        # Beyond Eq. 2: zero jerk over the last intervals, so that the touchdown attitude is
+        # reached before touchdown and held (the attitude loop needs the time to settle).
+        hold = cfg.terminal_hold_intervals
+        if hold:
+            first_u = 1 + N_STATE * n + N_INPUT * (n - hold)
+            self._lbw[first_u:] = 0.0
+            self._ubw[first_u:] = 0.0
         nlp = {"x": w, "p": P, "f": cost, "g": ca.vertcat(*parts)}
         opts = {
             "print_time": False,
