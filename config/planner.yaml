@@ -5,7 +5,7 @@ w_a: 0.01                 # [s^3/m^2] acceleration weight w_a of the Lagrangian,
 w_j: 0.001                # [s^5/m^2] jerk weight w_j of the Lagrangian, Eq. 1
 w_T: 1.0                  # [1/s] time weight w_T of Eq. 2a
 n_intervals: 30           # [-] collocation intervals of the stage-one transcription
-terminal_hold_intervals: 3  # [-] last intervals with zero jerk: the touchdown attitude is held
+terminal_hold_s: 0.3      # [s] zero jerk this long before touchdown: the touchdown attitude is held
 touchdown_speed_m_s: 0.3  # [m/s] relative descent speed along the deck normal at touchdown
 gravity_m_s2: 9.81        # [m/s^2] gravity g in phi = atan2(a_x, a_z + g)
 t_f_min_s: 0.3            # [s] shortest landing duration considered

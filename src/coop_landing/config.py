@@ -189,7 +189,7 @@ class PlannerConfig:
     w_j: float = spec("s^5/m^2", 0.0, 1.0e6)
     w_T: float = spec("1/s", 0.0, 1.0e6)
     n_intervals: int = spec("", 4, 400)
-    terminal_hold_intervals: int = spec("", 0, 200)
+    terminal_hold_s: float = spec("s", 0.0, 5.0)
     touchdown_speed_m_s: float = spec("m/s", 0.0, 3.0)
     gravity_m_s2: float = spec("m/s^2", 9.0, 10.0)
     t_f_min_s: float = spec("s", 0.05, 60.0)
@@ -202,9 +202,6 @@ class PlannerConfig:
         if self.t_f_min_s >= self.t_f_max_s:
             raise ConfigError(f"t_f_min_s {self.t_f_min_s} must be below t_f_max_s "
                               f"{self.t_f_max_s}")
-        if self.terminal_hold_intervals >= self.n_intervals:
-            raise ConfigError(f"terminal_hold_intervals {self.terminal_hold_intervals} must be "
-                              f"below n_intervals {self.n_intervals}")
         if self.w_T <= 0.0 and self.w_a <= 0.0 and self.w_j <= 0.0:
             raise ConfigError("w_a, w_j and w_T are all zero: the cost is empty")
 

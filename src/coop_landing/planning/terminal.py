@@ -226,13 +226,7 @@ class TerminalStateSolver:
         self._lbw = np.full(self._nw, -np.inf)
         self._ubw = np.full(self._nw, np.inf)
         self._lbw[0], self._ubw[0] = cfg.t_f_min_s, cfg.t_f_max_s
-        # Beyond Eq. 2: zero jerk over the last intervals, so that the touchdown attitude is
-        # reached before touchdown and held (the attitude loop needs the time to settle).
-        hold = cfg.terminal_hold_intervals
-        if hold:
-            first_u = 1 + N_STATE * n + N_INPUT * (n - hold)
-            self._lbw[first_u:] = 0.0
-            self._ubw[first_u:] = 0.0
+        self._first_u = 1 + N_STATE * n
         nlp = {"x": w, "p": P, "f": cost, "g": ca.vertcat(*parts)}
         opts = {
             "print_time": False,
@@ -303,6 +297,22 @@ class TerminalStateSolver:
                              for i in range(N_INPUT)])
         return np.concatenate([[T], X.ravel(), U.ravel()])
 
+    def _hold_bounds(self, T_guess: float) -> tuple[np.ndarray, np.ndarray]:
+        """Variable bounds with zero jerk over the intervals covering the last
+        `terminal_hold_s` before touchdown (beyond Eq. 2: the touchdown attitude is reached
+        early and held while the attitude loop settles). The count of intervals follows the
+        expected T_f, so the hold keeps its length as replanning shortens the horizon; at
+        most half the intervals."""
+        hold = self.cfg.terminal_hold_s
+        if hold <= 0.0:
+            return self._lbw, self._ubw
+        m = min(math.ceil(hold / max(T_guess / self.n, 1e-6)), self.n // 2)
+        lbw, ubw = self._lbw.copy(), self._ubw.copy()
+        first = self._first_u + N_INPUT * (self.n - m)
+        lbw[first:] = 0.0
+        ubw[first:] = 0.0
+        return lbw, ubw
+
     def parameters(self, problem: TerminalProblem) -> np.ndarray:
         window = problem.window_s if math.isfinite(problem.window_s) else 1e3 * self.cfg.t_f_max_s
         return np.concatenate([
@@ -331,14 +341,17 @@ class TerminalStateSolver:
             args = {"lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
             guess, solver, args = self._initial_guess(problem), self._solver, {}
-        result = solver(x0=guess, p=params, lbx=self._lbw, ubx=self._ubw,
-                        lbg=self._lbg, ubg=self._ubg, **args)
+        lbw, ubw = self._hold_bounds(float(guess[0]))
+        result = solver(x0=guess, p=params, lbx=lbw, ubx=ubw, lbg=self._lbg, ubg=self._ubg,
+                        **args)
         stats = solver.stats()
         if use_warm and not stats["success"]:
             # A warm start that fails is retried cold before giving up.
             solver = self._solver
-            result = solver(x0=self._initial_guess(problem), p=params, lbx=self._lbw,
-                            ubx=self._ubw, lbg=self._lbg, ubg=self._ubg)
+            guess = self._initial_guess(problem)
+            lbw, ubw = self._hold_bounds(float(guess[0]))
+            result = solver(x0=guess, p=params, lbx=lbw, ubx=ubw, lbg=self._lbg,
+                            ubg=self._ubg)
             stats = solver.stats()
         elapsed = time.perf_counter() - started
         w = np.asarray(result["x"]).ravel()
@@ -382,8 +395,9 @@ class TerminalStateSolver:
         if math.isfinite(problem.window_s):
             free = TerminalProblem(**{**problem.__dict__, "window_s": NO_WINDOW})
             guess = self._initial_guess(free)
-            result = self._solver(x0=guess, p=self.parameters(free), lbx=self._lbw,
-                                  ubx=self._ubw, lbg=self._lbg, ubg=self._ubg)
+            lbw, ubw = self._hold_bounds(float(guess[0]))
+            result = self._solver(x0=guess, p=self.parameters(free), lbx=lbw, ubx=ubw,
+                                  lbg=self._lbg, ubg=self._ubg)
             if self._solver.stats()["success"]:
                 t_free = float(np.asarray(result["x"]).ravel()[0])
                 return (TerminalStatus.WINDOW_MISSED,
