@@ -29,6 +29,7 @@ and can warm-start from the previous solution (primal and dual).
 """
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import time
@@ -393,7 +394,7 @@ class TerminalStateSolver:
         without it: if that succeeds, the window is what made it infeasible."""
         worst = min(margins, key=margins.get)
         if math.isfinite(problem.window_s):
-            free = TerminalProblem(**{**problem.__dict__, "window_s": NO_WINDOW})
+            free = dataclasses.replace(problem, window_s=NO_WINDOW)
             guess = self._initial_guess(free)
             lbw, ubw = self._hold_bounds(float(guess[0]))
             result = self._solver(x0=guess, p=self.parameters(free), lbx=lbw, ubx=ubw,

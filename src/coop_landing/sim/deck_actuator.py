@@ -40,6 +40,13 @@ class DeckActuator:
             self.rate[i] = step / dt if dt > 0 else 0.0
         return self.setpoint[0], self.setpoint[1]
 
+    def reset(self, pitch_rad: float, roll_rad: float) -> None:
+        """Put the deck at an angle at once, no command pending (scripted tests)."""
+        self._queue.clear()
+        self._target = (pitch_rad, roll_rad)
+        self.setpoint = [pitch_rad, roll_rad]
+        self.rate = [0.0, 0.0]
+
     @property
     def target(self) -> tuple[float, float]:
         return self._target

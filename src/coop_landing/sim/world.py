@@ -202,8 +202,7 @@ class World:
         """Put the deck at an angle at once (scripted tests), bypassing the actuator."""
         for j, angle in zip(self.deck_joints, (pitch, roll), strict=True):
             p.resetJointState(self.agv, j, angle, 0.0, physicsClientId=self.cid)
-        self.deck.setpoint = [pitch, roll]
-        self.deck._target = (pitch, roll)
+        self.deck.reset(pitch, roll)
 
     # -- the quadrotor --------------------------------------------------------------------
     def place_quad(self, position, R=None, velocity=(0.0, 0.0, 0.0),
