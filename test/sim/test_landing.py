@@ -44,3 +44,19 @@ def test_landing_with_fast_camera_detection_ekf_and_radio():
     assert -30.0 < result.desired_pitch_deg < -15.0
     assert result.pitch_error_deg < 3.0
     assert result.touchdown_offset_m < 0.2
+
+
+def test_falanga_baseline_lands_level_and_loses_a_far_tag():
+    """The unilateral baseline: drone-only sensing, level deck, zero relative terminal
+    acceleration. At 1.0 m/s it lands level after watching the platform to learn its
+    velocity; from 16 m the 0.40 m tag is too small to detect and the target is lost."""
+    near = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                             method="falanga"))
+    assert near.outcome is Outcome.LANDED, near.reason
+    assert abs(near.deck_pitch_deg) < 0.5 and abs(near.quad_pitch_deg) < 3.0
+    proposed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    assert proposed.landing_time_s < near.landing_time_s - 1.0
+    far = run_landing(CONFIG, SIM, Scenario(2.0, (-16.0, 0.0, 3.0), CameraMode.FAST,
+                                            method="falanga"))
+    assert far.outcome is Outcome.TARGET_LOST
+    assert far.detections == 0

@@ -1,6 +1,7 @@
 """`coop-landing simulate`: one landing in the PyBullet world, in process (DESIGN.md).
 
-So far the proposed method; the baselines join with the experiments issue.
+Methods so far: proposed (bidirectional) and falanga (unilateral, level deck); the other
+baselines join with the experiments issue.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import math
 from coop_landing.cli import UsageError, parse_vector, write_json
 from coop_landing.config import load_config, load_sim_config
 
-METHODS = ("proposed",)
+METHODS = ("proposed", "falanga")
 CAMERAS = ("render", "fast", "truth")
 
 
@@ -41,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from coop_landing.sim.cameras import CameraMode
 
     scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,
-                        args.time_limit)
+                        args.time_limit, args.method)
     result = run_landing(load_config(args.config_dir), load_sim_config(args.config_dir),
                          scenario)
     report = result_dict(result, scenario, args.method)

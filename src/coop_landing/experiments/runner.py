@@ -58,6 +58,13 @@ ODOM_POSITION_SIGMA_M = 0.05
 PLATFORM_VELOCITY_SIGMA = 0.05
 
 
+METHODS = ("proposed", "falanga")
+# Unilateral sensing: plan once the platform velocity is known this well [m/s]; the target
+# is lost when the relative position is this uncertain [m] (1 sigma, worst axis).
+ACQUIRED_VELOCITY_SIGMA = 0.2
+LOST_POSITION_SIGMA = 0.5
+
+
 @dataclass(frozen=True)
 class Scenario:
     platform_speed_mps: float
@@ -65,6 +72,7 @@ class Scenario:
     camera: CameraMode = CameraMode.TRUTH
     seed: int = 0
     time_limit_s: float = 20.0
+    method: str = "proposed"
 
 
 @dataclass
@@ -122,8 +130,18 @@ class LandingRun:
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(client, GeometricController(config.controller))
+        # proposed: bidirectional (platform state, z^p and deck tilt over the radio).
+        # falanga: unilateral predictive planning to the level deck (Falanga et al. 2017):
+        # the same planner with a zero tilt limit, so the terminal acceleration relative to
+        # the platform is zero; drone-only sensing; the deck never tilts.
+        if scenario.method not in METHODS:
+            raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
+        self.bidirectional = scenario.method == "proposed"
+        plan_config = config if self.bidirectional else dataclasses.replace(
+            config, platform=dataclasses.replace(config.platform, tilt_max_rad=0.0))
         # The plan aims a little into the deck so that contact comes before its end.
-        self.planner = CooperativePlanner(config, contact_offset_m=self.gear - AIM_BELOW_M)
+        self.planner = CooperativePlanner(plan_config, contact_offset_m=self.gear - AIM_BELOW_M)
+        self.last_detection: float | None = None
         self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
         self.dt = 1.0 / config.controller.rate_hz
         self.ticks = 0
@@ -195,6 +213,17 @@ class LandingRun:
                                    f"{ACQUIRE_LIMIT_S} s")
                 self.tick(Reference.hold(start))
                 continue
+            if not self.bidirectional and not self.truth and not cut:
+                sigma_rel = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
+                sigma_v = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.P[6:9, 6:9]))))
+                if plan is not None and sigma_rel > LOST_POSITION_SIGMA:
+                    return self._finish(
+                        Outcome.TARGET_LOST, f"tag out of view: relative position sigma "
+                        f"{sigma_rel:.2f} m > {LOST_POSITION_SIGMA} m", monitor, t_command,
+                        plan, replans, trace)
+                if plan is None and sigma_v > ACQUIRED_VELOCITY_SIGMA:
+                    self.tick(Reference.hold(start))     # hover and watch the platform
+                    continue
             committed = plan is not None and plan.touchdown_time - t < COMMIT_S
             if not cut and not committed and self.due("plan", t, cfg.planner.replan_period_s):
                 od = self.client.odometry
@@ -217,10 +246,14 @@ class LandingRun:
             trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
             trace["phi_opt"].append(plan.phi_opt)
         outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
+        return self._finish(outcome, monitor.reason or "no touchdown within the time limit",
+                            monitor, t_command, plan, replans, trace)
+
+    def _finish(self, outcome, reason, monitor, t_command, plan, replans, trace) -> Result:
         f = monitor.figures
         deg = math.degrees
         return Result(
-            outcome, monitor.reason or "no touchdown within the time limit",
+            outcome, reason,
             (f.time_s - t_command) if f else None, deg(plan.phi_opt) if plan else None,
             deg(f.quad_pitch) if f else None, deg(f.deck_pitch) if f else None,
             deg(f.pitch_error) if f else None, f.normal_speed if f else None,
@@ -250,6 +283,8 @@ class LandingRun:
             return PlatformState(d.centre, d.platform_velocity, heading_rad=d.heading,
                                  deck_pitch_rad=d.pitch)
         od = self.client.odometry
+        if not self.bidirectional:
+            return self.drone_only(t, od)
         if od is None or self.view is None:
             return None
         if not self.ekf.initialised:
@@ -264,6 +299,24 @@ class LandingRun:
         ahead = max(t - self.ekf.t, 0.0)
         return PlatformState(self.ekf.p_p + self.ekf.v_p * ahead, self.ekf.v_p,
                              heading_rad=self.view.heading, deck_pitch_rad=self.view.deck_pitch)
+
+    def drone_only(self, t: float, od) -> PlatformState | None:
+        """Unilateral sensing: the EKF starts at the first tag detection (platform velocity
+        unknown) and is fed by the drone camera and odometry alone."""
+        if od is None:
+            return None
+        if self.ekf.initialised:
+            self.ekf.predict_to(od.t, od.v)
+            if self.due("odom_pos", t, ODOM_POSITION_PERIOD_S):
+                self.ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
+        if self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
+            self.drone_camera(t, od)
+        if not self.ekf.initialised:
+            return None
+        v = self.ekf.v_p
+        heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > 0.3 else 0.0
+        ahead = max(t - self.ekf.t, 0.0)
+        return PlatformState(self.ekf.p_p + v * ahead, v, heading_rad=heading)
 
     def drone_message(self, message) -> None:
         f = message.fields
@@ -288,9 +341,14 @@ class LandingRun:
             return
         obs = found[0]
         self.detections += 1
+        self.last_detection = frame.stamp
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
         z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ obs.p_cam_tag
+        if not self.ekf.initialised:     # unilateral start: platform velocity unknown
+            self.ekf.initialise(min(frame.stamp, od.t), od.p, od.p + z, np.zeros(3), 0.3, 2.0,
+                                od.v)
+            return
         self.ekf.update_relative(frame.stamp, z, R_wc, float(obs.p_cam_tag[2]),
                                  float(frame.camera.K[0, 0]), "drone_camera",
                                  omega_b=od.R @ od.omega_body)
@@ -308,6 +366,8 @@ class LandingRun:
             if message.kind is MessageType.PLAN_SUMMARY:
                 self.platform_plan = message.fields
         deck = world.deck_truth()
+        if not self.bidirectional:
+            return               # a passive platform: no state sent, the deck stays level
         if self.due("state", t, 1.0 / cfg.radio.platform_state_rate_hz):
             self.downlink.send(self.platform_tx.frame(MessageType.PLATFORM_STATE, t, {
                 "p": deck.centre, "v": deck.platform_velocity, "heading": deck.heading,
