@@ -32,6 +32,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
              "two-stage cooperative plan for one scenario (Eq. 2 + min-jerk primitives)"),
     "simulate": ("coop_landing.commands.simulate",
                  "one landing in the PyBullet world (in process)"),
+    "table": ("coop_landing.commands.table",
+              "the paper's Table I reproduced in process, next to the paper's figures"),
     "bench": ("coop_landing.commands.bench",
               "benchmarks: planner, world, perception, estimator"),
     "check-config": ("coop_landing.commands.check_config",

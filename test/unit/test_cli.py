@@ -16,7 +16,7 @@ def run(*args: str) -> subprocess.CompletedProcess:
 def test_help_lists_subcommands():
     result = run("--help")
     assert result.returncode == 0
-    for command in ("plan", "bench", "check-config"):
+    for command in ("plan", "simulate", "table", "bench", "check-config"):
         assert command in result.stdout
 
 
@@ -86,3 +86,8 @@ def test_simulate_bad_arguments_exit_2_with_one_line():
         result = run(*args)
         assert result.returncode == 2, (args, result.stderr)
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+
+
+def test_table_refuses_a_table_it_does_not_have():
+    result = run("table", "2")
+    assert result.returncode == 2 and "invalid choice" in result.stderr

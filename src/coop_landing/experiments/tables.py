@@ -1,0 +1,76 @@
+"""The paper's tables, reproduced with the in-process runner, next to the paper's figures.
+
+Table I: the cooperative method at the paper's speeds and starts (extended with 2.5 and
+3.0 m/s): desired pitch (phi_opt of the final plan), drone and deck pitch at touchdown,
+landing time, the time-optimal bound of Eq. 2 for the start state, and their ratio.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from coop_landing.config import Config, SimConfig
+from coop_landing.experiments.runner import Scenario, run_landing
+from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
+from coop_landing.sim.cameras import CameraMode
+
+# speed [m/s], start [m], paper: desired pitch [deg], quadrotor pitch [deg], time [s]
+TABLE1 = [
+    (0.8, (-5.0, 0.0, 5.0), (19.75, 20.58, 2.439)),
+    (1.0, (-5.0, 0.0, 5.0), (19.78, 21.11, 3.504)),
+    (1.3, (-5.0, 0.0, 5.0), (20.90, 21.27, 3.801)),
+    (1.5, (-5.0, 0.0, 5.0), (21.38, 22.70, 3.855)),
+    (2.0, (-16.0, 0.0, 3.0), (24.27, 25.30, 4.564)),
+    (2.5, (-5.0, 0.0, 5.0), None),
+    (3.0, (-5.0, 0.0, 5.0), None),
+]
+
+
+def time_optimal_bound(config: Config, speed: float, start) -> float | None:
+    """Eq. 2's time-optimal T_f [s] from the scenario's start (drone at rest)."""
+    planner = CooperativePlanner(config, contact_offset_m=config.quadrotor.gear_height_m)
+    drone = DroneState(np.asarray(start, float), np.zeros(3))
+    platform = PlatformState(np.zeros(3), np.array([speed, 0.0, 0.0]))
+    solution = planner.bound_solver.solve(planner.problem(drone, platform), warm_start=False)
+    return solution.t_f if solution.ok else None
+
+
+def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0) -> list[dict]:
+    rows = []
+    for speed, start, paper in TABLE1:
+        result = run_landing(config, sim, Scenario(speed, start, camera, seed))
+        bound = time_optimal_bound(config, speed, start)
+        time = result.landing_time_s if result.success else None
+        rows.append({
+            "platform_speed_mps": speed, "start": list(start),
+            "outcome": result.outcome.value, "reason": result.reason,
+            "desired_pitch_deg": result.desired_pitch_deg,
+            "quad_pitch_deg": result.quad_pitch_deg, "deck_pitch_deg": result.deck_pitch_deg,
+            "pitch_error_deg": result.pitch_error_deg, "landing_time_s": time,
+            "time_optimal_bound_s": bound,
+            "ratio_to_bound": time / bound if (time is not None and bound) else None,
+            "paper_desired_pitch_deg": paper[0] if paper else None,
+            "paper_quad_pitch_deg": paper[1] if paper else None,
+            "paper_landing_time_s": paper[2] if paper else None,
+        })
+    return rows
+
+
+def format_table1(rows: list[dict]) -> str:
+    def f(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    lines = ["speed  start          outcome   des.pitch  quad.pitch  deck.pitch  error  "
+             "time     bound    ratio | paper: des.  quad.  time",
+             "[m/s]  [m]                      [deg]      [deg]       [deg]       [deg]  "
+             "[s]      [s]            |        [deg]  [deg]  [s]"]
+    for r in rows:
+        start = ",".join(f"{c:g}" for c in r["start"])
+        lines.append(
+            f"{r['platform_speed_mps']:<5.1f}  {start:<13s}  {r['outcome']:<8s}  "
+            f"{f(r['desired_pitch_deg'], '9.2f')}  {f(r['quad_pitch_deg'], '10.2f')}  "
+            f"{f(r['deck_pitch_deg'], '10.2f')}  {f(r['pitch_error_deg'], '5.2f')}  "
+            f"{f(r['landing_time_s'], '7.3f')}  {f(r['time_optimal_bound_s'], '7.3f')}  "
+            f"{f(r['ratio_to_bound'], '5.2f')} |        {f(r['paper_desired_pitch_deg'], '5.2f')}"
+            f"  {f(r['paper_quad_pitch_deg'], '5.2f')}  {f(r['paper_landing_time_s'], '5.3f')}")
+    lines.append("pitch: FLU sign (negative = nose up, braking); the paper gives magnitudes.")
+    return "\n".join(lines)
