@@ -105,7 +105,6 @@ class PlatformView:
     v: np.ndarray
     heading: float
     deck_pitch: float
-    accel_norm: float
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
@@ -141,7 +140,6 @@ class LandingRun:
             config, platform=dataclasses.replace(config.platform, tilt_max_rad=0.0))
         # The plan aims a little into the deck so that contact comes before its end.
         self.planner = CooperativePlanner(plan_config, contact_offset_m=self.gear - AIM_BELOW_M)
-        self.last_detection: float | None = None
         self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
         self.dt = 1.0 / config.controller.rate_hz
         self.ticks = 0
@@ -165,6 +163,8 @@ class LandingRun:
                 {config.camera.drone_tag_id: config.camera.drone_tag_size_m})
         # Platform-side state.
         self.platform_plan: dict | None = None
+        self.platform_accel = 0.0
+        self._deck_v_prev: tuple[float, np.ndarray] | None = None
         self.deck_target: float | None = None
         self._next = {"state": 0.0, "drone_cam": 0.0, "platform_cam": 0.0, "odom_pos": 0.0,
                       "plan": 0.0}
@@ -322,7 +322,7 @@ class LandingRun:
         f = message.fields
         if message.kind is MessageType.PLATFORM_STATE:
             self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
-                                     f["deck_pitch"], f["accel_norm"])
+                                     f["deck_pitch"])
             if self.ekf.initialised:
                 self.ekf.update_platform_velocity(message.stamp_s, f["v"],
                                                   PLATFORM_VELOCITY_SIGMA)
@@ -341,7 +341,6 @@ class LandingRun:
             return
         obs = found[0]
         self.detections += 1
-        self.last_detection = frame.stamp
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
         z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ obs.p_cam_tag
@@ -368,12 +367,13 @@ class LandingRun:
         deck = world.deck_truth()
         if not self.bidirectional:
             return               # a passive platform: no state sent, the deck stays level
+        self.update_platform_accel(t, deck)
         if self.due("state", t, 1.0 / cfg.radio.platform_state_rate_hz):
             self.downlink.send(self.platform_tx.frame(MessageType.PLATFORM_STATE, t, {
                 "p": deck.centre, "v": deck.platform_velocity, "heading": deck.heading,
                 "deck_pitch": deck.pitch, "deck_roll": deck.roll,
                 "deck_pitch_rate": deck.pitch_rate, "deck_roll_rate": deck.roll_rate,
-                "accel_norm": 0.0}), t)
+                "accel_norm": self.platform_accel}), t)
         if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
             self.platform_camera(t, deck)
         plan = self.platform_plan
@@ -384,6 +384,14 @@ class LandingRun:
             self.deck_target = plan["phi_opt"]
             world.deck.command(t, self.deck_target, 0.0)
 
+    def update_platform_accel(self, t: float, deck) -> None:
+        """|a_p| of the deck (what an IMU on it would give; terrain jolts show up here),
+        for the vibration term k_vib |a_p| of R^p (Eq. 12)."""
+        if self._deck_v_prev is not None and t > self._deck_v_prev[0]:
+            self.platform_accel = float(np.linalg.norm(deck.velocity - self._deck_v_prev[1])
+                                        / (t - self._deck_v_prev[0]))
+        self._deck_v_prev = (t, deck.velocity.copy())
+
     def platform_camera(self, t: float, deck) -> None:
         frame = self.rig.capture("platform")
         found, _ = self.drone_detector.detect(frame.image, frame.camera.K)
@@ -393,7 +401,8 @@ class LandingRun:
         # The deck centre relative to the drone's tag, in the world frame.
         p_rel = (deck.centre - frame.p_world_cam) - frame.R_world_cam @ obs.p_cam_tag
         R = observation_covariance(self.cfg.estimator, "platform_camera", frame.R_world_cam,
-                                   float(obs.p_cam_tag[2]), float(frame.camera.K[0, 0]))
+                                   float(obs.p_cam_tag[2]), float(frame.camera.K[0, 0]),
+                                   accel_platform_norm=self.platform_accel)
         self.downlink.send(self.platform_tx.frame(MessageType.RELATIVE_OBSERVATION,
                                                   frame.stamp, {"source": 1, "p_rel": p_rel,
                                                                 "covariance": pack_covariance(R)}),

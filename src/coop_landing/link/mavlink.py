@@ -24,6 +24,7 @@ from pymavlink import mavutil  # noqa: E402  (MAVLINK20 must be set first)
 from coop_landing.link import frames  # noqa: E402
 
 mav = mavutil.mavlink
+# PX4's custom_mode: main mode in bits 16-23, sub mode in bits 24-31 (both ends use these).
 PX4_MAIN_AUTO, PX4_MAIN_OFFBOARD = 4, 6
 PX4_SUB_LOITER, PX4_SUB_LAND = 3, 6
 ATTITUDE_IGNORE = 128      # SET_ATTITUDE_TARGET type_mask: rates + thrust only

@@ -46,7 +46,3 @@ class DeckActuator:
         self._target = (pitch_rad, roll_rad)
         self.setpoint = [pitch_rad, roll_rad]
         self.rate = [0.0, 0.0]
-
-    @property
-    def target(self) -> tuple[float, float]:
-        return self._target

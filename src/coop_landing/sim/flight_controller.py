@@ -20,21 +20,22 @@ from __future__ import annotations
 
 import enum
 import math
-import os
 
 import numpy as np
 
-os.environ.setdefault("MAVLINK20", "1")
-from pymavlink import mavutil  # noqa: E402  (MAVLINK20 must be set first)
+from coop_landing.config import FlightControllerConfig
+from coop_landing.control.geometric import attitude_error, desired_attitude
+from coop_landing.link import frames
+from coop_landing.link.mavlink import (
+    PX4_MAIN_AUTO,
+    PX4_MAIN_OFFBOARD,
+    PX4_SUB_LAND,
+    PX4_SUB_LOITER,
+    mav,
+    mavutil,
+)
+from coop_landing.sim.quad_model import QuadModel
 
-from coop_landing.config import FlightControllerConfig  # noqa: E402
-from coop_landing.control.geometric import attitude_error, desired_attitude  # noqa: E402
-from coop_landing.link import frames  # noqa: E402
-from coop_landing.sim.quad_model import QuadModel  # noqa: E402
-
-mav = mavutil.mavlink
-PX4_MAIN_AUTO, PX4_MAIN_OFFBOARD = 4, 6
-PX4_SUB_LOITER, PX4_SUB_LAND = 3, 6
 G = 9.81
 
 
