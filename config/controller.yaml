@@ -9,3 +9,5 @@ a_feedback_max_m_s2: 6.0          # [m/s^2] cap on the feedback part of a_des
 thrust_min_m_s2: 1.0              # [m/s^2] smallest commanded collective thrust
 thrust_max_m_s2: 22.0             # [m/s^2] largest commanded collective thrust
 body_rate_max_rad_s: 6.0          # [rad/s] body-rate command limit
+jerk_lead_s: 0.05                 # [s] rate feed-forward taken this far ahead on the plan (rate loop + link lag)
+feedback_bias_time_constant_s: 0.5  # [s] low-pass of the feedback effort added to the deck's target

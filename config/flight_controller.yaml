@@ -1,5 +1,5 @@
 # The simulated PX4-like flight controller behind its MAVLink endpoint.
-rate_kp_1_s: [18.0, 18.0, 8.0]        # [1/s] body-rate P gain (angular accel per rate error)
+rate_kp_1_s: [40.0, 40.0, 8.0]        # [1/s] body-rate P gain (angular accel per rate error)
 rate_ki_1_s2: [20.0, 20.0, 5.0]       # [1/s^2] body-rate I gain
 rate_kd: [0.05, 0.05, 0.0]            # [-] body-rate D gain (on the measured rate)
 rate_integral_max_rad_s2: 5.0         # [rad/s^2] integrator clamp

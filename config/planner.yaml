@@ -2,7 +2,7 @@
 v_max_m_s: 5.0            # [m/s] speed limit over the horizon, Eq. 2f
 a_max_m_s2: 5.0           # [m/s^2] acceleration-norm limit over the horizon, Eq. 2g
 w_a: 0.01                 # [s^3/m^2] acceleration weight w_a of the Lagrangian, Eq. 1
-w_j: 0.001                # [s^5/m^2] jerk weight w_j of the Lagrangian, Eq. 1
+w_j: 0.002               # [s^5/m^2] jerk weight w_j of the Lagrangian, Eq. 1
 w_T: 1.0                  # [1/s] time weight w_T of Eq. 2a
 n_intervals: 30           # [-] collocation intervals of the stage-one transcription
 terminal_hold_s: 0.3      # [s] zero jerk this long before touchdown: the touchdown attitude is held

@@ -12,5 +12,6 @@
     <rosparam command="load" file="$(arg config_dir)/radio.yaml" ns="radio"/>
     <rosparam command="load" file="$(arg config_dir)/perception.yaml" ns="perception"/>
     <rosparam command="load" file="$(arg config_dir)/deck_control.yaml" ns="deck_control"/>
+    <rosparam command="load" file="$(arg config_dir)/baselines.yaml" ns="baselines"/>
   </group>
 </launch>

@@ -220,6 +220,8 @@ class ControllerConfig:
     thrust_min_m_s2: float = spec("m/s^2", 0.0, 10.0)
     thrust_max_m_s2: float = spec("m/s^2", 5.0, 100.0)
     body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
+    jerk_lead_s: float = spec("s", 0.0, 0.2)
+    feedback_bias_time_constant_s: float = spec("s", 0.05, 10.0)
 
     def validate(self) -> None:
         if self.thrust_min_m_s2 >= self.thrust_max_m_s2:
@@ -333,6 +335,35 @@ class RadioConfig:
     link_timeout_s: float = spec("s", 0.1, 10.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class BaselinesConfig:
+    """Gains and thresholds of the baseline guidance laws (config/baselines.yaml):
+    unilateral acquisition (shared), hover-then-descend and IBVS."""
+
+    acquired_velocity_sigma_m_s: float = spec("m/s", 0.01, 5.0)
+    lost_position_sigma_m: float = spec("m", 0.05, 10.0)
+    approach_speed_m_s: float = spec("m/s", 0.1, 10.0)
+    hover_height_m: float = spec("m", 0.5, 20.0)
+    align_position_m: float = spec("m", 0.01, 2.0)
+    align_velocity_m_s: float = spec("m/s", 0.01, 2.0)
+    align_hold_s: float = spec("s", 0.0, 30.0)
+    realign_position_m: float = spec("m", 0.01, 5.0)
+    descent_speed_m_s: float = spec("m/s", 0.05, 3.0)
+    final_height_m: float = spec("m", 0.1, 5.0)
+    final_speed_m_s: float = spec("m/s", 0.05, 3.0)
+    ibvs_gain_1_s: float = spec("1/s", 0.01, 20.0)
+    ibvs_speed_max_m_s: float = spec("m/s", 0.1, 20.0)
+    ibvs_lost_timeout_s: float = spec("s", 0.05, 10.0)
+
+    def validate(self) -> None:
+        if self.realign_position_m < self.align_position_m:
+            raise ConfigError(f"realign_position_m {self.realign_position_m} is below "
+                              f"align_position_m {self.align_position_m}")
+        if self.final_height_m >= self.hover_height_m:
+            raise ConfigError(f"final_height_m {self.final_height_m} must be below "
+                              f"hover_height_m {self.hover_height_m}")
+
+
 SUBSYSTEMS: dict[str, type] = {
     "quadrotor": QuadrotorConfig,
     "platform": PlatformConfig,
@@ -343,6 +374,7 @@ SUBSYSTEMS: dict[str, type] = {
     "radio": RadioConfig,
     "perception": PerceptionConfig,
     "deck_control": DeckControlConfig,
+    "baselines": BaselinesConfig,
 }
 
 
@@ -359,6 +391,7 @@ class Config:
     radio: RadioConfig
     perception: PerceptionConfig
     deck_control: DeckControlConfig
+    baselines: BaselinesConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:

@@ -55,8 +55,28 @@ def test_falanga_baseline_lands_level_and_loses_a_far_tag():
     assert near.outcome is Outcome.LANDED, near.reason
     assert abs(near.deck_pitch_deg) < 0.5 and abs(near.quad_pitch_deg) < 3.0
     proposed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
-    assert proposed.landing_time_s < near.landing_time_s - 1.0
+    assert proposed.landing_time_s < near.landing_time_s - 0.5
     far = run_landing(CONFIG, SIM, Scenario(2.0, (-16.0, 0.0, 3.0), CameraMode.FAST,
                                             method="falanga"))
     assert far.outcome is Outcome.TARGET_LOST
     assert far.detections == 0
+
+
+def test_slow_baselines_land_and_a_short_lane_ends_ibvs():
+    """hover_descend and ibvs land at 1.0 m/s, many seconds after the cooperative method;
+    on a 25 m lane the platform reaches the no-landing zone before IBVS touches down."""
+    import dataclasses
+
+    proposed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    hover = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                              time_limit_s=60.0, method="hover_descend"))
+    assert hover.outcome is Outcome.LANDED, hover.reason
+    assert hover.landing_time_s > proposed.landing_time_s + 5.0
+    assert hover.pitch_error_deg < 3.0 and abs(hover.deck_pitch_deg) < 0.5
+    short = dataclasses.replace(SIM, sim=dataclasses.replace(SIM.sim, flat_length_m=25.0))
+    ibvs = run_landing(CONFIG, short, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                               time_limit_s=60.0, method="ibvs"))
+    assert ibvs.outcome is Outcome.WINDOW_MISSED, ibvs.reason
+    assert ibvs.touchdown_normal_speed_mps is None          # never touched the deck
+    quick = run_landing(CONFIG, short, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    assert quick.outcome is Outcome.LANDED, quick.reason

@@ -89,5 +89,7 @@ def test_simulate_bad_arguments_exit_2_with_one_line():
 
 
 def test_table_refuses_a_table_it_does_not_have():
-    result = run("table", "2")
+    result = run("table", "3")
     assert result.returncode == 2 and "invalid choice" in result.stderr
+    result = run("table", "2", "--camera", "truth")
+    assert result.returncode == 2 and "needs camera images" in result.stderr

@@ -1,7 +1,7 @@
 """`coop-landing simulate`: one landing in the PyBullet world, in process (DESIGN.md).
 
-Methods so far: proposed (bidirectional) and falanga (unilateral, level deck); the other
-baselines join with the experiments issue.
+Methods: proposed (bidirectional), falanga (unilateral predictive, level deck),
+hover_descend and ibvs (guidance/).
 """
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import math
 
 from coop_landing.cli import UsageError, parse_vector, write_json
 from coop_landing.config import load_config, load_sim_config
+from coop_landing.guidance import METHODS
 
-METHODS = ("proposed", "falanga")
 CAMERAS = ("render", "fast", "truth")
 
 
@@ -28,6 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--time-limit", type=float, default=20.0, metavar="S",
                         help="give up after this long [s] (default 20)")
     parser.add_argument("--json", metavar="FILE|-", help="write the result as JSON")
+    parser.add_argument("--plot", metavar="DIR", help="write the Fig. 6 style plot here")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,6 +47,17 @@ def run(args: argparse.Namespace) -> int:
     result = run_landing(load_config(args.config_dir), load_sim_config(args.config_dir),
                          scenario)
     report = result_dict(result, scenario, args.method)
+    if args.plot:
+        from pathlib import Path
+
+        from coop_landing.experiments.plots import fig6
+        try:
+            path = fig6(result.trace, Path(args.plot) / "landing.png",
+                        f"{args.method}, {args.platform_speed:.1f} m/s: {report['outcome']}")
+        except OSError as exc:
+            raise UsageError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
+        if args.json != "-":
+            print(f"plot: {path}")
     if args.json != "-":
         print(summary(report))
     write_json(report, args.json)

@@ -1,27 +1,38 @@
-"""`coop-landing table 1`: the paper's Table I reproduced in process, seeded, next to the
-paper's figures (Table II arrives with the baselines)."""
+"""`coop-landing table {1,2}`: the paper's Table I (cooperative method: pitch, landing
+time, time-optimal bound) and Table II (landing time per method and speed, failures named)
+reproduced in process, seeded, next to the paper's figures."""
 from __future__ import annotations
 
 import argparse
 
-from coop_landing.cli import write_json
+from coop_landing.cli import UsageError, write_json
 from coop_landing.config import load_config, load_sim_config
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("number", choices=["1"], help="which table")
+    parser.add_argument("number", choices=["1", "2"], help="which table")
     parser.add_argument("--camera", choices=("fast", "render", "truth"), default="fast")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--jobs", type=int, default=2, metavar="J",
+                        help="worker processes (default 2)")
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    from coop_landing.experiments.tables import format_table1, table1
+    if not 1 <= args.jobs <= 64:
+        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    from coop_landing.experiments import tables
     from coop_landing.sim.cameras import CameraMode
 
-    rows = table1(load_config(args.config_dir), load_sim_config(args.config_dir),
-                  CameraMode(args.camera), args.seed)
+    if args.number == "2" and args.camera == "truth":
+        raise UsageError("table 2 needs camera images (ibvs servoes on them): "
+                         "--camera fast or render")
+    config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
+    build, show = ((tables.table1, tables.format_table1) if args.number == "1"
+                   else (tables.table2, tables.format_table2))
+    rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs)
     if args.json != "-":
-        print(format_table1(rows))
-    write_json({"table": 1, "camera": args.camera, "seed": args.seed, "rows": rows}, args.json)
+        print(show(rows))
+    write_json({"table": int(args.number), "camera": args.camera, "seed": args.seed,
+                "rows": rows}, args.json)
     return 0

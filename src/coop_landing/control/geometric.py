@@ -61,6 +61,7 @@ class ControlOutput:
     R_des: np.ndarray
     attitude_error: np.ndarray
     a_des: np.ndarray
+    a_feedback: np.ndarray        # the K_p, K_v part of a_des (after its cap) [m/s**2]
 
 
 class GeometricController:
@@ -109,7 +110,23 @@ class GeometricController:
             if norm > 1e-9:
                 omega_fb = self.kr * axis / norm
         omega = _clip_norm(omega_fb + omega_ref, cfg.body_rate_max_rad_s)
-        return ControlOutput(c_cmd, omega, R_des, e_R, a_des)
+        return ControlOutput(c_cmd, omega, R_des, e_R, a_des, a_fb)
+
+
+def touchdown_pitch(controller: GeometricController, v: np.ndarray, a: np.ndarray,
+                    heading_rad: float) -> float:
+    """[rad] FLU pitch the controller commands on the reference (v, a) with zero tracking
+    error: the direction of a + g e_z + R D R^T v, so the rotor drag it compensates tilts
+    the thrust (Eq. 2's phi_opt = atan2(a_x, a_z + g) leaves drag out). The drag term
+    depends on R itself; three fixed-point steps settle it (the term is < 1 m/s**2)."""
+    v, a = np.asarray(v, float), np.asarray(a, float)
+    R = np.eye(3)
+    for _ in range(3):
+        a_des = a + controller.g * E_Z + R @ (controller.drag * (R.T @ v))
+        R = desired_attitude(a_des, heading_rad, R)
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    z_plane = np.array([c, s, 0.0]) @ R[:, 2], R[2, 2]
+    return math.atan2(z_plane[0], z_plane[1])
 
 
 def _clip_norm(v: np.ndarray, limit: float) -> np.ndarray:

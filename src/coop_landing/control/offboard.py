@@ -5,6 +5,7 @@ Used as it is by the in-process runner and by the controller node; time is the c
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,12 +34,17 @@ class OffboardLoop:
     """One `tick(t, reference)` per control period."""
 
     def __init__(self, client: MavlinkClient, controller: GeometricController,
-                 odometry_timeout_s: float = 0.2) -> None:
+                 odometry_timeout_s: float = 0.2, bias_time_constant_s: float = 0.5) -> None:
         self.client = client
         self.controller = controller
         self.handshake: OffboardHandshake | None = None
         self.odometry_timeout = odometry_timeout_s
         self.last_output: ControlOutput | None = None
+        # Low-passed feedback effort [m/s**2]: what the model leaves out (drag mismatch,
+        # wind, mass error) as the drone has needed it; see `feedback_bias`.
+        self.feedback_bias = np.zeros(3)
+        self.bias_time_constant_s = bias_time_constant_s
+        self._bias_t: float | None = None
         self.stale_odometry = 0
 
     def start(self, t: float) -> None:
@@ -80,4 +86,11 @@ class OffboardLoop:
             self.handshake.tick(t)
         if out is not None:
             self.last_output = out
+            self._update_bias(t, out.a_feedback)
         return out
+
+    def _update_bias(self, t: float, a_feedback: np.ndarray) -> None:
+        if self._bias_t is not None and t > self._bias_t:
+            k = 1.0 - math.exp(-(t - self._bias_t) / self.bias_time_constant_s)
+            self.feedback_bias = self.feedback_bias + k * (a_feedback - self.feedback_bias)
+        self._bias_t = t

@@ -25,6 +25,11 @@ from coop_landing.control.deck import DeckMode, DeckTiltController
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
+from coop_landing.guidance import METHODS
+from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
+from coop_landing.guidance.falanga import level_deck_config
+from coop_landing.guidance.hover_descend import HoverDescend
+from coop_landing.guidance.ibvs import Ibvs
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import (
     FrameDecoder,
@@ -42,7 +47,12 @@ from coop_landing.planning.planner import (
     PlanKind,
     PlatformState,
 )
-from coop_landing.sim.cameras import T_BODY_DRONE_CAMERA, CameraMode, CameraRig
+from coop_landing.sim.cameras import (
+    T_BODY_DRONE_CAMERA,
+    CameraMode,
+    CameraRig,
+    drone_camera_rotation,
+)
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
@@ -53,16 +63,12 @@ COMMIT_S = 0.6            # no replanning this close to the planned touchdown
 AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
+REANCHOR_POSITION_M = 0.3    # replan from the odometry beyond this tracking error
+REANCHOR_VELOCITY_MPS = 0.5
 ODOM_POSITION_PERIOD_S = 0.1
 ODOM_POSITION_SIGMA_M = 0.05
 PLATFORM_VELOCITY_SIGMA = 0.05
 
-
-METHODS = ("proposed", "falanga")
-# Unilateral sensing: plan once the platform velocity is known this well [m/s]; the target
-# is lost when the relative position is this uncertain [m] (1 sigma, worst axis).
-ACQUIRED_VELOCITY_SIGMA = 0.2
-LOST_POSITION_SIGMA = 0.5
 
 
 @dataclass(frozen=True)
@@ -105,6 +111,7 @@ class PlatformView:
     v: np.ndarray
     heading: float
     deck_pitch: float
+    lane_remaining_m: float | None = None
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
@@ -128,7 +135,9 @@ class LandingRun:
         self.cfg, self.sim, self.scenario = config, sim, scenario
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
-        self.loop = OffboardLoop(client, GeometricController(config.controller))
+        self.loop = OffboardLoop(
+            client, GeometricController(config.controller),
+            bias_time_constant_s=config.controller.feedback_bias_time_constant_s)
         # proposed: bidirectional (platform state, z^p and deck tilt over the radio).
         # falanga: unilateral predictive planning to the level deck (Falanga et al. 2017):
         # the same planner with a zero tilt limit, so the terminal acceleration relative to
@@ -136,14 +145,24 @@ class LandingRun:
         if scenario.method not in METHODS:
             raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
         self.bidirectional = scenario.method == "proposed"
-        plan_config = config if self.bidirectional else dataclasses.replace(
-            config, platform=dataclasses.replace(config.platform, tilt_max_rad=0.0))
+        plan_config = config if self.bidirectional else level_deck_config(config)
+        self.truth = scenario.camera is CameraMode.TRUTH
+        self.watch = None if self.bidirectional or self.truth else UnilateralWatch(
+            config.baselines)
+        tilt = config.camera.drone_camera_tilt_rad
+        self.guidance = None
+        if scenario.method == "hover_descend":
+            self.guidance = HoverDescend(config.baselines, tilt, self.gear)
+        elif scenario.method == "ibvs":
+            if self.truth:
+                raise ValueError("ibvs needs camera images: use camera fast or render")
+            self.guidance = Ibvs(config.baselines, tilt, self.gear, drone_camera_rotation(tilt))
         # The plan aims a little into the deck so that contact comes before its end.
         self.planner = CooperativePlanner(plan_config, contact_offset_m=self.gear - AIM_BELOW_M)
         self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
         self.dt = 1.0 / config.controller.rate_hz
         self.ticks = 0
-        self.truth = scenario.camera is CameraMode.TRUTH
+        self.tag: TagSighting | None = None
         radio = config.radio
         model = LinkModel(radio.latency_s, radio.jitter_s, radio.loss, radio.bandwidth_bps)
         self.downlink = EmulatedLink(model, seed=scenario.seed * 2 + 1)    # platform -> drone
@@ -202,52 +221,106 @@ class LandingRun:
             lambda w: monitor.update(w.t, w.quad_state(), w.deck_truth(), w.contacts()))
         plan: Plan | None = None
         replans, cut = 0, False
-        trace = {"t": [], "p": [], "deck_pitch": [], "quad_pitch": [], "phi_opt": []}
+        trace = {"t": [], "p": [], "deck_p": [], "deck_pitch": [], "quad_pitch": [],
+                 "phi_opt": []}
+
+        def finish(outcome, reason):
+            return self._finish(outcome, reason, monitor, t_command, plan, replans, trace)
+
         while not monitor.done and vehicle.t - t_command < self.scenario.time_limit_s:
             t = vehicle.t
+            if world.landing_lane_remaining_m() <= 0.0:
+                return finish(Outcome.WINDOW_MISSED, "the platform left the landing lane "
+                              "(no-landing zone ahead) before touchdown")
             self.platform_side(t)
             platform = self.drone_side(t)
             if platform is None:
                 if t - t_command > ACQUIRE_LIMIT_S:
-                    return _failed(Outcome.TARGET_LOST, "no platform estimate after "
-                                   f"{ACQUIRE_LIMIT_S} s")
+                    return finish(Outcome.TARGET_LOST, f"no platform estimate after "
+                                  f"{ACQUIRE_LIMIT_S} s")
                 self.tick(Reference.hold(start))
                 continue
-            if not self.bidirectional and not self.truth and not cut:
-                sigma_rel = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
-                sigma_v = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.P[6:9, 6:9]))))
-                if plan is not None and sigma_rel > LOST_POSITION_SIGMA:
-                    return self._finish(
-                        Outcome.TARGET_LOST, f"tag out of view: relative position sigma "
-                        f"{sigma_rel:.2f} m > {LOST_POSITION_SIGMA} m", monitor, t_command,
-                        plan, replans, trace)
-                if plan is None and sigma_v > ACQUIRED_VELOCITY_SIGMA:
+            g = self.guidance_input(t, platform)
+            if self.watch is not None and not cut:
+                verdict = self.watch.check(g)
+                if verdict == "wait":
                     self.tick(Reference.hold(start))     # hover and watch the platform
                     continue
-            committed = plan is not None and plan.touchdown_time - t < COMMIT_S
-            if not cut and not committed and self.due("plan", t, cfg.planner.replan_period_s):
-                od = self.client.odometry
-                a_ref = plan.sample(t)[2] if plan is not None else np.zeros(3)
-                new = self.planner.plan(t, DroneState(od.p, od.v, a_ref), platform)
-                if new.kind is PlanKind.COOPERATIVE or plan is None:
-                    plan = new
-                    replans += 1
-                    self.send_plan(t, plan)
+                if verdict is not None:
+                    return finish(Outcome.TARGET_LOST, verdict)
+            if self.guidance is not None:
+                command = self.guidance.step(g)
+                if command.abort is not None:
+                    return finish(Outcome.TARGET_LOST if command.lost else Outcome.ABORTED,
+                                  command.abort)
+                reference = command.reference
+            else:
+                committed = plan is not None and plan.touchdown_time - t < COMMIT_S
+                if not cut and not committed and self.due("plan", t,
+                                                          cfg.planner.replan_period_s):
+                    new = self.planner.plan(t, self.replan_start(t, plan), platform,
+                                            window_end_s=self.window_end(),
+                                            force_bias_m_s2=self.loop.feedback_bias)
+                    if new.kind is PlanKind.HOLD and "window" in new.reason:
+                        plan = new
+                        return finish(Outcome.ABORTED, f"landing window closing: {new.reason}")
+                    if new.kind is PlanKind.COOPERATIVE or plan is None:
+                        plan = new
+                        replans += 1
+                        self.send_plan(t, plan)
+                reference = None
             deck = world.deck_truth()   # for the reference after touchdown and the trace
             q = world.quad_state()
             est_height = float((self.client.odometry.p - platform.p_deck_world)
                                @ deck.normal) - self.gear
             if est_height < CUT_HEIGHT_M:
                 cut = True
-            self.tick(self.reference(t, plan, platform, deck), cut=cut)
+            if reference is None:
+                reference = self.reference(t, plan, platform, deck)
+            self.tick(reference, cut=cut)
             trace["t"].append(t - t_command)
             trace["p"].append(q.p.tolist())
+            trace["deck_p"].append(deck.centre.tolist())
             trace["deck_pitch"].append(deck.pitch)
             trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
-            trace["phi_opt"].append(plan.phi_opt)
+            trace["phi_opt"].append(plan.phi_opt if plan is not None else 0.0)
         outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
-        return self._finish(outcome, monitor.reason or "no touchdown within the time limit",
-                            monitor, t_command, plan, replans, trace)
+        return finish(outcome, monitor.reason or "no touchdown within the time limit")
+
+    def guidance_input(self, t: float, platform: PlatformState) -> GuidanceInput:
+        od = self.client.odometry
+        if self.truth:
+            sigma_rel = sigma_v = 0.0
+        else:
+            sigma_rel = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
+            sigma_v = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.P[6:9, 6:9]))))
+        return GuidanceInput(t, od.p, od.v, np.asarray(platform.p_deck_world, float),
+                             np.asarray(platform.v_world, float), platform.heading_rad,
+                             sigma_rel, sigma_v, self.tag, od.R)
+
+    def window_end(self) -> float | None:
+        """Latest touchdown time [s] from the platform's lane report (proposed only)."""
+        view = self.view
+        if view is None or view.lane_remaining_m is None:
+            return None
+        speed = float(np.linalg.norm(view.v[:2]))
+        if speed < 0.1:
+            return None
+        return view.t + max(view.lane_remaining_m - 0.5 * self.cfg.platform.deck_size_m,
+                            0.0) / speed
+
+    def replan_start(self, t: float, plan: Plan | None) -> DroneState:
+        """Replan from the reference state while the drone tracks it (so replanning does
+        not push the touchdown later by the tracking lag each time), from the odometry once
+        the drone is off it by more than the re-anchoring thresholds."""
+        od = self.client.odometry
+        if plan is None:
+            return DroneState(od.p, od.v, np.zeros(3))
+        p, v, a, _ = plan.sample(t)
+        if (np.linalg.norm(od.p - p) < REANCHOR_POSITION_M
+                and np.linalg.norm(od.v - v) < REANCHOR_VELOCITY_MPS):
+            return DroneState(p, v, a)
+        return DroneState(od.p, od.v, a)
 
     def _finish(self, outcome, reason, monitor, t_command, plan, replans, trace) -> Result:
         f = monitor.figures
@@ -262,7 +335,8 @@ class LandingRun:
 
     def reference(self, t, plan, platform, deck) -> Reference:
         if t <= plan.touchdown_time:
-            p, v, a, j = plan.sample(t)
+            p, v, a, _ = plan.sample(t)
+            j = plan.sample(t + self.cfg.controller.jerk_lead_s)[3]
             return Reference(p, v, a, j, yaw=platform.heading_rad)
         # Past the planned touchdown without contact: keep descending onto the deck along
         # its normal, moving with it.
@@ -322,7 +396,7 @@ class LandingRun:
         f = message.fields
         if message.kind is MessageType.PLATFORM_STATE:
             self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
-                                     f["deck_pitch"])
+                                     f["deck_pitch"], f["lane_remaining_m"])
             if self.ekf.initialised:
                 self.ekf.update_platform_velocity(message.stamp_s, f["v"],
                                                   PLATFORM_VELOCITY_SIGMA)
@@ -343,6 +417,7 @@ class LandingRun:
         self.detections += 1
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
+        self.tag = TagSighting(frame.stamp, obs.center_px, obs.p_cam_tag, frame.camera.K, R_wc)
         z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ obs.p_cam_tag
         if not self.ekf.initialised:     # unilateral start: platform velocity unknown
             self.ekf.initialise(min(frame.stamp, od.t), od.p, od.p + z, np.zeros(3), 0.3, 2.0,
@@ -354,7 +429,7 @@ class LandingRun:
 
     def send_plan(self, t: float, plan: Plan) -> None:
         frame = self.drone_tx.frame(MessageType.PLAN_SUMMARY, t, {
-            "plan_sequence": plan.sequence, "phi_opt": plan.phi_opt, "t_f": plan.t_f,
+            "plan_sequence": plan.sequence, "phi_opt": plan.deck_target_rad, "t_f": plan.t_f,
             "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point})
         self.uplink.send(frame, t)
 
@@ -373,7 +448,8 @@ class LandingRun:
                 "p": deck.centre, "v": deck.platform_velocity, "heading": deck.heading,
                 "deck_pitch": deck.pitch, "deck_roll": deck.roll,
                 "deck_pitch_rate": deck.pitch_rate, "deck_roll_rate": deck.roll_rate,
-                "accel_norm": self.platform_accel}), t)
+                "accel_norm": self.platform_accel,
+                "lane_remaining_m": world.landing_lane_remaining_m()}), t)
         if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
             self.platform_camera(t, deck)
         plan = self.platform_plan
@@ -411,6 +487,11 @@ class LandingRun:
 
 def _failed(outcome: Outcome, reason: str) -> Result:
     return Result(outcome, reason, None, None, None, None, None, None, None, None, 0)
+
+
+def failed_result(reason: str) -> Result:
+    """A run that raised (a bug, not a landing outcome): Outcome.ERROR with the reason."""
+    return _failed(Outcome.ERROR, reason)
 
 
 def result_dict(result: Result, scenario: Scenario, method: str) -> dict:

@@ -3,13 +3,18 @@
 Table I: the cooperative method at the paper's speeds and starts (extended with 2.5 and
 3.0 m/s): desired pitch (phi_opt of the final plan), drone and deck pitch at touchdown,
 landing time, the time-optimal bound of Eq. 2 for the start state, and their ratio.
+Table II: landing time per method and speed (same starts), each failure named by its
+outcome and reason, next to the paper's Table II.
+
+Runs are independent processes' worth of work: `jobs` > 1 spreads them over a pool.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.runner import Scenario, run_landing
+from coop_landing.experiments.pool import run_many
+from coop_landing.experiments.runner import Scenario
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.sim.cameras import CameraMode
 
@@ -25,6 +30,18 @@ TABLE1 = [
 ]
 
 
+# The paper's Table II [s] (None: mission not completed), per speed of TABLE1.
+TABLE2_PAPER = {
+    0.8: {"proposed": 2.439, "falanga": 2.443, "hover_descend": 25.361, "ibvs": 32.580},
+    1.0: {"proposed": 3.504, "falanga": 3.520, "hover_descend": 67.385, "ibvs": None},
+    1.3: {"proposed": 3.801, "falanga": 3.812, "hover_descend": None, "ibvs": None},
+    1.5: {"proposed": 3.855, "falanga": None, "hover_descend": None, "ibvs": None},
+    2.0: {"proposed": 4.564, "falanga": None, "hover_descend": None, "ibvs": None},
+}
+TABLE2_METHODS = ("proposed", "falanga", "hover_descend", "ibvs")
+BASELINE_TIME_LIMIT_S = 120.0   # the slow baselines get time; the landing lane still ends
+
+
 def time_optimal_bound(config: Config, speed: float, start) -> float | None:
     """Eq. 2's time-optimal T_f [s] from the scenario's start (drone at rest)."""
     planner = CooperativePlanner(config, contact_offset_m=config.quadrotor.gear_height_m)
@@ -34,10 +51,12 @@ def time_optimal_bound(config: Config, speed: float, start) -> float | None:
     return solution.t_f if solution.ok else None
 
 
-def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0) -> list[dict]:
+def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
+           jobs: int = 1) -> list[dict]:
+    scenarios = [Scenario(speed, start, camera, seed) for speed, start, _ in TABLE1]
+    results = run_many(config, sim, scenarios, jobs)
     rows = []
-    for speed, start, paper in TABLE1:
-        result = run_landing(config, sim, Scenario(speed, start, camera, seed))
+    for (speed, start, paper), result in zip(TABLE1, results, strict=True):
         bound = time_optimal_bound(config, speed, start)
         time = result.landing_time_s if result.success else None
         rows.append({
@@ -73,4 +92,58 @@ def format_table1(rows: list[dict]) -> str:
             f"{f(r['ratio_to_bound'], '5.2f')} |        {f(r['paper_desired_pitch_deg'], '5.2f')}"
             f"  {f(r['paper_quad_pitch_deg'], '5.2f')}  {f(r['paper_landing_time_s'], '5.3f')}")
     lines.append("pitch: FLU sign (negative = nose up, braking); the paper gives magnitudes.")
+    return "\n".join(lines)
+
+
+def table2(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
+           jobs: int = 1) -> list[dict]:
+    scenarios = [Scenario(speed, start, camera, seed,
+                          time_limit_s=20.0 if method == "proposed" else BASELINE_TIME_LIMIT_S,
+                          method=method)
+                 for speed, start, _ in TABLE1 for method in TABLE2_METHODS]
+    results = run_many(config, sim, scenarios, jobs)
+    rows = []
+    for scenario, result in zip(scenarios, results, strict=True):
+        paper = TABLE2_PAPER.get(scenario.platform_speed_mps)
+        rows.append({
+            "platform_speed_mps": scenario.platform_speed_mps, "start": list(scenario.start),
+            "method": scenario.method, "outcome": result.outcome.value,
+            "reason": result.reason,
+            "landing_time_s": result.landing_time_s if result.success else None,
+            "pitch_error_deg": result.pitch_error_deg,
+            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "detections": result.detections,
+            "paper_landing_time_s": paper[scenario.method] if paper else None,
+            "paper_row": paper is not None,
+        })
+    return rows
+
+
+def format_table2(rows: list[dict]) -> str:
+    speeds = sorted({r["platform_speed_mps"] for r in rows})
+    cell = {(r["platform_speed_mps"], r["method"]): r for r in rows}
+    head = "speed  start      " + "".join(f"{m:<24s}" for m in TABLE2_METHODS)
+    lines = [head, "[m/s]  [m]        ours [s] / paper [s]  (failures: outcome)"]
+    notes = []
+    for speed in speeds:
+        first = cell[(speed, TABLE2_METHODS[0])]
+        start = ",".join(f"{c:g}" for c in first["start"])
+        text = f"{speed:<5.1f}  {start:<9s}  "
+        for m in TABLE2_METHODS:
+            r = cell[(speed, m)]
+            ours = f"{r['landing_time_s']:.2f}" if r["landing_time_s"] is not None \
+                else r["outcome"]
+            if r["paper_row"]:
+                paper = "x" if r["paper_landing_time_s"] is None \
+                    else f"{r['paper_landing_time_s']:.2f}"
+            else:
+                paper = "-"
+            text += f"{ours + ' / ' + paper:<24s}"
+            if r["landing_time_s"] is None:
+                notes.append(f"  {speed:.1f} m/s {m}: {r['outcome']}: {r['reason']}")
+        lines.append(text)
+    lines.append("paper: x = mission not completed, - = speed not in the paper's table")
+    if notes:
+        lines.append("failures:")
+        lines.extend(notes)
     return "\n".join(lines)

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from coop_landing.config import Config
+from coop_landing.control.geometric import GeometricController, touchdown_pitch
 from coop_landing.planning.primitives import Feasibility, Primitives, check_feasibility, generate
 from coop_landing.planning.terminal import (
     NO_WINDOW,
@@ -86,7 +87,7 @@ class Plan:
     sequence: int
     t0: float                      # [s] start time (clock of the caller)
     t_f: float                     # [s] duration to touchdown
-    phi_opt: float                 # [rad] FLU pitch at touchdown; the deck's target
+    phi_opt: float                 # [rad] FLU pitch at touchdown of Eq. 2 (drag-free)
     heading_rad: float             # [rad] plane of travel
     knots: np.ndarray              # (K + 1,) [s] segment boundaries from t0
     coeffs: np.ndarray             # (K, 6, 3) power-basis coefficients per segment
@@ -97,6 +98,9 @@ class Plan:
     stage_one: TerminalSolution | None = None
     t_f_time_optimal: float | None = None   # [s] the physical bound, when computed
     stage_two_margins: dict = field(default_factory=dict)
+    # [rad] the deck's target: the pitch the controller will command at touchdown, phi_opt
+    # plus the tilt of the rotor-drag compensation at the terminal velocity
+    deck_target_rad: float = 0.0
 
     @property
     def touchdown_time(self) -> float:
@@ -131,6 +135,8 @@ class CooperativePlanner:
         self.config = config
         self.contact_offset_m = contact_offset_m
         self.stage_one = TerminalStateSolver(config.planner, config.platform)
+        self.controller_model = GeometricController(config.controller,
+                                                    config.planner.gravity_m_s2)
         self._bound_solver: TerminalStateSolver | None = None
         self.previous: Plan | None = None
         self.sequence = 0
@@ -159,8 +165,13 @@ class CooperativePlanner:
             contact_offset_m=self.contact_offset_m)
 
     def plan(self, now_s: float, drone: DroneState, platform: PlatformState,
-             window_end_s: float | None = None, with_bound: bool = False) -> Plan:
+             window_end_s: float | None = None, with_bound: bool = False,
+             force_bias_m_s2: np.ndarray | None = None) -> Plan:
         """(Re)plan from the current state at time now_s [s].
+
+        force_bias_m_s2: the tracking controller's persistent feedback effort (forces the
+        model leaves out); it tilts the thrust at touchdown too, so the deck's target
+        (Plan.deck_target_rad) includes it.
 
         window_end_s: absolute latest touchdown time (the platform reaches a no-landing
         zone), or None. with_bound: also solve the time-optimal bound.
@@ -184,11 +195,14 @@ class CooperativePlanner:
         if with_bound:
             bound_solution = self.bound_solver.solve(problem, warm_start=False)
             bound = bound_solution.t_f if bound_solution.ok else None
-        plan = self._stage_two(now_s, drone, platform, problem, solution, bound)
+        bias = np.zeros(3) if force_bias_m_s2 is None else np.asarray(force_bias_m_s2, float)
+        if not _finite(bias):
+            bias = np.zeros(3)
+        plan = self._stage_two(now_s, drone, platform, problem, solution, bound, bias)
         self.previous = plan
         return plan
 
-    def _stage_two(self, now_s, drone, platform, problem, solution, bound) -> Plan:
+    def _stage_two(self, now_s, drone, platform, problem, solution, bound, bias) -> Plan:
         """Eq. 5-7 from stage one's terminal state, in K closed-form segments.
 
         K = 1 is the paper's single quintic per axis. It is not stage one's curve and can
@@ -214,8 +228,13 @@ class CooperativePlanner:
                            [end[2], v_deck_T[1], end[3]], [end[4], 0.0, end[5]], T)
         n = self.stage_one.n
         options = [k for k in SEGMENT_COUNTS if k < n] + [n]
-        knot_sets = [np.unique(np.round(np.linspace(0, n, k + 1)).astype(int))
-                     for k in options]
+        # Stage one's terminal hold (zero jerk on its last intervals) starts at a knot in
+        # every candidate, so the last segment is the hold's constant acceleration exactly
+        # (the min-jerk curve between two states of a zero-jerk curve is that curve).
+        moving = np.flatnonzero(np.any(np.abs(solution.jerks) > 1e-9, axis=1))
+        hold_start = int(moving[-1]) + 1 if moving.size else 0
+        knot_sets = [np.unique(np.append(np.round(np.linspace(0, n, k + 1)).astype(int),
+                                         hold_start)) for k in options]
         # Every candidate's segments in one batch: one generate, one limits check.
         starts = np.concatenate([knots[:-1] for knots in knot_sets])
         ends = np.concatenate([knots[1:] for knots in knot_sets])
@@ -247,14 +266,17 @@ class CooperativePlanner:
                    "stage_two_segments": float(segments.size)}
         self.sequence += 1
         phi = solution.phi_opt
+        v_T = R @ np.array([end[2], v_deck_T[1], end[3]])
+        a_T = R @ np.array([end[4], 0.0, end[5]])
         return Plan(
             kind=PlanKind.COOPERATIVE, reason="ok", sequence=self.sequence, t0=now_s, t_f=T,
             phi_opt=phi, heading_rad=platform.heading_rad, knots=t_all[knot_sets[chosen]],
             coeffs=coeffs, touchdown_point=deck_at_T,
-            terminal_velocity=R @ np.array([end[2], v_deck_T[1], end[3]]),
-            terminal_acceleration=R @ np.array([end[4], 0.0, end[5]]),
+            terminal_velocity=v_T, terminal_acceleration=a_T,
             feasibility=Feasibility(int(verdict[mine].max())), stage_one=solution,
-            t_f_time_optimal=bound, stage_two_margins=margins)
+            t_f_time_optimal=bound, stage_two_margins=margins,
+            deck_target_rad=touchdown_pitch(self.controller_model, v_T, a_T + bias,
+                                            platform.heading_rad))
 
     def _limits(self, prims: Primitives, samples: int = 40):
         """Per primitive: (meets every limit, Mueller verdict, peak speed, peak accel).

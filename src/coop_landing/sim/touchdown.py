@@ -38,6 +38,8 @@ class Outcome(enum.Enum):
     ABORTED = "aborted"
     CRASHED = "crashed"
     TARGET_LOST = "target_lost"
+    WINDOW_MISSED = "window_missed"      # the platform reached a no-landing zone first
+    ERROR = "error"                      # the run raised: a bug, reported, never a landing
 
 
 @dataclass(frozen=True)

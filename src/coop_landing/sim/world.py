@@ -107,6 +107,11 @@ class World:
         self.quad = p.loadURDF(str(URDF_DIR / cfg.selected_airframe.urdf), [0, 0, 5],
                                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.cid)
         self._quad_links = self._link_indices(self.quad)
+        # Bullet damps every body by default (0.04 1/s, linear and angular): an air drag
+        # nobody configured. The quadrotor's aerodynamics are the model's rotor drag only.
+        for link in self._quad_links.values():
+            p.changeDynamics(self.quad, link, linearDamping=0.0, angularDamping=0.0,
+                             physicsClientId=self.cid)
         info = p.getDynamicsInfo(self.quad, -1, physicsClientId=self.cid)
         mass = info[0]
         self.quad_mass = mass
@@ -194,6 +199,12 @@ class World:
         p.resetBasePositionAndOrientation(self.agv, com.tolist(), rot_to_quat(R).tolist(),
                                           physicsClientId=self.cid)
         p.resetBaseVelocity(self.agv, lin.tolist(), ang.tolist(), physicsClientId=self.cid)
+
+    def landing_lane_remaining_m(self) -> float:
+        """[m] flat lane left ahead of the deck's leading edge before the no-landing zone
+        (what the platform knows from its route map)."""
+        front = self.deck_truth().centre[0] + 0.5 * self.platform_cfg.deck_size_m
+        return float(self.cfg.flat_length_m - front)
 
     def set_platform_speed(self, speed_m_s: float) -> None:
         self.platform_speed = float(speed_m_s)

@@ -1,0 +1,56 @@
+"""`coop-landing figures --out DIR`: the paper's Fig. 4(a), 5 and 6 as PNG, from fresh
+in-process runs (Table I's scenarios; the four methods at one speed)."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from coop_landing.cli import UsageError
+from coop_landing.config import load_config, load_sim_config
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, metavar="DIR", help="folder for the PNGs")
+    parser.add_argument("--camera", choices=("fast", "render"), default="fast")
+    parser.add_argument("--speed", type=float, default=1.0, metavar="V",
+                        help="platform speed of Fig. 5 and 6 [m/s] (default 1.0)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--jobs", type=int, default=2, metavar="J")
+
+
+def run(args: argparse.Namespace) -> int:
+    if not 0.0 <= args.speed <= 10.0:
+        raise UsageError(f"--speed: {args.speed} is outside [0, 10] m/s")
+    if not 1 <= args.jobs <= 64:
+        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot create ({exc.strerror})") from None
+    from coop_landing.experiments import plots
+    from coop_landing.experiments.pool import run_many
+    from coop_landing.experiments.runner import Scenario
+    from coop_landing.experiments.tables import BASELINE_TIME_LIMIT_S, TABLE1, TABLE2_METHODS
+    from coop_landing.sim.cameras import CameraMode
+
+    config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
+    camera = CameraMode(args.camera)
+    table1 = [Scenario(v, start, camera, args.seed) for v, start, _ in TABLE1]
+    methods = [Scenario(args.speed, (-5.0, 0.0, 5.0), camera, args.seed,
+                        20.0 if m == "proposed" else BASELINE_TIME_LIMIT_S, m)
+               for m in TABLE2_METHODS]
+    results = run_many(config, sim, table1 + methods, args.jobs, keep_trace=True)
+    r1, r5 = results[:len(table1)], results[len(table1):]
+    written = [
+        plots.fig4a([(f"{s.platform_speed_mps:.1f} m/s ({r.outcome.value})", r.trace)
+                     for s, r in zip(table1, r1, strict=True)], out / "fig4a_trajectories.png"),
+        plots.fig5([(f"{s.method} ({r.outcome.value})", r.trace)
+                    for s, r in zip(methods, r5, strict=True)], out / "fig5_methods.png"),
+        plots.fig6(r5[0].trace, out / "fig6_landing.png",
+                   f"proposed, {args.speed:.1f} m/s: {r5[0].outcome.value}, pitch error "
+                   f"{r5[0].pitch_error_deg or float('nan'):.2f} deg"),
+    ]
+    for path in written:
+        print(path)
+    return 0

@@ -1,0 +1,154 @@
+"""Monte Carlo over randomised landings: starts +-1 m around [-5, 0, 5], platform speeds
+0.5-3.0 m/s, camera noise, radio latency 50-300 ms and loss 0-30 %, gusts.
+
+Each trial draws its own values from one seeded generator (trial i of seed S is the same
+on every machine and for any --jobs), runs the cooperative method with the fast camera
+and is classified:
+
+- success: landed (on the deck for the dwell time, no tip-over);
+- safe abort: the attempt ended without any deck or ground contact (target lost, aborted,
+  landing window closed, time limit) - the drone is still flying;
+- unsafe: any other end, or a touchdown with normal speed > 1 m/s, pitch mismatch
+  > 10 deg or the contact point off the deck.
+
+The success rate comes with a 95 % Wilson score interval.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import Counter
+from collections.abc import Callable
+
+import numpy as np
+
+from coop_landing.config import Config, SimConfig
+from coop_landing.experiments.pool import run_tasks
+from coop_landing.experiments.runner import Result, Scenario
+from coop_landing.sim.cameras import CameraMode
+from coop_landing.sim.touchdown import Outcome
+
+START = np.array([-5.0, 0.0, 5.0])
+START_SPREAD_M = 1.0
+SPEEDS_M_S = (0.5, 3.0)
+CAMERA_NOISE = (1.0, 8.0)           # [grey levels]
+LATENCY_S = (0.05, 0.30)
+LOSS = (0.0, 0.30)
+GUST_STD_M_S = (0.0, 1.5)
+UNSAFE_NORMAL_SPEED_M_S = 1.0
+UNSAFE_MISMATCH_DEG = 10.0
+SAFE_ABORTS = {Outcome.TARGET_LOST, Outcome.ABORTED, Outcome.WINDOW_MISSED, Outcome.TIMEOUT}
+
+
+@dataclasses.dataclass(frozen=True)
+class Trial:
+    index: int
+    scenario: Scenario
+    camera_noise: float
+    latency_s: float
+    loss: float
+    gust_std_m_s: float
+
+
+def draw(seed: int, trials: int) -> list[Trial]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(trials):
+        start = START + rng.uniform(-START_SPREAD_M, START_SPREAD_M, 3)
+        speed = float(rng.uniform(*SPEEDS_M_S))
+        out.append(Trial(
+            i, Scenario(round(speed, 3), tuple(round(float(c), 3) for c in start),
+                        CameraMode.FAST, seed=seed * 100003 + i),
+            float(rng.uniform(*CAMERA_NOISE)), float(rng.uniform(*LATENCY_S)),
+            float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S))))
+    return out
+
+
+def trial_configs(config: Config, sim: SimConfig, trial: Trial) -> tuple[Config, SimConfig]:
+    cams = config.camera
+    cams = dataclasses.replace(
+        cams, drone=dataclasses.replace(cams.drone, noise_std=trial.camera_noise),
+        platform=dataclasses.replace(cams.platform, noise_std=trial.camera_noise))
+    radio = dataclasses.replace(config.radio, latency_s=trial.latency_s, loss=trial.loss)
+    world = dataclasses.replace(sim.sim, gust_std_m_s=trial.gust_std_m_s)
+    return (dataclasses.replace(config, camera=cams, radio=radio),
+            dataclasses.replace(sim, sim=world))
+
+
+def classify(result: Result, deck_size_m: float) -> str:
+    """'success', 'safe_abort' or 'unsafe' (module docstring)."""
+    if result.outcome is Outcome.LANDED:
+        if (result.touchdown_normal_speed_mps or 0.0) > UNSAFE_NORMAL_SPEED_M_S or \
+                (result.pitch_error_deg or 0.0) > UNSAFE_MISMATCH_DEG or \
+                (result.touchdown_offset_m or 0.0) > 0.5 * deck_size_m:
+            return "unsafe"
+        return "success"
+    if result.outcome in SAFE_ABORTS and result.touchdown_normal_speed_mps is None:
+        return "safe_abort"
+    return "unsafe"
+
+
+def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of a binomial proportion."""
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 1,
+        progress: Callable[[int, int, Result], None] | None = None) -> dict:
+    drawn = draw(seed, trials)
+    tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
+    results = run_tasks(tasks, jobs, progress)
+    rows = []
+    for trial, result in zip(drawn, results, strict=True):
+        rows.append({
+            "trial": trial.index, "platform_speed_mps": trial.scenario.platform_speed_mps,
+            "start": list(trial.scenario.start), "camera_noise": trial.camera_noise,
+            "radio_latency_s": trial.latency_s, "radio_loss": trial.loss,
+            "gust_std_mps": trial.gust_std_m_s, "outcome": result.outcome.value,
+            "reason": result.reason, "class": classify(result, config.platform.deck_size_m),
+            "landing_time_s": result.landing_time_s, "pitch_error_deg": result.pitch_error_deg,
+            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "touchdown_offset_m": result.touchdown_offset_m})
+    classes = Counter(r["class"] for r in rows)
+    lo, hi = wilson(classes["success"], len(rows))
+    landed = [r for r in rows if r["class"] == "success"]
+    worst = sorted(landed, key=lambda r: -r["touchdown_normal_speed_mps"])[:5]
+    return {
+        "trials": len(rows), "seed": seed,
+        "success": classes["success"], "safe_abort": classes["safe_abort"],
+        "unsafe": classes["unsafe"],
+        "success_rate": classes["success"] / len(rows) if rows else 0.0,
+        "success_ci95": [lo, hi],
+        "outcomes": dict(Counter(r["outcome"] for r in rows)),
+        "worst_touchdowns": worst,
+        "failures": [r for r in rows if r["class"] != "success"],
+        "rows": rows,
+    }
+
+
+def format_report(report: dict) -> str:
+    lines = [f"trials {report['trials']} (seed {report['seed']}): success "
+             f"{report['success']} ({100 * report['success_rate']:.1f} %, 95 % CI "
+             f"{100 * report['success_ci95'][0]:.1f}-{100 * report['success_ci95'][1]:.1f} %), "
+             f"safe aborts {report['safe_abort']}, unsafe {report['unsafe']}",
+             "outcomes:"]
+    width = max(report["outcomes"].values(), default=1)
+    for name, count in sorted(report["outcomes"].items(), key=lambda kv: -kv[1]):
+        bar = "#" * max(1, round(40 * count / width))
+        lines.append(f"  {name:<14s} {count:5d}  {bar}")
+    lines.append("worst touchdowns (by normal speed):")
+    for r in report["worst_touchdowns"]:
+        lines.append(f"  trial {r['trial']:4d}  {r['platform_speed_mps']:.2f} m/s  normal "
+                     f"{r['touchdown_normal_speed_mps']:.2f} m/s  pitch error "
+                     f"{r['pitch_error_deg']:.2f} deg  offset {r['touchdown_offset_m']:.3f} m")
+    if report["failures"]:
+        lines.append("failures:")
+        for r in report["failures"][:20]:
+            lines.append(f"  trial {r['trial']:4d}  {r['platform_speed_mps']:.2f} m/s  "
+                         f"{r['class']}: {r['outcome']}: {r['reason']}")
+    return "\n".join(lines)

@@ -1,0 +1,92 @@
+"""The paper's figures as PNG from run traces (matplotlib, headless Agg backend).
+
+fig4a: the cooperative landing's trajectory at each speed of Table I (relative to the deck).
+fig5: the methods side by side at one speed (height above the deck and distance behind it).
+fig6: one landing: trajectory, drone pitch against deck pitch and phi_opt, alignment error.
+Trace keys (runner): t [s], p [m] (drone), deck_p [m], quad_pitch, deck_pitch, phi_opt [rad].
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _relative(trace: dict) -> tuple[np.ndarray, np.ndarray]:
+    p, d = np.asarray(trace["p"]), np.asarray(trace["deck_p"])
+    rel = p - d
+    return rel[:, 0], rel[:, 2]
+
+
+def fig4a(runs: list[tuple[str, dict]], path: Path) -> Path:
+    """runs: (label, trace) per speed."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, trace in runs:
+        if trace.get("t"):
+            x, z = _relative(trace)
+            ax.plot(x, z, label=label)
+    ax.plot([-0.29, 0.29], [0, 0], "k", lw=4, label="deck")
+    ax.set_xlabel("x relative to the deck centre [m]")
+    ax.set_ylabel("z above the deck surface [m]")
+    ax.set_title("Cooperative landing trajectories (Fig. 4a)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def fig5(runs: list[tuple[str, dict]], path: Path) -> Path:
+    """runs: (method label, trace) at one speed."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for label, trace in runs:
+        if trace.get("t"):
+            x, z = _relative(trace)
+            t = np.asarray(trace["t"])
+            a1.plot(t, z, label=label)
+            a2.plot(t, x, label=label)
+    a1.set_ylabel("height above the deck [m]")
+    a2.set_ylabel("x relative to the deck [m]")
+    a2.set_xlabel("time since the landing command [s]")
+    a1.set_title("Methods at the same platform speed (Fig. 5)")
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def fig6(trace: dict, path: Path, title: str = "") -> Path:
+    t = np.asarray(trace["t"])
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(7, 8))
+    x, z = _relative(trace)
+    a1.plot(x, z)
+    a1.plot([-0.29, 0.29], [0, 0], "k", lw=4)
+    a1.set_xlabel("x relative to the deck [m]")
+    a1.set_ylabel("z above the deck [m]")
+    a1.set_title(title or "Landing (Fig. 6)")
+    deg = np.degrees
+    a2.plot(t, deg(trace["quad_pitch"]), label="drone pitch")
+    a2.plot(t, deg(trace["deck_pitch"]), label="deck pitch")
+    a2.plot(t, deg(trace["phi_opt"]), "--", label="phi_opt (plan, Eq. 2)")
+    a2.set_ylabel("pitch, FLU [deg]")
+    a2.legend(fontsize=8)
+    error = np.abs(deg(np.asarray(trace["quad_pitch"]) - np.asarray(trace["deck_pitch"])))
+    a3.plot(t, error)
+    a3.set_ylabel("|drone - deck| [deg]")
+    a3.set_xlabel("time since the landing command [s]")
+    a3.set_ylim(0.0, max(1.0, min(float(error.max()), 40.0)) * 1.05)
+    for a in (a1, a2, a3):
+        a.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
+def _save(fig, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
