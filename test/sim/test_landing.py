@@ -5,7 +5,8 @@ import math
 import pytest
 
 from coop_landing.config import load_config, load_sim_config
-from coop_landing.experiments.runner import Scenario, run_landing
+from coop_landing.experiments.runner import run_landing
+from coop_landing.experiments.scenario import Scenario
 from coop_landing.sim.cameras import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
@@ -80,3 +81,11 @@ def test_slow_baselines_land_and_a_short_lane_ends_ibvs():
     assert ibvs.touchdown_normal_speed_mps is None          # never touched the deck
     quick = run_landing(CONFIG, short, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
     assert quick.outcome is Outcome.LANDED, quick.reason
+
+
+def test_a_run_is_deterministic_for_its_seed():
+    scenario = Scenario(1.3, (-5.0, 0.0, 5.0), CameraMode.FAST, seed=3)
+    a, b = run_landing(CONFIG, SIM, scenario), run_landing(CONFIG, SIM, scenario)
+    assert a.outcome is b.outcome is Outcome.LANDED
+    assert (a.landing_time_s, a.pitch_error_deg, a.touchdown_offset_m, a.detections) == \
+        (b.landing_time_s, b.pitch_error_deg, b.touchdown_offset_m, b.detections)

@@ -3,7 +3,7 @@ and draws that depend on the seed only."""
 import pytest
 
 from coop_landing.experiments.montecarlo import classify, draw, wilson
-from coop_landing.experiments.runner import Result
+from coop_landing.experiments.scenario import Result
 from coop_landing.sim.touchdown import Outcome
 
 

@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: cannot create ({exc.strerror})") from None
     from coop_landing.experiments import plots
     from coop_landing.experiments.pool import run_many
-    from coop_landing.experiments.runner import Scenario
+    from coop_landing.experiments.scenario import Scenario
     from coop_landing.experiments.tables import BASELINE_TIME_LIMIT_S, TABLE1, TABLE2_METHODS
     from coop_landing.sim.cameras import CameraMode
 

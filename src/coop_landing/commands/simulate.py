@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     start = parse_vector(args.start, 3, "--start")
     if start[2] <= 0.3:
         raise UsageError(f"--start: Z = {start[2]} must be more than 0.3 m above the deck")
-    from coop_landing.experiments.runner import Scenario, result_dict, run_landing
+    from coop_landing.experiments.runner import run_landing
+    from coop_landing.experiments.scenario import Scenario, result_dict
     from coop_landing.sim.cameras import CameraMode
 
     scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,

@@ -24,8 +24,8 @@ import numpy as np
 
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.pool import run_tasks
-from coop_landing.experiments.runner import Result, Scenario
-from coop_landing.sim.cameras import CameraMode
+from coop_landing.experiments.scenario import Result, Scenario
+from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
 START = np.array([-5.0, 0.0, 5.0])

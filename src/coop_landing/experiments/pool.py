@@ -10,13 +10,15 @@ import multiprocessing
 from collections.abc import Callable, Sequence
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.runner import Result, Scenario, failed_result, run_landing
+from coop_landing.experiments.scenario import Result, Scenario, failed_result
 
 Task = tuple[Config, SimConfig, Scenario]
 
 
 def run_safely(config: Config, sim: SimConfig, scenario: Scenario,
                keep_trace: bool = False) -> Result:
+    from coop_landing.experiments.runner import run_landing  # the worker's heavy part
+
     try:
         result = run_landing(config, sim, scenario)
     except Exception as exc:  # recorded, counted and reported; never silent

@@ -14,9 +14,8 @@ true state (the reference the perception runs are compared with).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,6 +24,7 @@ from coop_landing.control.deck import DeckMode, DeckTiltController
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
+from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
 from coop_landing.guidance.falanga import level_deck_config
@@ -69,37 +69,6 @@ ODOM_POSITION_PERIOD_S = 0.1
 ODOM_POSITION_SIGMA_M = 0.05
 PLATFORM_VELOCITY_SIGMA = 0.05
 
-
-
-@dataclass(frozen=True)
-class Scenario:
-    platform_speed_mps: float
-    start: tuple[float, float, float]      # drone relative to the deck centre [m]
-    camera: CameraMode = CameraMode.TRUTH
-    seed: int = 0
-    time_limit_s: float = 20.0
-    method: str = "proposed"
-
-
-@dataclass
-class Result:
-    outcome: Outcome
-    reason: str
-    landing_time_s: float | None
-    desired_pitch_deg: float | None
-    quad_pitch_deg: float | None
-    deck_pitch_deg: float | None
-    pitch_error_deg: float | None
-    touchdown_normal_speed_mps: float | None
-    touchdown_tangential_speed_mps: float | None
-    touchdown_offset_m: float | None
-    replans: int
-    detections: int = 0
-    trace: dict = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        return self.outcome is Outcome.LANDED
 
 
 @dataclass
@@ -483,21 +452,3 @@ class LandingRun:
                                                   frame.stamp, {"source": 1, "p_rel": p_rel,
                                                                 "covariance": pack_covariance(R)}),
                            t)
-
-
-def _failed(outcome: Outcome, reason: str) -> Result:
-    return Result(outcome, reason, None, None, None, None, None, None, None, None, 0)
-
-
-def failed_result(reason: str) -> Result:
-    """A run that raised (a bug, not a landing outcome): Outcome.ERROR with the reason."""
-    return _failed(Outcome.ERROR, reason)
-
-
-def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
-    """The DESIGN.md `simulate --json` object."""
-    out = {k: v for k, v in dataclasses.asdict(result).items() if k != "trace"}
-    out.update(success=result.success, outcome=result.outcome.value, method=method,
-               platform_speed_mps=scenario.platform_speed_mps, start=list(scenario.start),
-               seed=scenario.seed, camera=scenario.camera.value)
-    return out

@@ -14,7 +14,7 @@ import numpy as np
 
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.pool import run_many
-from coop_landing.experiments.runner import Scenario
+from coop_landing.experiments.scenario import Scenario
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.sim.cameras import CameraMode
 

@@ -12,7 +12,6 @@ z along the optical axis, x right, y down in the image.
 """
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 
@@ -22,6 +21,7 @@ import numpy as np
 from coop_landing.config import CameraConfig, CamerasConfig
 from coop_landing.perception.tag_family import CELLS_BLACK_SQUARE, CELLS_WITH_BORDER, tag_texture
 from coop_landing.sim.bullet import p
+from coop_landing.sim.camera_mode import CameraMode  # noqa: F401 (the rig's modes)
 from coop_landing.sim.world import World
 
 # Drone camera: under the body, looking down, image top towards the nose; the mount tilts
@@ -40,12 +40,6 @@ R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 DECK_TAG_OUTER_M = 0.50      # urdf/agv.urdf deck_tag mesh scale
 DRONE_TAG_OUTER_M = 0.20     # urdf/quadrotor_*.urdf tag mesh scale
 TEXTURE_CELL_PX = 32
-
-
-class CameraMode(enum.Enum):
-    RENDER = "render"
-    FAST = "fast"
-    TRUTH = "truth"      # no image at all: the consumer uses the tag's true pose
 
 
 @dataclass(frozen=True)
