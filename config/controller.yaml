@@ -11,3 +11,5 @@ thrust_max_m_s2: 22.0             # [m/s^2] largest commanded collective thrust
 body_rate_max_rad_s: 6.0          # [rad/s] body-rate command limit
 jerk_lead_s: 0.05                 # [s] rate feed-forward taken this far ahead on the plan (rate loop + link lag)
 feedback_bias_time_constant_s: 0.5  # [s] low-pass of the feedback effort added to the deck's target
+k_integral_1_s: 1.0               # [1/s] integral gain on the feedback acceleration (mass, wind)
+integral_max_m_s2: 3.0            # [m/s^2] clamp of that integral

@@ -36,6 +36,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
               "the paper's Table I or II reproduced in process, next to the paper's figures"),
     "montecarlo": ("coop_landing.commands.montecarlo",
                    "randomised landings: success rate with 95 percent interval, outcomes, worst"),
+    "faults": ("coop_landing.commands.faults",
+               "the fault catalogue: each fault injected, outcome against docs/FAULTS.md"),
     "figures": ("coop_landing.commands.figures",
                 "the paper's Fig. 4(a), 5 and 6 as PNG from fresh runs"),
     "bench": ("coop_landing.commands.bench",
@@ -117,6 +119,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write(f"{PROG}: interrupted\n")
         return 130
+    except BrokenPipeError:   # the reader went away (`| head`): stop quietly, as cat does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except Exception as exc:  # a bug, not bad input: one line unless asked for more
         if os.environ.get("COOP_LANDING_DEBUG"):
             raise

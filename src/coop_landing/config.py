@@ -222,6 +222,8 @@ class ControllerConfig:
     body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
     jerk_lead_s: float = spec("s", 0.0, 0.2)
     feedback_bias_time_constant_s: float = spec("s", 0.05, 10.0)
+    k_integral_1_s: float = spec("1/s", 0.0, 20.0)
+    integral_max_m_s2: float = spec("m/s^2", 0.0, 10.0)
 
     def validate(self) -> None:
         if self.thrust_min_m_s2 >= self.thrust_max_m_s2:

@@ -89,3 +89,34 @@ def test_a_run_is_deterministic_for_its_seed():
     assert a.outcome is b.outcome is Outcome.LANDED
     assert (a.landing_time_s, a.pitch_error_deg, a.touchdown_offset_m, a.detections) == \
         (b.landing_time_s, b.pitch_error_deg, b.touchdown_offset_m, b.detections)
+
+
+def test_deck_delay_goes_around_and_lands_on_the_matched_deck():
+    """Paper Experiment 3: the deck's actuation is held back 1.5 s; the drone sees at the
+    commit point that the deck cannot be at its target, goes around, replans and lands
+    on the deck once it matches."""
+    nominal = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    delayed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                                faults=("deck_delay=1.5",)))
+    assert delayed.outcome is Outcome.LANDED, delayed.reason
+    assert delayed.pitch_error_deg < 2.0
+    assert abs(delayed.deck_pitch_deg) > 5.0            # a tilted, matched deck
+    assert delayed.landing_time_s > nominal.landing_time_s + 1.0
+
+
+def test_radio_dead_aborts_climbing_and_the_deck_levels():
+    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                               faults=("radio_dead=1.0",)))
+    assert result.outcome is Outcome.ABORTED and "radio link stale" in result.reason
+    assert result.touchdown_normal_speed_mps is None                 # no contact
+    heights = [p[2] - d[2] for p, d in zip(result.trace["p"], result.trace["deck_p"],
+                                           strict=True)]
+    assert heights[-1] > heights[-50] + 0.2                            # climbing at the end
+    assert abs(result.trace["deck_pitch"][-1]) < math.radians(0.5)     # levelled itself
+
+
+def test_mavlink_stall_hands_over_to_the_fc_failsafe():
+    result = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                               faults=("mavlink_stall=1.0",)))
+    assert result.outcome is Outcome.ABORTED and "FC offboard failsafe" in result.reason
+    assert result.touchdown_normal_speed_mps is None

@@ -18,6 +18,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="worker processes (default 2)")
     parser.add_argument("--json", metavar="FILE|-", help="write the report as JSON")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
+                        help="inject this fault in every trial (repeatable)")
+    parser.add_argument("--random-faults", action="store_true",
+                        help="add one fault per trial, drawn from the catalogue")
 
 
 class ProgressBar:
@@ -49,10 +53,17 @@ def run(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed: {args.seed} must be >= 0")
     from coop_landing.experiments import montecarlo
+    from coop_landing.experiments.faults import FaultError, FaultSet
+
+    try:
+        faults = tuple(FaultSet.parse(args.fault).specs)
+    except FaultError as exc:
+        raise UsageError(f"--fault: {exc}") from None
 
     bar = ProgressBar(sys.stderr, not args.no_progress and args.json != "-")
     report = montecarlo.run(load_config(args.config_dir), load_sim_config(args.config_dir),
-                            args.trials, args.seed, args.jobs, bar)
+                            args.trials, args.seed, args.jobs, bar, faults,
+                            args.random_faults)
     if args.json != "-":
         print(montecarlo.format_report(report))
     write_json(report, args.json)

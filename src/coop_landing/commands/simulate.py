@@ -29,6 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="give up after this long [s] (default 20)")
     parser.add_argument("--json", metavar="FILE|-", help="write the result as JSON")
     parser.add_argument("--plot", metavar="DIR", help="write the Fig. 6 style plot here")
+    parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
+                        help="inject a fault (repeatable; docs/FAULTS.md lists them)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -39,12 +41,17 @@ def run(args: argparse.Namespace) -> int:
     start = parse_vector(args.start, 3, "--start")
     if start[2] <= 0.3:
         raise UsageError(f"--start: Z = {start[2]} must be more than 0.3 m above the deck")
+    from coop_landing.experiments.faults import FaultError, FaultSet
     from coop_landing.experiments.runner import run_landing
     from coop_landing.experiments.scenario import Scenario, result_dict
     from coop_landing.sim.cameras import CameraMode
 
+    try:
+        faults = FaultSet.parse(args.fault)
+    except FaultError as exc:
+        raise UsageError(f"--fault: {exc}") from None
     scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,
-                        args.time_limit, args.method)
+                        args.time_limit, args.method, tuple(faults.specs))
     result = run_landing(load_config(args.config_dir), load_sim_config(args.config_dir),
                          scenario)
     report = result_dict(result, scenario, args.method)

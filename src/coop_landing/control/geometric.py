@@ -77,8 +77,8 @@ class GeometricController:
 
     def compute(self, p: np.ndarray, v: np.ndarray, R: np.ndarray,
                 p_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray,
-                j_ref: np.ndarray, yaw_ref: float, yaw_rate_ref: float = 0.0
-                ) -> ControlOutput:
+                j_ref: np.ndarray, yaw_ref: float, yaw_rate_ref: float = 0.0,
+                a_integral: np.ndarray | None = None) -> ControlOutput:
         """p, v: world [m], [m/s]; R: R_world_body; references in the world frame:
         position [m], velocity [m/s], acceleration [m/s**2], jerk [m/s**3], yaw [rad],
         yaw rate [rad/s]."""
@@ -87,6 +87,8 @@ class GeometricController:
         a_fb = _clip_norm(a_fb, cfg.a_feedback_max_m_s2)
         drag = R @ (self.drag * (R.T @ v))
         a_des = a_ref + a_fb + self.g * E_Z + drag
+        if a_integral is not None:     # the caller's integral of a_fb (unmodelled forces)
+            a_des = a_des + a_integral
         # Never ask for thrust pointing down or for less than the configured minimum.
         if a_des[2] < cfg.thrust_min_m_s2:
             a_des[2] = cfg.thrust_min_m_s2

@@ -34,7 +34,8 @@ class OffboardLoop:
     """One `tick(t, reference)` per control period."""
 
     def __init__(self, client: MavlinkClient, controller: GeometricController,
-                 odometry_timeout_s: float = 0.2, bias_time_constant_s: float = 0.5) -> None:
+                 odometry_timeout_s: float = 0.2, bias_time_constant_s: float = 0.5,
+                 k_integral_1_s: float = 0.0, integral_max_m_s2: float = 0.0) -> None:
         self.client = client
         self.controller = controller
         self.handshake: OffboardHandshake | None = None
@@ -43,6 +44,11 @@ class OffboardLoop:
         # Low-passed feedback effort [m/s**2]: what the model leaves out (drag mismatch,
         # wind, mass error) as the drone has needed it; see `feedback_bias`.
         self.feedback_bias = np.zeros(3)
+        # Integral action on the feedback (K_i, clamped): a mass or thrust error, wind,
+        # drag mismatch; frozen while the motors are cut.
+        self.integral = np.zeros(3)
+        self.k_integral = k_integral_1_s
+        self.integral_max = integral_max_m_s2
         self.bias_time_constant_s = bias_time_constant_s
         self._bias_t: float | None = None
         self.stale_odometry = 0
@@ -80,7 +86,8 @@ class OffboardLoop:
             p = odom.p + odom.v * age + 0.5 * a * age**2
             v = odom.v + a * age
             out = self.controller.compute(p, v, odom.R, reference.p, reference.v,
-                                          reference.a, reference.j, reference.yaw)
+                                          reference.a, reference.j, reference.yaw,
+                                          a_integral=self.integral)
             client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2)
         if self.handshake is not None:
             self.handshake.tick(t)
@@ -91,6 +98,13 @@ class OffboardLoop:
 
     def _update_bias(self, t: float, a_feedback: np.ndarray) -> None:
         if self._bias_t is not None and t > self._bias_t:
-            k = 1.0 - math.exp(-(t - self._bias_t) / self.bias_time_constant_s)
-            self.feedback_bias = self.feedback_bias + k * (a_feedback - self.feedback_bias)
+            dt = t - self._bias_t
+            k = 1.0 - math.exp(-dt / self.bias_time_constant_s)
+            self.integral = self.integral + self.k_integral * a_feedback * dt
+            n = float(np.linalg.norm(self.integral))
+            if n > self.integral_max:
+                self.integral *= self.integral_max / n
+            # What the model leaves out: the integral plus the low-passed proportional part.
+            self.feedback_bias = self.feedback_bias + k * (a_feedback + self.integral
+                                                           - self.feedback_bias)
         self._bias_t = t

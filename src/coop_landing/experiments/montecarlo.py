@@ -23,6 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
+from coop_landing.experiments.faults import EXPECTED
 from coop_landing.experiments.pool import run_tasks
 from coop_landing.experiments.scenario import Result, Scenario
 from coop_landing.sim.camera_mode import CameraMode
@@ -50,15 +51,20 @@ class Trial:
     gust_std_m_s: float
 
 
-def draw(seed: int, trials: int) -> list[Trial]:
+def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
+         random_faults: bool = False) -> list[Trial]:
+    """Trial i depends on (seed, i) only. faults: injected in every trial; random_faults:
+    one more fault per trial drawn from the catalogue (faults.EXPECTED)."""
     rng = np.random.default_rng(seed)
+    catalogue = sorted(EXPECTED)
     out = []
     for i in range(trials):
         start = START + rng.uniform(-START_SPREAD_M, START_SPREAD_M, 3)
         speed = float(rng.uniform(*SPEEDS_M_S))
+        drawn = (catalogue[int(rng.integers(len(catalogue)))],) if random_faults else ()
         out.append(Trial(
             i, Scenario(round(speed, 3), tuple(round(float(c), 3) for c in start),
-                        CameraMode.FAST, seed=seed * 100003 + i),
+                        CameraMode.FAST, seed=seed * 100003 + i, faults=faults + drawn),
             float(rng.uniform(*CAMERA_NOISE)), float(rng.uniform(*LATENCY_S)),
             float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S))))
     return out
@@ -99,8 +105,9 @@ def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
 
 
 def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 1,
-        progress: Callable[[int, int, Result], None] | None = None) -> dict:
-    drawn = draw(seed, trials)
+        progress: Callable[[int, int, Result], None] | None = None,
+        faults: tuple[str, ...] = (), random_faults: bool = False) -> dict:
+    drawn = draw(seed, trials, faults, random_faults)
     tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
     results = run_tasks(tasks, jobs, progress)
     rows = []
@@ -109,7 +116,8 @@ def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 
             "trial": trial.index, "platform_speed_mps": trial.scenario.platform_speed_mps,
             "start": list(trial.scenario.start), "camera_noise": trial.camera_noise,
             "radio_latency_s": trial.latency_s, "radio_loss": trial.loss,
-            "gust_std_mps": trial.gust_std_m_s, "outcome": result.outcome.value,
+            "gust_std_mps": trial.gust_std_m_s, "faults": list(trial.scenario.faults),
+            "outcome": result.outcome.value,
             "reason": result.reason, "class": classify(result, config.platform.deck_size_m),
             "landing_time_s": result.landing_time_s, "pitch_error_deg": result.pitch_error_deg,
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
@@ -150,5 +158,6 @@ def format_report(report: dict) -> str:
         lines.append("failures:")
         for r in report["failures"][:20]:
             lines.append(f"  trial {r['trial']:4d}  {r['platform_speed_mps']:.2f} m/s  "
-                         f"{r['class']}: {r['outcome']}: {r['reason']}")
+                         f"{' '.join(r['faults']) or 'no fault'}  {r['class']}: "
+                         f"{r['outcome']}: {r['reason']}")
     return "\n".join(lines)

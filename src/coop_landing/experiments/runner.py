@@ -14,6 +14,7 @@ true state (the reference the perception runs are compared with).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -24,6 +25,7 @@ from coop_landing.control.deck import DeckMode, DeckTiltController
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
+from coop_landing.experiments.faults import FaultSet
 from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
@@ -63,6 +65,18 @@ COMMIT_S = 0.6            # no replanning this close to the planned touchdown
 AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
+CLIMB_M = 1.5             # abort: climb this far above where the drone is
+CLIMB_S = 2.0             # and hold for this long (no contact may follow)
+ODOM_JUMP_M = 0.3         # odometry position off its own velocity by this much: a jump
+DECK_MISMATCH_RAD = math.radians(1.5)   # predicted deck error at touchdown to go around
+GO_AROUND_MIN_HEIGHT_M = 0.12           # below this (gear above the deck) no go-around
+DECK_LEVEL_RAD = math.radians(0.5)      # a deck target or motion below this is none
+COMMIT_SIGMA_M = 0.04                   # relative-position sigma above which no commit
+DECK_START_TOLERANCE_S = 0.15           # a taken target must show motion this soon after
+GO_AROUND_S = 1.5         # a go-around: at least this long, to a point GO_AROUND_BACK_M
+GO_AROUND_BACK_M = 2.5    # behind and GO_AROUND_UP_M above the deck (both tags in view
+GO_AROUND_UP_M = 2.5      # again), moving with the platform; closing at most
+GO_AROUND_SPEED_M_S = 2.0  # this fast relative to it; then replan
 REANCHOR_POSITION_M = 0.3    # replan from the odometry beyond this tracking error
 REANCHOR_VELOCITY_MPS = 0.5
 ODOM_POSITION_PERIOD_S = 0.1
@@ -81,9 +95,32 @@ class PlatformView:
     heading: float
     deck_pitch: float
     lane_remaining_m: float | None = None
+    deck_pitch_rate: float = 0.0
+    deck_pitch_target: float = 0.0
+
+
+def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Config, SimConfig]:
+    """The faults that change the world or a link's model (docs/FAULTS.md)."""
+    radio = config.radio
+    if faults.get("radio_loss") is not None:
+        radio = dataclasses.replace(radio, loss=faults.get("radio_loss"))
+    if faults.get("radio_latency") is not None:
+        radio = dataclasses.replace(radio, latency_s=faults.get("radio_latency"))
+    cams = config.camera
+    if faults.get("camera_noise") is not None:
+        noise = faults.get("camera_noise")
+        cams = dataclasses.replace(cams, drone=dataclasses.replace(cams.drone, noise_std=noise),
+                                   platform=dataclasses.replace(cams.platform, noise_std=noise))
+    world = sim.sim
+    if faults.get("gust") is not None:
+        world = dataclasses.replace(world, gust_std_m_s=faults.get("gust"))
+    return (dataclasses.replace(config, radio=radio, camera=cams),
+            dataclasses.replace(sim, sim=world))
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
+    faults = FaultSet.parse(scenario.faults)
+    config, sim = apply_faults(config, sim, faults)
     world = World(sim.sim, config.platform, seed=scenario.seed,
                   deck_tag_id=config.platform.tag_id, drone_tag_id=config.camera.drone_tag_id)
     vehicle = SimulatedVehicle(world, sim.flight_controller)
@@ -92,7 +129,11 @@ def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     client = MavlinkClient(f"udpout:127.0.0.1:{vehicle.fc.port}", twr * 9.81,
                            vehicle_clock_offset_s=0.0)
     try:
-        return LandingRun(config, sim, scenario, world, vehicle, client).run()
+        if faults.get("mass_error") is not None:
+            world.scale_quad_mass(faults.get("mass_error"))
+        if faults.get("deck_slow") is not None:
+            world.deck.rate_limit *= faults.get("deck_slow")
+        return LandingRun(config, sim, scenario, world, vehicle, client, faults).run()
     finally:
         client.close()
         vehicle.close()
@@ -100,13 +141,29 @@ def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
 
 class LandingRun:
     def __init__(self, config: Config, sim: SimConfig, scenario: Scenario, world: World,
-                 vehicle: SimulatedVehicle, client: MavlinkClient) -> None:
+                 vehicle: SimulatedVehicle, client: MavlinkClient,
+                 faults: FaultSet | None = None) -> None:
         self.cfg, self.sim, self.scenario = config, sim, scenario
+        self.faults = faults or FaultSet()
+        self.t_command = math.inf
+        self.go_arounds = 0
+        self.level_fallback = False
+        self._level_planner: CooperativePlanner | None = None
+        self._pitch_at_go_around = 0.0
+        self.go_around_reasons: list[str] = []
+        self._odom_prev = None
+        self.platform_last: PlatformState | None = None
+        self._odom_jump_m = 0.0
+        self._last_jump_s = -math.inf
+        self._deck_wanted_since: float | None = None
+        self._target_seen: tuple[float, float] | None = None   # (stamp, deck pitch)
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(
             client, GeometricController(config.controller),
-            bias_time_constant_s=config.controller.feedback_bias_time_constant_s)
+            bias_time_constant_s=config.controller.feedback_bias_time_constant_s,
+            k_integral_1_s=config.controller.k_integral_1_s,
+            integral_max_m_s2=config.controller.integral_max_m_s2)
         # proposed: bidirectional (platform state, z^p and deck tilt over the radio).
         # falanga: unilateral predictive planning to the level deck (Falanga et al. 2017):
         # the same planner with a zero tilt limit, so the terminal acceleration relative to
@@ -151,6 +208,7 @@ class LandingRun:
                 {config.camera.drone_tag_id: config.camera.drone_tag_size_m})
         # Platform-side state.
         self.platform_plan: dict | None = None
+        self.platform_plan_t = -math.inf
         self.platform_accel = 0.0
         self._deck_v_prev: tuple[float, np.ndarray] | None = None
         self.deck_target: float | None = None
@@ -196,17 +254,56 @@ class LandingRun:
         def finish(outcome, reason):
             return self._finish(outcome, reason, monitor, t_command, plan, replans, trace)
 
+        def abort(outcome, reason):
+            """Abort and climb: CLIMB_M up from here, held CLIMB_S; a contact meanwhile
+            makes it the monitor's outcome instead."""
+            od = self.client.odometry
+            here = od.p if od is not None else world.quad_state().p
+            target = here + np.array([0.0, 0.0, CLIMB_M])
+            until = vehicle.t + CLIMB_S
+            while vehicle.t < until and not monitor.contact_seen:
+                self.platform_side(vehicle.t)
+                self.tick(Reference.hold(target))
+                self.record(trace, t_command, plan)
+            if monitor.contact_seen:
+                return finish(monitor.outcome if monitor.done else Outcome.CRASHED,
+                              f"{reason}; then a contact during the climb")
+            return finish(outcome, reason)
+
+        self.t_command = t_command
+        lane = self.faults.get("window")
+        if lane is not None:
+            world.lane_end_m = (world.deck_truth().centre[0] + 0.5 * cfg.platform.deck_size_m
+                                + self.scenario.platform_speed_mps * lane)
+        stall = self.faults.get("mavlink_stall")
+        jump = self.faults.get("odom_jump")
         while not monitor.done and vehicle.t - t_command < self.scenario.time_limit_s:
             t = vehicle.t
             if world.landing_lane_remaining_m() <= 0.0:
+                if self.bidirectional:
+                    return abort(Outcome.WINDOW_MISSED, "the platform reached the no-landing "
+                                 "zone before touchdown")
                 return finish(Outcome.WINDOW_MISSED, "the platform left the landing lane "
                               "(no-landing zone ahead) before touchdown")
+            if stall is not None and t - t_command >= stall:
+                return self.stalled(t, monitor, finish)
+            if jump is not None and t - t_command >= 1.5 and not vehicle.fc.position_offset.any():
+                vehicle.fc.position_offset = np.array([jump, 0.0, 0.0])
             self.platform_side(t)
             platform = self.drone_side(t)
+            if platform is not None:
+                self.platform_last = platform
+            if self.odometry_jumped():
+                return abort(Outcome.ABORTED, "odometry jump: position moved "
+                             f"{self._odom_jump_m:.2f} m beyond its velocity between samples")
+            if self.bidirectional and not self.truth and not cut and self.view is not None \
+                    and t - self.view.t > cfg.radio.link_timeout_s:
+                return abort(Outcome.ABORTED, f"radio link stale: no platform state for "
+                             f"{t - self.view.t:.2f} s > {cfg.radio.link_timeout_s} s")
             if platform is None:
                 if t - t_command > ACQUIRE_LIMIT_S:
-                    return finish(Outcome.TARGET_LOST, f"no platform estimate after "
-                                  f"{ACQUIRE_LIMIT_S} s")
+                    return abort(Outcome.TARGET_LOST, f"no platform estimate after "
+                                 f"{ACQUIRE_LIMIT_S} s")
                 self.tick(Reference.hold(start))
                 continue
             g = self.guidance_input(t, platform)
@@ -216,23 +313,36 @@ class LandingRun:
                     self.tick(Reference.hold(start))     # hover and watch the platform
                     continue
                 if verdict is not None:
-                    return finish(Outcome.TARGET_LOST, verdict)
+                    return abort(Outcome.TARGET_LOST, verdict)
             if self.guidance is not None:
                 command = self.guidance.step(g)
                 if command.abort is not None:
-                    return finish(Outcome.TARGET_LOST if command.lost else Outcome.ABORTED,
-                                  command.abort)
+                    return abort(Outcome.TARGET_LOST if command.lost else Outcome.ABORTED,
+                                 command.abort)
                 reference = command.reference
             else:
-                committed = plan is not None and plan.touchdown_time - t < COMMIT_S
+                cooperative = plan is not None and plan.kind is not PlanKind.HOLD
+                committed = cooperative and plan.touchdown_time - t < COMMIT_S
+                height = float((self.client.odometry.p - platform.p_deck_world)[2]) - self.gear
+                if committed and not cut and self.bidirectional and not self.truth and \
+                        height > GO_AROUND_MIN_HEIGHT_M:
+                    mismatch = self.commit_blocker(t, plan)
+                    if mismatch is not None:
+                        plan = self.go_around(t, plan, mismatch)
+                        committed = False
+                # After a go-around the hold is flown to (nearly) its end before replanning.
+                holding = plan is not None and plan.kind is PlanKind.HOLD and \
+                    t < plan.touchdown_time - 0.3
                 if not cut and not committed and self.due("plan", t,
-                                                          cfg.planner.replan_period_s):
-                    new = self.planner.plan(t, self.replan_start(t, plan), platform,
-                                            window_end_s=self.window_end(),
-                                            force_bias_m_s2=self.loop.feedback_bias)
+                                                          cfg.planner.replan_period_s) \
+                        and not holding:
+                    new = self.active_planner().plan(
+                        t, self.replan_start(t, plan), platform,
+                        window_end_s=self.window_end(),
+                        force_bias_m_s2=self.loop.feedback_bias)
                     if new.kind is PlanKind.HOLD and "window" in new.reason:
                         plan = new
-                        return finish(Outcome.ABORTED, f"landing window closing: {new.reason}")
+                        return abort(Outcome.ABORTED, f"landing window closing: {new.reason}")
                     if new.kind is PlanKind.COOPERATIVE or plan is None:
                         plan = new
                         replans += 1
@@ -247,14 +357,128 @@ class LandingRun:
             if reference is None:
                 reference = self.reference(t, plan, platform, deck)
             self.tick(reference, cut=cut)
-            trace["t"].append(t - t_command)
-            trace["p"].append(q.p.tolist())
-            trace["deck_p"].append(deck.centre.tolist())
-            trace["deck_pitch"].append(deck.pitch)
-            trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
-            trace["phi_opt"].append(plan.phi_opt if plan is not None else 0.0)
+            self.record(trace, t_command, plan, deck, q)
         outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
         return finish(outcome, monitor.reason or "no touchdown within the time limit")
+
+    def record(self, trace: dict, t_command: float, plan, deck=None, q=None) -> None:
+        deck = deck or self.world.deck_truth()
+        q = q or self.world.quad_state()
+        trace["t"].append(self.vehicle.t - t_command)
+        trace["p"].append(q.p.tolist())
+        trace["deck_p"].append(deck.centre.tolist())
+        trace["deck_pitch"].append(deck.pitch)
+        trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
+        trace["phi_opt"].append(plan.phi_opt if plan is not None else 0.0)
+
+    # -- faults and their detection ---------------------------------------------------------
+    def stalled(self, t, monitor, finish) -> Result:
+        """mavlink_stall: nothing reaches the FC any more. Its offboard failsafe must take
+        over (PX4: hold, then land); the run ends once the FC reports leaving OFFBOARD,
+        or with a contact if one comes first."""
+        limit = t + self.sim.flight_controller.offboard_timeout_s + 2.0
+        while self.vehicle.t < limit and not monitor.contact_seen:
+            self.platform_side(self.vehicle.t)
+            self.client.poll(self.vehicle.t)          # telemetry still arrives
+            if not self.client.status.offboard:
+                return finish(Outcome.ABORTED, f"setpoints stopped at {t - self.t_command:.2f}"
+                              f" s: FC offboard failsafe ("
+                              f"{'LAND' if self.client.status.landing else 'HOLD'})")
+            self.ticks += 1
+            self.vehicle.advance_until(self.ticks * self.dt)
+        if monitor.contact_seen:
+            return finish(monitor.outcome if monitor.done else Outcome.CRASHED,
+                          "setpoints stopped; contact before the FC failsafe")
+        return finish(Outcome.CRASHED, "setpoints stopped and the FC stayed in OFFBOARD")
+
+    def odometry_jumped(self) -> bool:
+        od = self.client.odometry
+        if od is None:
+            return False
+        prev, self._odom_prev = self._odom_prev, od
+        if prev is None or od.t <= prev.t:
+            return False
+        predicted = prev.p + 0.5 * (prev.v + od.v) * (od.t - prev.t)
+        self._odom_jump_m = float(np.linalg.norm(od.p - predicted))
+        return self._odom_jump_m > ODOM_JUMP_M
+
+    def commit_blocker(self, t: float, plan: Plan) -> str | None:
+        """Checked every tick of the committed phase: a reason to go around, or None.
+        The relative position must be known (sigma) and the deck able to be at its target."""
+        sigma = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
+        if sigma > COMMIT_SIGMA_M:
+            return (f"relative position too uncertain to commit: sigma {sigma:.3f} m > "
+                    f"{COMMIT_SIGMA_M} m (tag detections missing)")
+        return self.deck_mismatch(t, plan)
+
+    def deck_mismatch(self, t: float, plan: Plan) -> str | None:
+        """At the commit point: can the deck, as last reported, be at its target by the
+        touchdown? Moving at its rate limit towards it (after the actuation delay if it is
+        not moving yet). A reason when it cannot within DECK_MISMATCH_RAD."""
+        view = self.view
+        if view is None:
+            return None
+        target = plan.deck_target_rad
+        error = target - view.deck_pitch
+        moving = view.deck_pitch_rate * error > 0.0 and abs(view.deck_pitch_rate) > 0.05
+        left = plan.touchdown_time - view.t            # from the report's time
+        platform = self.cfg.platform
+        delay, rate = platform.actuation_delay_s, platform.tilt_rate_max_rad_s
+        seen = self._target_seen
+        if moving:       # at the rate it reports (a slow deck shows here)
+            travel = abs(view.deck_pitch_rate) * max(left, 0.0)
+        elif seen is not None:
+            since = view.t - seen[0]
+            unmoved = abs(view.deck_pitch - seen[1]) < DECK_LEVEL_RAD
+            if unmoved and since > delay + DECK_START_TOLERANCE_S and \
+                    abs(error) > DECK_MISMATCH_RAD:
+                return (f"deck not moving: at {math.degrees(view.deck_pitch):.1f} deg "
+                        f"{since:.2f} s after the platform took a target")
+            travel = rate * max(left - max(delay - since, 0.0), 0.0)
+        else:            # the platform has not taken the target yet
+            travel = rate * max(left - delay, 0.0)
+        residual = abs(error) - travel
+        if residual <= DECK_MISMATCH_RAD:
+            return None
+        return (f"deck pitch {math.degrees(view.deck_pitch):.1f} deg cannot reach its target "
+                f"{math.degrees(target):.1f} deg by the touchdown (short by "
+                f"{math.degrees(residual):.1f} deg)")
+
+    def go_around(self, t: float, plan: Plan, reason: str) -> Plan:
+        """Climb away moving with the platform, then replan; a deck that did not move at
+        all since the last go-around gets a level touchdown instead."""
+        self.go_arounds += 1
+        view = self.view
+        if self.go_arounds >= 2 and view is not None and abs(view.deck_pitch) < 0.02 and \
+                abs(view.deck_pitch - self._pitch_at_go_around) < math.radians(0.5):
+            self.level_fallback = True
+        self._pitch_at_go_around = view.deck_pitch if view is not None else 0.0
+        self.go_around_reasons.append(reason)
+        od = self.client.odometry
+        estimate = self.platform_last
+        # Back to where both cameras see their tags again: behind and above the deck.
+        heading = estimate.heading_rad
+        back = np.array([-math.cos(heading), -math.sin(heading), 0.0]) * GO_AROUND_BACK_M
+        rel_now = od.p - estimate.p_deck_world
+        rel_goal = back + np.array([0.0, 0.0, GO_AROUND_UP_M])
+        T = max(GO_AROUND_S, float(np.linalg.norm(rel_goal - rel_now)) / GO_AROUND_SPEED_M_S)
+        target = estimate.p_deck_world + estimate.v_world * T + rel_goal
+        hold = self.active_planner().go_around(
+            t, DroneState(od.p, od.v, plan.sample(t)[2]), target, estimate.v_world, T,
+            f"go-around: {reason}")
+        # The deck keeps its target meanwhile (the next plan will most likely want it).
+        hold = dataclasses.replace(hold, deck_target_rad=0.0 if self.level_fallback
+                                   else plan.deck_target_rad)
+        self.send_plan(t, hold)
+        return hold
+
+    def active_planner(self) -> CooperativePlanner:
+        if not self.level_fallback:
+            return self.planner
+        if self._level_planner is None:
+            self._level_planner = CooperativePlanner(level_deck_config(self.cfg),
+                                                     contact_offset_m=self.gear - AIM_BELOW_M)
+        return self._level_planner
 
     def guidance_input(self, t: float, platform: PlatformState) -> GuidanceInput:
         od = self.client.odometry
@@ -303,6 +527,12 @@ class LandingRun:
             self.detections, trace)
 
     def reference(self, t, plan, platform, deck) -> Reference:
+        if plan.kind is PlanKind.HOLD and t > plan.touchdown_time:
+            # A hold or go-around ran out before the next plan: keep its end velocity.
+            p = plan.sample(plan.touchdown_time)[0]
+            v = plan.terminal_velocity
+            return Reference(p + v * (t - plan.touchdown_time), v, np.zeros(3), np.zeros(3),
+                             yaw=platform.heading_rad)
         if t <= plan.touchdown_time:
             p, v, a, _ = plan.sample(t)
             j = plan.sample(t + self.cfg.controller.jerk_lead_s)[3]
@@ -317,9 +547,20 @@ class LandingRun:
                          np.zeros(3), yaw=platform.heading_rad)
 
     # -- the drone ------------------------------------------------------------------------
+    def radio_alive(self, t: float) -> bool:
+        dead = self.faults.get("radio_dead")
+        return dead is None or t - self.t_command < dead
+
+    def occluded(self, t: float) -> bool:
+        window = self.faults.get("tag_occluded")
+        return window is not None and window[0] <= t - self.t_command < window[1]
+
     def drone_side(self, t: float) -> PlatformState | None:
         """Radio in, camera, estimator; returns the platform as the planner should see it."""
-        for message in self.drone_rx.feed(self.downlink.receive(t)):
+        incoming = self.downlink.receive(t)
+        if not self.radio_alive(t):
+            incoming = b""
+        for message in self.drone_rx.feed(incoming):
             self.drone_message(message)
         if self.truth:
             d = self.world.deck_truth()
@@ -365,7 +606,13 @@ class LandingRun:
         f = message.fields
         if message.kind is MessageType.PLATFORM_STATE:
             self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
-                                     f["deck_pitch"], f["lane_remaining_m"])
+                                     f["deck_pitch"], f["lane_remaining_m"],
+                                     f["deck_pitch_rate"], f["deck_pitch_target"])
+            # When the platform first reported wanting to tilt, and the deck pitch then.
+            if abs(self.view.deck_pitch_target) < DECK_LEVEL_RAD:
+                self._target_seen = None
+            elif self._target_seen is None:
+                self._target_seen = (message.stamp_s, self.view.deck_pitch)
             if self.ekf.initialised:
                 self.ekf.update_platform_velocity(message.stamp_s, f["v"],
                                                   PLATFORM_VELOCITY_SIGMA)
@@ -379,10 +626,12 @@ class LandingRun:
 
     def drone_camera(self, t: float, od) -> None:
         frame = self.rig.capture("drone")
+        if self.occluded(t):
+            return
         found, _ = self.deck_detector.detect(frame.image, frame.camera.K)
         if not found:
             return
-        obs = found[0]
+        obs = self.drone_camera_faults(t, found[0])
         self.detections += 1
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
@@ -405,9 +654,13 @@ class LandingRun:
     # -- the platform ---------------------------------------------------------------------
     def platform_side(self, t: float) -> None:
         world, cfg = self.world, self.cfg
-        for message in self.platform_rx.feed(self.uplink.receive(t)):
+        incoming = self.uplink.receive(t)
+        if not self.radio_alive(t):
+            incoming = b""
+        for message in self.platform_rx.feed(incoming):
             if message.kind is MessageType.PLAN_SUMMARY:
                 self.platform_plan = message.fields
+                self.platform_plan_t = t
         deck = world.deck_truth()
         if not self.bidirectional:
             return               # a passive platform: no state sent, the deck stays level
@@ -418,16 +671,33 @@ class LandingRun:
                 "deck_pitch": deck.pitch, "deck_roll": deck.roll,
                 "deck_pitch_rate": deck.pitch_rate, "deck_roll_rate": deck.roll_rate,
                 "accel_norm": self.platform_accel,
-                "lane_remaining_m": world.landing_lane_remaining_m()}), t)
+                "lane_remaining_m": world.landing_lane_remaining_m(),
+                "deck_pitch_target": self.deck_target or 0.0}), t)
         if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
             self.platform_camera(t, deck)
         plan = self.platform_plan
+        silent = plan is not None and t - self.platform_plan_t > cfg.radio.link_timeout_s
+        if silent and cfg.deck_control.level_on_link_loss:
+            plan = None                      # the drone has gone quiet: level the deck
         mode = self.deck_ctrl.mode_for(t, plan["touchdown_time"] if plan else None, deck.pitch,
                                        plan["phi_opt"] if plan else None)
-        if mode is DeckMode.TRACK and (self.deck_target is None or
-                                       abs(self.deck_target - plan["phi_opt"]) > math.radians(0.5)):
-            self.deck_target = plan["phi_opt"]
-            world.deck.command(t, self.deck_target, 0.0)
+        target = plan["phi_opt"] if mode is DeckMode.TRACK else (
+            0.0 if mode is DeckMode.LEVEL and self.deck_target is not None else None)
+        if target is not None and (self.deck_target is None or abs(
+                self.deck_target - target) > math.radians(0.5)) and self.deck_accepts(t):
+            self.deck_target = target
+            if not self.faults.get("deck_stuck"):      # a stuck actuator takes no command
+                world.deck.command(t, self.deck_target, 0.0)
+
+    def deck_accepts(self, t: float) -> bool:
+        """deck_delay=S: the platform holds its actuation back for the first S s after it
+        first wanted to move (paper Experiment 3)."""
+        delay = self.faults.get("deck_delay")
+        if delay is None:
+            return True
+        if self._deck_wanted_since is None:
+            self._deck_wanted_since = t
+        return t - self._deck_wanted_since >= delay
 
     def update_platform_accel(self, t: float, deck) -> None:
         """|a_p| of the deck (what an IMU on it would give; terrain jolts show up here),
@@ -437,8 +707,26 @@ class LandingRun:
                                         / (t - self._deck_v_prev[0]))
         self._deck_v_prev = (t, deck.velocity.copy())
 
+    def drone_camera_faults(self, t: float, obs):
+        """tag_flip: every other detection takes the other pose of the planar ambiguity
+        (the tag normal mirrored about the line of sight; the position is the same, so
+        only consumers of the rotation could be misled - the EKF uses the position).
+        tag_jump=M: one detection a second displaced M metres sideways in the image."""
+        if self.faults.get("tag_flip") and self.detections % 2:
+            sight = obs.p_cam_tag / np.linalg.norm(obs.p_cam_tag)
+            mirror = 2.0 * np.outer(sight, sight) - np.eye(3)
+            obs = dataclasses.replace(obs, R_cam_tag=mirror @ obs.R_cam_tag @ np.diag(
+                [1.0, -1.0, -1.0]))
+        jump = self.faults.get("tag_jump")
+        if jump is not None and math.floor(t) > self._last_jump_s:
+            self._last_jump_s = math.floor(t)
+            obs = dataclasses.replace(obs, p_cam_tag=obs.p_cam_tag + np.array([jump, 0, 0]))
+        return obs
+
     def platform_camera(self, t: float, deck) -> None:
         frame = self.rig.capture("platform")
+        if self.occluded(t):
+            return
         found, _ = self.drone_detector.detect(frame.image, frame.camera.K)
         if not found:
             return

@@ -17,6 +17,7 @@ class Scenario:
     seed: int = 0
     time_limit_s: float = 20.0
     method: str = "proposed"
+    faults: tuple[str, ...] = ()          # NAME[=VALUE] specs (experiments/faults.py)
 
 
 @dataclass
@@ -54,5 +55,6 @@ def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
     out = {k: v for k, v in dataclasses.asdict(result).items() if k != "trace"}
     out.update(success=result.success, outcome=result.outcome.value, method=method,
                platform_speed_mps=scenario.platform_speed_mps, start=list(scenario.start),
-               seed=scenario.seed, camera=scenario.camera.value)
+               seed=scenario.seed, camera=scenario.camera.value,
+               faults=list(scenario.faults))
     return out

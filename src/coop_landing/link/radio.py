@@ -49,7 +49,7 @@ LAYOUTS = {
     MessageType.PLATFORM_STATE: (
         ("p", 3), ("v", 3), ("heading", 1), ("deck_pitch", 1), ("deck_roll", 1),
         ("deck_pitch_rate", 1), ("deck_roll_rate", 1), ("accel_norm", 1),
-        ("lane_remaining_m", 1)),
+        ("lane_remaining_m", 1), ("deck_pitch_target", 1)),
     MessageType.DECK_COMMAND: (
         ("mode", 1), ("pitch_target", 1), ("roll_target", 1), ("needed_by", 1),
         ("plan_sequence", 1)),

@@ -311,6 +311,30 @@ class CooperativePlanner:
                                        reason=f"{reason}; keeping plan {prev.sequence}")
         return self.hold(now_s, drone, reason)
 
+    def go_around(self, now_s: float, drone: DroneState, target_p: np.ndarray,
+                  target_v: np.ndarray, duration_s: float, reason: str) -> Plan:
+        """Leave the approach: one min-jerk primitive to target_p (world, never below the
+        current height) in duration_s, ending at target_v (the platform's velocity, so the
+        next plan starts from a steady pursuit). Kind HOLD: the caller replans after it."""
+        p = np.asarray(drone.p_world, float)
+        v = np.asarray(drone.v_world, float)
+        a = np.asarray(drone.a_world, float)
+        vp = np.asarray(target_v, float).copy()
+        vp[2] = 0.0
+        pf = np.asarray(target_p, float).copy()
+        if not _finite(p, v, a, vp, pf, duration_s):
+            return self.hold(now_s, drone, f"{reason} (non-finite state: hold)")
+        T = duration_s
+        pf[2] = max(pf[2], p[2])
+        prim = generate(p, v, a, pf, vp, np.zeros(3), T)
+        self.sequence += 1
+        plan = Plan(kind=PlanKind.HOLD, reason=reason, sequence=self.sequence, t0=now_s,
+                    t_f=T, phi_opt=0.0, heading_rad=0.0, knots=np.array([0.0, T]),
+                    coeffs=prim.coefficients(), touchdown_point=pf, terminal_velocity=vp,
+                    terminal_acceleration=np.zeros(3), feasibility=self._check(prim))
+        self.previous = None
+        return plan
+
     def hold(self, now_s: float, drone: DroneState, reason: str) -> Plan:
         """Brake to rest at the current height or above: a min-jerk primitive to a point
         half the stopping distance ahead, zero end velocity and acceleration."""

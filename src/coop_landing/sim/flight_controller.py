@@ -151,6 +151,8 @@ class SimFlightController:
         self._next_ext_state = 0.0
         self._state = None
         self._peer_known = False     # telemetry starts once a companion has spoken
+        # [m] added to the reported position (fault injection: an estimator reset jump)
+        self.position_offset = np.zeros(3)
 
     @property
     def port(self) -> int:
@@ -344,7 +346,7 @@ class SimFlightController:
         R_ned_frd = frames.rot_enu_flu_to_ned_frd(state.R)
         qx, qy, qz, qw = frames.rot_to_quat(R_ned_frd)
         w = frames.flu_to_frd(state.omega_body)
-        p_ned = frames.enu_to_ned(state.p)
+        p_ned = frames.enu_to_ned(state.p + self.position_offset)
         v_ned = frames.enu_to_ned(state.v)
         v_frd = R_ned_frd.T @ v_ned
         roll, pitch, yaw = frames.euler_zyx(R_ned_frd)

@@ -80,6 +80,11 @@ class TouchdownMonitor:
     def done(self) -> bool:
         return self.outcome is not Outcome.PENDING
 
+    @property
+    def contact_seen(self) -> bool:
+        """Any deck, chassis or ground contact so far."""
+        return self.done or self.figures is not None
+
     def _finish(self, outcome: Outcome, reason: str) -> None:
         if not self.done:
             self.outcome, self.reason = outcome, reason

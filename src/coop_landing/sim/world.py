@@ -121,6 +121,7 @@ class World:
         self._texture(self.quad, self._quad_links["tag"], drone_tag_id)
         # The AGV is driven kinematically along its path (x forward, heading 0).
         self.platform_x = 0.0
+        self.lane_end_m: float | None = None   # [m] route-map override of the lane's end
         self.platform_speed = 0.0
         self.platform_heading = 0.0
         self._agv_pose_prev = None
@@ -204,7 +205,13 @@ class World:
         """[m] flat lane left ahead of the deck's leading edge before the no-landing zone
         (what the platform knows from its route map)."""
         front = self.deck_truth().centre[0] + 0.5 * self.platform_cfg.deck_size_m
-        return float(self.cfg.flat_length_m - front)
+        end = self.cfg.flat_length_m if self.lane_end_m is None else self.lane_end_m
+        return float(end - front)
+
+    def scale_quad_mass(self, factor: float) -> None:
+        """The quadrotor's true mass becomes factor x nominal (the stack is not told)."""
+        p.changeDynamics(self.quad, -1, mass=self.quad_mass * factor,
+                         physicsClientId=self.cid)
 
     def set_platform_speed(self, speed_m_s: float) -> None:
         self.platform_speed = float(speed_m_s)
