@@ -348,8 +348,7 @@ class LandingRun:
                         replans += 1
                         self.send_plan(t, plan)
                 reference = None
-            deck = world.deck_truth()   # for the reference after touchdown and the trace
-            q = world.quad_state()
+            deck = world.deck_truth()   # its normal, for the reference after touchdown
             est_height = float((self.client.odometry.p - platform.p_deck_world)
                                @ deck.normal) - self.gear
             if est_height < CUT_HEIGHT_M:
@@ -357,13 +356,13 @@ class LandingRun:
             if reference is None:
                 reference = self.reference(t, plan, platform, deck)
             self.tick(reference, cut=cut)
-            self.record(trace, t_command, plan, deck, q)
+            self.record(trace, t_command, plan)
         outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
         return finish(outcome, monitor.reason or "no touchdown within the time limit")
 
-    def record(self, trace: dict, t_command: float, plan, deck=None, q=None) -> None:
-        deck = deck or self.world.deck_truth()
-        q = q or self.world.quad_state()
+    def record(self, trace: dict, t_command: float, plan) -> None:
+        """One trace sample of the world as it is now (after the tick)."""
+        deck, q = self.world.deck_truth(), self.world.quad_state()
         trace["t"].append(self.vehicle.t - t_command)
         trace["p"].append(q.p.tolist())
         trace["deck_p"].append(deck.centre.tolist())

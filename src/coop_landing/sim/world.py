@@ -28,6 +28,9 @@ URDF_DIR = Path(__file__).resolve().parents[3] / "urdf"
 DECK_SURFACE_ABOVE_PIVOT_M = 0.03     # urdf/agv.urdf
 WHEEL_X_M, WHEEL_Y_M = 0.35, 0.38     # urdf/agv.urdf, half wheelbase and half track
 HEIGHTFIELD_STEP_M = 0.25
+GROUND_BEHIND_M = 25.0    # [m] heightfield extent behind the AGV's start
+GROUND_BEYOND_M = 25.0    # [m] past the end of the flat lane
+GROUND_SIDE_M = 7.5       # [m] either side of the lane
 
 
 @dataclass(frozen=True)
@@ -132,8 +135,12 @@ class World:
     # -- construction ---------------------------------------------------------------------
     def _load_ground(self) -> int:
         cfg = self.cfg
-        xs = np.arange(-40.0, cfg.flat_length_m + 40.0 + 1e-9, HEIGHTFIELD_STEP_M)
-        ys = np.arange(-15.0, 15.0 + 1e-9, HEIGHTFIELD_STEP_M)
+        # The extent covers the longest approach (16 m behind the start) and the rough
+        # ground past the lane; its size is most of a world's memory (about 2.5 kB a point).
+        xs = np.arange(-GROUND_BEHIND_M, cfg.flat_length_m + GROUND_BEYOND_M + 1e-9,
+                       HEIGHTFIELD_STEP_M)
+        half = cfg.flat_half_width_m + GROUND_SIDE_M
+        ys = np.arange(-half, half + 1e-9, HEIGHTFIELD_STEP_M)
         X, Y = np.meshgrid(xs, ys, indexing="ij")
         H = self.terrain.height(X, Y)
         # PyBullet's heightfield data are row-major over (y, x) with x varying fastest, and
