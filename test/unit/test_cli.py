@@ -16,7 +16,8 @@ def run(*args: str) -> subprocess.CompletedProcess:
 def test_help_lists_subcommands():
     result = run("--help")
     assert result.returncode == 0
-    for command in ("plan", "simulate", "table", "bench", "check-config"):
+    for command in ("plan", "simulate", "table", "montecarlo", "faults", "figures", "bench",
+                    "check-config"):
         assert command in result.stdout
 
 
@@ -93,3 +94,22 @@ def test_table_refuses_a_table_it_does_not_have():
     assert result.returncode == 2 and "invalid choice" in result.stderr
     result = run("table", "2", "--camera", "truth")
     assert result.returncode == 2 and "needs camera images" in result.stderr
+
+
+def test_experiment_commands_bad_arguments_exit_2_with_one_line():
+    for args in (["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--fault", "x"],
+                 ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--fault",
+                  "radio_loss=2"],
+                 ["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--fault",
+                  "gust=1", "--fault", "gust=2"],
+                 ["montecarlo", "--trials", "0"],
+                 ["montecarlo", "--trials", "10", "--jobs", "0"],
+                 ["montecarlo", "--trials", "10", "--fault", "deck_delay"],
+                 ["montecarlo", "--trials", "ten"],
+                 ["table", "1", "--jobs", "-1"],
+                 ["faults", "--jobs", "100"],
+                 ["figures", "--out", "/tmp/x", "--speed", "-3"]):
+        result = run(*args)
+        assert result.returncode == 2, (args, result.stderr)
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "Traceback" not in result.stderr
