@@ -1,0 +1,232 @@
+"""Messages <-> the library's types, for every topic a node subscribes to.
+
+Every `*_from_msg` checks what it reads: non-finite numbers, wrong array lengths,
+non-increasing knots, a quaternion far from unit length, a covariance that is not
+symmetric positive semi-definite, out-of-range enums. It raises `MessageError` naming the
+message type and the field; the node drops the message, counts it by reason and reports
+the counts on its status topic. Nothing malformed reaches the core.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from genpy import Time
+
+from coop_landing.control.deck import DeckMode
+from coop_landing.link.mavlink import VehicleOdometry
+from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
+from coop_landing.planning.planner import Plan, PlanKind
+from coop_landing.planning.primitives import Feasibility
+
+QUATERNION_TOLERANCE = 1e-3   # |q| must be within this of 1 (then it is renormalised)
+MAX_SEGMENTS = 64             # LandingPlan: more segments than any plan has
+PITCH_LIMIT_RAD = math.pi / 2
+
+
+class MessageError(ValueError):
+    """A malformed message; the text names the type and the field."""
+
+
+def _vec(kind: str, name: str, values, size: int | None = None) -> np.ndarray:
+    try:
+        a = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise MessageError(f"{kind}.{name}: not numeric") from None
+    if size is not None and a.size != size:
+        raise MessageError(f"{kind}.{name}: {a.size} values, expected {size}")
+    if not np.all(np.isfinite(a)):
+        raise MessageError(f"{kind}.{name}: not finite")
+    return a
+
+
+def _num(kind: str, name: str, value) -> float:
+    return float(_vec(kind, name, [value], 1)[0])
+
+
+def _xyz(kind: str, name: str, v) -> np.ndarray:
+    return _vec(kind, name, [v.x, v.y, v.z], 3)
+
+
+def _stamp(kind: str, name: str, stamp) -> float:
+    t = stamp.to_sec()
+    if not math.isfinite(t) or t < 0.0:
+        raise MessageError(f"{kind}.{name}: bad time {t}")
+    return t
+
+
+def quaternion_matrix(kind: str, q) -> np.ndarray:
+    """R from a geometry_msgs quaternion (x, y, z, w); near-unit ones are renormalised."""
+    x, y, z, w = _vec(kind, "orientation", [q.x, q.y, q.z, q.w], 4)
+    n = math.hypot(x, y, z, w)
+    if abs(n - 1.0) > QUATERNION_TOLERANCE:
+        raise MessageError(f"{kind}.orientation: quaternion norm {n:.4g} is not 1")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def matrix_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation matrix (Shepperd's method)."""
+    t = float(np.trace(R))
+    if t > 0.0:
+        s = math.sqrt(t + 1.0) * 2
+        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s,
+                0.25 * s)
+    i = int(np.argmax(np.diag(R)))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k]) * 2
+    q = [0.0, 0.0, 0.0, 0.0]
+    q[i] = 0.25 * s
+    q[j] = (R[j, i] + R[i, j]) / s
+    q[k] = (R[k, i] + R[i, k]) / s
+    q[3] = (R[k, j] - R[j, k]) / s
+    return tuple(q)
+
+
+# -- nav_msgs/Odometry (the MAVLink bridge's output, ENU / FLU) ---------------------------
+def odometry_from_msg(msg) -> VehicleOdometry:
+    kind = "Odometry"
+    p = _xyz(kind, "pose.pose.position", msg.pose.pose.position)
+    R = quaternion_matrix(kind, msg.pose.pose.orientation)
+    # twist is in the child (body) frame, as REP-105 and mavros have it.
+    v_body = _xyz(kind, "twist.twist.linear", msg.twist.twist.linear)
+    omega = _xyz(kind, "twist.twist.angular", msg.twist.twist.angular)
+    return VehicleOdometry(_stamp(kind, "header.stamp", msg.header.stamp), p, R @ v_body, R,
+                           omega)
+
+
+# -- LandingPlan ----------------------------------------------------------------------------
+STATUS_OF_KIND = {PlanKind.COOPERATIVE: LandingPlan.STATUS_OK,
+                  PlanKind.PREVIOUS: LandingPlan.STATUS_OK,
+                  PlanKind.HOLD: LandingPlan.STATUS_HOLD}
+
+
+def plan_to_msg(plan: Plan, frame_id: str = "world") -> LandingPlan:
+    msg = LandingPlan()
+    msg.header.stamp = Time.from_sec(plan.t0)
+    msg.header.frame_id = frame_id
+    msg.status = STATUS_OF_KIND[plan.kind]
+    msg.reason = plan.reason
+    msg.sequence = plan.sequence
+    msg.phi_opt = plan.deck_target_rad
+    msg.t_f = plan.t_f
+    msg.t_f_time_optimal = plan.t_f_time_optimal or 0.0
+    msg.touchdown_stamp = Time.from_sec(plan.touchdown_time)
+    (msg.touchdown_point.x, msg.touchdown_point.y,
+     msg.touchdown_point.z) = (float(c) for c in plan.touchdown_point)
+    for target, value in ((msg.terminal_velocity, plan.terminal_velocity),
+                          (msg.terminal_acceleration, plan.terminal_acceleration)):
+        target.x, target.y, target.z = (float(c) for c in value)
+    msg.platform_heading = plan.heading_rad
+    msg.knots = [float(k) for k in plan.knots]
+    c = np.asarray(plan.coeffs)          # (K, 6, 3)
+    msg.coeffs_x, msg.coeffs_y, msg.coeffs_z = (c[:, :, i].ravel().tolist() for i in range(3))
+    return msg
+
+
+def plan_from_msg(msg) -> Plan:
+    kind = "LandingPlan"
+    if msg.status not in (LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD):
+        raise MessageError(f"{kind}.status: {msg.status} is not a plan to fly")
+    t0 = _stamp(kind, "header.stamp", msg.header.stamp)
+    t_f = _num(kind, "t_f", msg.t_f)
+    knots = _vec(kind, "knots", msg.knots)
+    segments = knots.size - 1
+    if not 1 <= segments <= MAX_SEGMENTS:
+        raise MessageError(f"{kind}.knots: {knots.size} values, expected 2..{MAX_SEGMENTS + 1}")
+    if knots[0] != 0.0 or np.any(np.diff(knots) <= 0.0):
+        raise MessageError(f"{kind}.knots: must start at 0 and increase strictly")
+    if not (0.0 < t_f <= 120.0) or abs(knots[-1] - t_f) > 1e-6:
+        raise MessageError(f"{kind}.t_f: {t_f} must be in (0, 120] s and equal the last knot")
+    axes = [_vec(kind, name, getattr(msg, name), 6 * segments)
+            for name in ("coeffs_x", "coeffs_y", "coeffs_z")]
+    coeffs = np.stack([a.reshape(segments, 6) for a in axes], axis=-1)
+    phi = _num(kind, "phi_opt", msg.phi_opt)
+    if abs(phi) > PITCH_LIMIT_RAD:
+        raise MessageError(f"{kind}.phi_opt: {phi} rad is beyond +-pi/2")
+    heading = _num(kind, "platform_heading", msg.platform_heading)
+    return Plan(
+        kind=PlanKind.COOPERATIVE if msg.status == LandingPlan.STATUS_OK else PlanKind.HOLD,
+        reason=msg.reason, sequence=int(msg.sequence), t0=t0, t_f=t_f, phi_opt=phi,
+        heading_rad=heading, knots=knots, coeffs=coeffs,
+        touchdown_point=_xyz(kind, "touchdown_point", msg.touchdown_point),
+        terminal_velocity=_xyz(kind, "terminal_velocity", msg.terminal_velocity),
+        terminal_acceleration=_xyz(kind, "terminal_acceleration", msg.terminal_acceleration),
+        feasibility=Feasibility.FEASIBLE, deck_target_rad=phi)
+
+
+# -- DeckState / DeckCommand -----------------------------------------------------------------
+def deck_state_from_msg(msg) -> dict:
+    kind = "DeckState"
+    out = {name: _num(kind, name, getattr(msg, name)) for name in
+           ("pitch", "roll", "pitch_rate", "roll_rate", "pitch_target", "heading")}
+    for name in ("pitch", "roll", "pitch_target"):
+        if abs(out[name]) > PITCH_LIMIT_RAD:
+            raise MessageError(f"{kind}.{name}: {out[name]} rad is beyond +-pi/2")
+    if msg.mode not in tuple(int(m) for m in DeckMode):
+        raise MessageError(f"{kind}.mode: {msg.mode} is not a DeckCommand mode")
+    out.update(t=_stamp(kind, "header.stamp", msg.header.stamp),
+               p=_xyz(kind, "position", msg.position), v=_xyz(kind, "velocity", msg.velocity),
+               mode=DeckMode(msg.mode))
+    return out
+
+
+def deck_command_from_msg(msg) -> dict:
+    kind = "DeckCommand"
+    if msg.mode not in tuple(int(m) for m in DeckMode):
+        raise MessageError(f"{kind}.mode: {msg.mode} is not a DeckCommand mode")
+    out = {name: _num(kind, name, getattr(msg, name)) for name in ("pitch_target",
+                                                                   "roll_target")}
+    for name, value in out.items():
+        if abs(value) > PITCH_LIMIT_RAD:
+            raise MessageError(f"{kind}.{name}: {value} rad is beyond +-pi/2")
+    out.update(t=_stamp(kind, "header.stamp", msg.header.stamp), mode=DeckMode(msg.mode),
+               needed_by=_stamp(kind, "needed_by", msg.needed_by),
+               plan_sequence=int(msg.plan_sequence))
+    return out
+
+
+def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float,
+                        sequence: int) -> DeckCommand:
+    msg = DeckCommand()
+    msg.header.stamp = Time.from_sec(t)
+    msg.mode, msg.pitch_target, msg.roll_target = int(mode), float(pitch), 0.0
+    msg.needed_by = Time.from_sec(max(needed_by, 0.0))
+    msg.plan_sequence = int(sequence) & 0xFFFFFFFF
+    return msg
+
+
+def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode) -> DeckState:
+    msg = DeckState()
+    msg.header.stamp = Time.from_sec(t)
+    msg.pitch, msg.roll = float(deck.pitch), float(deck.roll)
+    msg.pitch_rate, msg.roll_rate = float(deck.pitch_rate), float(deck.roll_rate)
+    msg.pitch_target = float(target)
+    msg.position.x, msg.position.y, msg.position.z = (float(c) for c in deck.centre)
+    msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in
+                                                      deck.platform_velocity)
+    msg.heading, msg.mode = float(deck.heading), int(mode)
+    return msg
+
+
+# -- RelativeObservation ---------------------------------------------------------------------
+def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarray]:
+    """(stamp, source, p_rel, covariance 3x3)."""
+    kind = "RelativeObservation"
+    if msg.source not in (RelativeObservation.SOURCE_DRONE_CAMERA,
+                          RelativeObservation.SOURCE_PLATFORM_CAMERA):
+        raise MessageError(f"{kind}.source: {msg.source} is not a camera")
+    p = _xyz(kind, "p_rel", msg.p_rel)
+    if float(np.linalg.norm(p)) > 500.0:
+        raise MessageError(f"{kind}.p_rel: {np.linalg.norm(p):.1f} m is implausibly far")
+    C = _vec(kind, "covariance", msg.covariance, 9).reshape(3, 3)
+    if not np.allclose(C, C.T, atol=1e-9 + 1e-6 * float(np.max(np.abs(C)))):
+        raise MessageError(f"{kind}.covariance: not symmetric")
+    eig = np.linalg.eigvalsh(0.5 * (C + C.T))
+    if eig[0] <= 0.0 or eig[-1] > 1e4:
+        raise MessageError(f"{kind}.covariance: eigenvalues {eig[0]:.3g}..{eig[-1]:.3g} m^2 "
+                           f"not in (0, 1e4]")
+    return _stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C

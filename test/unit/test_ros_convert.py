@@ -1,0 +1,177 @@
+"""Message conversions: round trips against the library's types, and fuzzing of every
+subscriber's conversion (100 000 random messages each): a result is finite or a
+MessageError names the field; no other exception escapes."""
+import math
+
+import numpy as np
+import pytest
+from genpy import Time
+from geometry_msgs.msg import Quaternion
+from nav_msgs.msg import Odometry
+
+from coop_landing.config import load_config
+from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
+from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
+from coop_landing.ros.convert import (
+    MessageError,
+    deck_command_from_msg,
+    deck_state_from_msg,
+    matrix_quaternion,
+    odometry_from_msg,
+    plan_from_msg,
+    plan_to_msg,
+    quaternion_matrix,
+    relative_observation_from_msg,
+)
+
+FUZZ = 100_000
+
+
+def test_plan_round_trip_samples_the_same_trajectory():
+    planner = CooperativePlanner(load_config(), contact_offset_m=0.12)
+    plan = planner.plan(12.5, DroneState(np.array([-5.0, 0.0, 5.0]), np.zeros(3)),
+                        PlatformState(np.zeros(3), np.array([1.0, 0.0, 0.0])))
+    back = plan_from_msg(plan_to_msg(plan))
+    t = np.linspace(plan.t0, plan.touchdown_time, 57)
+    for a, b in zip(plan.sample(t), back.sample(t), strict=True):
+        assert np.allclose(a, b, atol=1e-9)
+    assert back.deck_target_rad == pytest.approx(plan.deck_target_rad)
+    assert back.sequence == plan.sequence and back.t_f == pytest.approx(plan.t_f)
+
+
+def test_quaternion_round_trip_and_rejection():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        R = quaternion_matrix("T", Quaternion(*q))
+        assert np.allclose(R @ R.T, np.eye(3), atol=1e-12)
+        q2 = np.array(matrix_quaternion(R))
+        assert np.allclose(q2, q) or np.allclose(q2, -q)
+    with pytest.raises(MessageError, match="quaternion norm"):
+        quaternion_matrix("Odometry", Quaternion(0.0, 0.0, 0.0, 2.0))
+
+
+def test_odometry_body_twist_goes_to_the_world():
+    msg = Odometry()
+    msg.header.stamp = Time.from_sec(3.0)
+    yaw = math.pi / 2
+    msg.pose.pose.orientation = Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    msg.twist.twist.linear.x = 2.0           # forward in the body = +y in ENU
+    od = odometry_from_msg(msg)
+    assert od.t == 3.0 and np.allclose(od.v, [0.0, 2.0, 0.0], atol=1e-12)
+
+
+def test_named_errors():
+    msg = LandingPlan()
+    msg.status = LandingPlan.STATUS_OK
+    msg.t_f, msg.knots = 1.0, [0.0, 0.5, 0.4]
+    with pytest.raises(MessageError, match="LandingPlan.knots"):
+        plan_from_msg(msg)
+    obs = RelativeObservation()
+    obs.covariance = [1.0, 0.5, 0, 0, 1.0, 0, 0, 0, 1.0]
+    with pytest.raises(MessageError, match="covariance: not symmetric"):
+        relative_observation_from_msg(obs)
+    state = DeckState()
+    state.pitch = float("nan")
+    with pytest.raises(MessageError, match="DeckState.pitch: not finite"):
+        deck_state_from_msg(state)
+
+
+def _wild(rng, n=None):
+    """Floats as a hostile sender would pick them."""
+    pool = np.array([0.0, -0.0, 1.0, -1.0, 1e-300, 1e300, -1e300, np.nan, np.inf, -np.inf,
+                     0.3, 3.0, 1e4])
+    size = 1 if n is None else n
+    choose = rng.random(size) < 0.4
+    values = np.where(choose, pool[rng.integers(len(pool), size=size)],
+                      rng.normal(scale=10.0 ** rng.integers(-3, 5, size=size), size=size))
+    return float(values[0]) if n is None else values.tolist()
+
+
+def _stamp(rng):
+    """Any time a message can carry on the wire (secs and nsecs are unsigned integers)."""
+    return Time(int(rng.integers(0, 2**32)), int(rng.integers(0, 10**9)))
+
+
+def _random(rng, kind):
+    if kind == "odometry":
+        m = Odometry()
+        m.header.stamp = _stamp(rng)
+        for v in (m.pose.pose.position, m.twist.twist.linear, m.twist.twist.angular):
+            v.x, v.y, v.z = _wild(rng, 3)
+        o = m.pose.pose.orientation
+        if rng.random() < 0.5:
+            q = rng.normal(size=4)
+            o.x, o.y, o.z, o.w = (q / np.linalg.norm(q)).tolist()
+        else:
+            o.x, o.y, o.z, o.w = _wild(rng, 4)
+        return m, odometry_from_msg
+    if kind == "plan":
+        m = LandingPlan()
+        m.header.stamp = _stamp(rng)
+        m.status = int(rng.integers(0, 6))
+        k = int(rng.integers(0, 5))
+        m.knots = sorted(_wild(rng, k + 1)) if rng.random() < 0.7 else _wild(rng, k + 1)
+        if rng.random() < 0.5 and k:
+            m.knots = np.linspace(0.0, abs(_wild(rng)) % 10 + 0.1, k + 1).tolist()
+        m.t_f = m.knots[-1] if rng.random() < 0.6 else _wild(rng)
+        n = 6 * k if rng.random() < 0.8 else int(rng.integers(0, 40))
+        m.coeffs_x, m.coeffs_y, m.coeffs_z = _wild(rng, n), _wild(rng, n), _wild(rng, n)
+        m.phi_opt, m.platform_heading = _wild(rng), _wild(rng)
+        for v in (m.touchdown_point, m.terminal_velocity, m.terminal_acceleration):
+            v.x, v.y, v.z = _wild(rng, 3)
+        return m, plan_from_msg
+    if kind == "deck_state":
+        m = DeckState()
+        m.header.stamp = _stamp(rng)
+        (m.pitch, m.roll, m.pitch_rate, m.roll_rate, m.pitch_target,
+         m.heading) = _wild(rng, 6)
+        for v in (m.position, m.velocity):
+            v.x, v.y, v.z = _wild(rng, 3)
+        m.mode = int(rng.integers(0, 256))
+        return m, deck_state_from_msg
+    if kind == "deck_command":
+        m = DeckCommand()
+        m.header.stamp, m.needed_by = _stamp(rng), _stamp(rng)
+        m.mode = int(rng.integers(0, 256))
+        m.pitch_target, m.roll_target = _wild(rng, 2)
+        m.plan_sequence = int(rng.integers(0, 2**32))
+        return m, deck_command_from_msg
+    m = RelativeObservation()
+    m.header.stamp = _stamp(rng)
+    m.source = int(rng.integers(0, 4))
+    m.p_rel.x, m.p_rel.y, m.p_rel.z = _wild(rng, 3)
+    if rng.random() < 0.5:
+        A = rng.normal(size=(3, 3))
+        m.covariance = (A @ A.T * 10.0 ** rng.integers(-6, 3)).ravel().tolist()
+    else:
+        m.covariance = _wild(rng, 9)
+    return m, relative_observation_from_msg
+
+
+def _finite(out) -> bool:
+    values = vars(out).values() if hasattr(out, "__dataclass_fields__") else (
+        out.values() if isinstance(out, dict) else out)
+    for v in values:
+        if isinstance(v, np.ndarray | float) and not np.all(np.isfinite(v)):
+            return False
+    return True
+
+
+@pytest.mark.parametrize("kind", ["odometry", "plan", "deck_state", "deck_command",
+                                  "relative_observation"])
+def test_fuzz_subscriber_conversions(kind):
+    rng = np.random.default_rng(hash(kind) % 2**32)
+    accepted = rejected = 0
+    for _ in range(FUZZ):
+        msg, convert = _random(rng, kind)
+        try:
+            out = convert(msg)
+        except MessageError:
+            rejected += 1
+            continue
+        assert _finite(out), (kind, msg)
+        accepted += 1
+    assert accepted + rejected == FUZZ
+    assert rejected > 0 and accepted > 0        # both paths exercised
