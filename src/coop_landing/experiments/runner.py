@@ -32,6 +32,13 @@ from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralW
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
+from coop_landing.guidance.supervisor import (
+    COMMIT_S,
+    GO_AROUND_MIN_HEIGHT_M,
+    DeckReport,
+    Phase,
+    Supervisor,
+)
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import (
     FrameDecoder,
@@ -61,18 +68,11 @@ from coop_landing.sim.world import World
 
 HANDSHAKE_LIMIT_S = 5.0
 CUT_HEIGHT_M = 0.03       # gear this close to the deck (along its normal): motors to idle
-COMMIT_S = 0.6            # no replanning this close to the planned touchdown
 AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
 CLIMB_S = 2.0             # and hold for this long (no contact may follow)
-ODOM_JUMP_M = 0.3         # odometry position off its own velocity by this much: a jump
-DECK_MISMATCH_RAD = math.radians(1.5)   # predicted deck error at touchdown to go around
-GO_AROUND_MIN_HEIGHT_M = 0.12           # below this (gear above the deck) no go-around
-DECK_LEVEL_RAD = math.radians(0.5)      # a deck target or motion below this is none
-COMMIT_SIGMA_M = 0.04                   # relative-position sigma above which no commit
-DECK_START_TOLERANCE_S = 0.15           # a taken target must show motion this soon after
 GO_AROUND_S = 1.5         # a go-around: at least this long, to a point GO_AROUND_BACK_M
 GO_AROUND_BACK_M = 2.5    # behind and GO_AROUND_UP_M above the deck (both tags in view
 GO_AROUND_UP_M = 2.5      # again), moving with the platform; closing at most
@@ -146,17 +146,11 @@ class LandingRun:
         self.cfg, self.sim, self.scenario = config, sim, scenario
         self.faults = faults or FaultSet()
         self.t_command = math.inf
-        self.go_arounds = 0
-        self.level_fallback = False
+        self.supervisor = Supervisor(config.platform)
         self._level_planner: CooperativePlanner | None = None
-        self._pitch_at_go_around = 0.0
-        self.go_around_reasons: list[str] = []
-        self._odom_prev = None
         self.platform_last: PlatformState | None = None
-        self._odom_jump_m = 0.0
         self._last_jump_s = -math.inf
         self._deck_wanted_since: float | None = None
-        self._target_seen: tuple[float, float] | None = None   # (stamp, deck pitch)
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(
@@ -252,7 +246,12 @@ class LandingRun:
                  "phi_opt": []}
 
         def finish(outcome, reason):
-            return self._finish(outcome, reason, monitor, t_command, plan, replans, trace)
+            sup = self.supervisor
+            sup.to(vehicle.t, Phase.LANDED if outcome is Outcome.LANDED else Phase.ABORT,
+                   f"{outcome.value}: {reason}")
+            result = self._finish(outcome, reason, monitor, t_command, plan, replans, trace)
+            result.phases = sup.reasons
+            return result
 
         def abort(outcome, reason):
             """Abort and climb: CLIMB_M up from here, held CLIMB_S; a contact meanwhile
@@ -271,6 +270,7 @@ class LandingRun:
             return finish(outcome, reason)
 
         self.t_command = t_command
+        self.supervisor.to(t_command, Phase.ACQUIRE, "landing command")
         lane = self.faults.get("window")
         if lane is not None:
             world.lane_end_m = (world.deck_truth().centre[0] + 0.5 * cfg.platform.deck_size_m
@@ -293,9 +293,10 @@ class LandingRun:
             platform = self.drone_side(t)
             if platform is not None:
                 self.platform_last = platform
-            if self.odometry_jumped():
+            if self.supervisor.odometry.jumped(self.client.odometry):
                 return abort(Outcome.ABORTED, "odometry jump: position moved "
-                             f"{self._odom_jump_m:.2f} m beyond its velocity between samples")
+                             f"{self.supervisor.odometry.last_jump_m:.2f} m beyond its "
+                             "velocity between samples")
             if self.bidirectional and not self.truth and not cut and self.view is not None \
                     and t - self.view.t > cfg.radio.link_timeout_s:
                 return abort(Outcome.ABORTED, f"radio link stale: no platform state for "
@@ -307,6 +308,7 @@ class LandingRun:
                 self.tick(Reference.hold(start))
                 continue
             g = self.guidance_input(t, platform)
+            committed = False
             if self.watch is not None and not cut:
                 verdict = self.watch.check(g)
                 if verdict == "wait":
@@ -347,12 +349,20 @@ class LandingRun:
                         plan = new
                         replans += 1
                         self.send_plan(t, plan)
+                        if new.kind is PlanKind.COOPERATIVE:
+                            self.supervisor.to(t, Phase.APPROACH, f"plan {new.sequence}: "
+                                               f"touchdown in {new.t_f:.2f} s")
                 reference = None
             deck = world.deck_truth()   # its normal, for the reference after touchdown
             est_height = float((self.client.odometry.p - platform.p_deck_world)
                                @ deck.normal) - self.gear
-            if est_height < CUT_HEIGHT_M:
+            if committed and not cut:
+                self.supervisor.to(t, Phase.COMMIT, "touchdown within "
+                                   f"{COMMIT_S} s; deck and estimate checked")
+            if est_height < CUT_HEIGHT_M and not cut:
                 cut = True
+                self.supervisor.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the "
+                                   "deck: motors to idle")
             if reference is None:
                 reference = self.reference(t, plan, platform, deck)
             self.tick(reference, cut=cut)
@@ -390,69 +400,15 @@ class LandingRun:
                           "setpoints stopped; contact before the FC failsafe")
         return finish(Outcome.CRASHED, "setpoints stopped and the FC stayed in OFFBOARD")
 
-    def odometry_jumped(self) -> bool:
-        od = self.client.odometry
-        if od is None:
-            return False
-        prev, self._odom_prev = self._odom_prev, od
-        if prev is None or od.t <= prev.t:
-            return False
-        predicted = prev.p + 0.5 * (prev.v + od.v) * (od.t - prev.t)
-        self._odom_jump_m = float(np.linalg.norm(od.p - predicted))
-        return self._odom_jump_m > ODOM_JUMP_M
-
     def commit_blocker(self, t: float, plan: Plan) -> str | None:
-        """Checked every tick of the committed phase: a reason to go around, or None.
-        The relative position must be known (sigma) and the deck able to be at its target."""
         sigma = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
-        if sigma > COMMIT_SIGMA_M:
-            return (f"relative position too uncertain to commit: sigma {sigma:.3f} m > "
-                    f"{COMMIT_SIGMA_M} m (tag detections missing)")
-        return self.deck_mismatch(t, plan)
-
-    def deck_mismatch(self, t: float, plan: Plan) -> str | None:
-        """At the commit point: can the deck, as last reported, be at its target by the
-        touchdown? Moving at its rate limit towards it (after the actuation delay if it is
-        not moving yet). A reason when it cannot within DECK_MISMATCH_RAD."""
-        view = self.view
-        if view is None:
-            return None
-        target = plan.deck_target_rad
-        error = target - view.deck_pitch
-        moving = view.deck_pitch_rate * error > 0.0 and abs(view.deck_pitch_rate) > 0.05
-        left = plan.touchdown_time - view.t            # from the report's time
-        platform = self.cfg.platform
-        delay, rate = platform.actuation_delay_s, platform.tilt_rate_max_rad_s
-        seen = self._target_seen
-        if moving:       # at the rate it reports (a slow deck shows here)
-            travel = abs(view.deck_pitch_rate) * max(left, 0.0)
-        elif seen is not None:
-            since = view.t - seen[0]
-            unmoved = abs(view.deck_pitch - seen[1]) < DECK_LEVEL_RAD
-            if unmoved and since > delay + DECK_START_TOLERANCE_S and \
-                    abs(error) > DECK_MISMATCH_RAD:
-                return (f"deck not moving: at {math.degrees(view.deck_pitch):.1f} deg "
-                        f"{since:.2f} s after the platform took a target")
-            travel = rate * max(left - max(delay - since, 0.0), 0.0)
-        else:            # the platform has not taken the target yet
-            travel = rate * max(left - delay, 0.0)
-        residual = abs(error) - travel
-        if residual <= DECK_MISMATCH_RAD:
-            return None
-        return (f"deck pitch {math.degrees(view.deck_pitch):.1f} deg cannot reach its target "
-                f"{math.degrees(target):.1f} deg by the touchdown (short by "
-                f"{math.degrees(residual):.1f} deg)")
+        return self.supervisor.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
+                                              sigma)
 
     def go_around(self, t: float, plan: Plan, reason: str) -> Plan:
         """Climb away moving with the platform, then replan; a deck that did not move at
         all since the last go-around gets a level touchdown instead."""
-        self.go_arounds += 1
-        view = self.view
-        if self.go_arounds >= 2 and view is not None and abs(view.deck_pitch) < 0.02 and \
-                abs(view.deck_pitch - self._pitch_at_go_around) < math.radians(0.5):
-            self.level_fallback = True
-        self._pitch_at_go_around = view.deck_pitch if view is not None else 0.0
-        self.go_around_reasons.append(reason)
+        self.supervisor.going_around(t, reason)
         od = self.client.odometry
         estimate = self.platform_last
         # Back to where both cameras see their tags again: behind and above the deck.
@@ -466,13 +422,13 @@ class LandingRun:
             t, DroneState(od.p, od.v, plan.sample(t)[2]), target, estimate.v_world, T,
             f"go-around: {reason}")
         # The deck keeps its target meanwhile (the next plan will most likely want it).
-        hold = dataclasses.replace(hold, deck_target_rad=0.0 if self.level_fallback
+        hold = dataclasses.replace(hold, deck_target_rad=0.0 if self.supervisor.level_fallback
                                    else plan.deck_target_rad)
         self.send_plan(t, hold)
         return hold
 
     def active_planner(self) -> CooperativePlanner:
-        if not self.level_fallback:
+        if not self.supervisor.level_fallback:
             return self.planner
         if self._level_planner is None:
             self._level_planner = CooperativePlanner(level_deck_config(self.cfg),
@@ -607,11 +563,9 @@ class LandingRun:
             self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
                                      f["deck_pitch"], f["lane_remaining_m"],
                                      f["deck_pitch_rate"], f["deck_pitch_target"])
-            # When the platform first reported wanting to tilt, and the deck pitch then.
-            if abs(self.view.deck_pitch_target) < DECK_LEVEL_RAD:
-                self._target_seen = None
-            elif self._target_seen is None:
-                self._target_seen = (message.stamp_s, self.view.deck_pitch)
+            self.supervisor.deck.update(DeckReport(message.stamp_s, f["deck_pitch"],
+                                                   f["deck_pitch_rate"],
+                                                   f["deck_pitch_target"]))
             if self.ekf.initialised:
                 self.ekf.update_platform_velocity(message.stamp_s, f["v"],
                                                   PLATFORM_VELOCITY_SIGMA)

@@ -35,6 +35,7 @@ class Result:
     replans: int
     detections: int = 0
     trace: dict = field(default_factory=dict)
+    phases: list[str] = field(default_factory=list)   # supervisor transitions, with reasons
 
     @property
     def success(self) -> bool:

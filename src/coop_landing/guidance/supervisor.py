@@ -1,0 +1,174 @@
+"""The landing supervisor's decisions (DESIGN.md's state machine), free of any runner:
+the phases and the reason of every transition, whether to commit to touchdown, when to go
+around, when to abort. The in-process runner uses it now; the supervisor node will wrap
+the same class.
+
+Commit (paper Experiment 3): from COMMIT_S before the planned touchdown, every control
+tick while the gear is above GO_AROUND_MIN_HEIGHT_M, the relative position must be known
+(worst-axis sigma <= COMMIT_SIGMA_M) and the deck, as last reported over the radio, must
+be able to be at its target by the touchdown: moving, at the rate it reports; still, at
+its rate limit after its actuation delay - unless the platform took a target more than
+delay + DECK_START_TOLERANCE_S ago and the deck has not moved ("deck not moving").
+Otherwise: go around. After a second go-around with a deck that has not moved at all, the
+next plans are for a level touchdown.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from coop_landing.config import PlatformConfig
+
+COMMIT_S = 0.6                         # [s] no replanning this close to the touchdown
+COMMIT_SIGMA_M = 0.04                  # relative-position sigma above which no commit
+DECK_MISMATCH_RAD = math.radians(1.5)  # predicted deck error at touchdown to go around
+DECK_LEVEL_RAD = math.radians(0.5)     # a deck target or motion below this is none
+DECK_START_TOLERANCE_S = 0.15          # a taken target must show motion this soon after
+DECK_MOVING_RAD_S = 0.05               # reported rate above which the deck is moving
+GO_AROUND_MIN_HEIGHT_M = 0.12          # below this (gear above the deck) no go-around
+ODOM_JUMP_M = 0.3                      # odometry off its own velocity by this: a jump
+
+
+class Phase(enum.IntEnum):
+    """As in msg/SupervisorStatus.msg."""
+
+    IDLE = 0
+    ACQUIRE = 1
+    PLAN = 2
+    APPROACH = 3
+    COMMIT = 4
+    TOUCHDOWN = 5
+    LANDED = 6
+    ABORT = 7
+    GO_AROUND = 8
+
+
+@dataclass(frozen=True)
+class Transition:
+    t: float
+    phase: Phase
+    reason: str
+
+
+@dataclass(frozen=True)
+class DeckReport:
+    """The deck as the platform last reported it: stamp [s], pitch [rad], pitch rate
+    [rad/s], the target it is driving to [rad]."""
+
+    t: float
+    pitch: float
+    rate: float
+    target: float
+
+
+class DeckWatch:
+    """Follows the platform's deck reports: when it first took a (non-level) target and
+    where the deck was then."""
+
+    def __init__(self, platform: PlatformConfig) -> None:
+        self.platform = platform
+        self.report: DeckReport | None = None
+        self.target_seen: tuple[float, float] | None = None    # (stamp, pitch then)
+
+    def update(self, report: DeckReport) -> None:
+        self.report = report
+        if abs(report.target) < DECK_LEVEL_RAD:
+            self.target_seen = None
+        elif self.target_seen is None:
+            self.target_seen = (report.t, report.pitch)
+
+    def mismatch(self, touchdown_time: float, target: float) -> str | None:
+        """A reason when the deck cannot be within DECK_MISMATCH_RAD of `target` by
+        `touchdown_time`, judged from the last report; None when it can (or no report)."""
+        r = self.report
+        if r is None:
+            return None
+        error = target - r.pitch
+        moving = r.rate * error > 0.0 and abs(r.rate) > DECK_MOVING_RAD_S
+        left = touchdown_time - r.t
+        delay, rate = self.platform.actuation_delay_s, self.platform.tilt_rate_max_rad_s
+        seen = self.target_seen
+        if moving:            # at the rate it reports (a slow deck shows here)
+            travel = abs(r.rate) * max(left, 0.0)
+        elif seen is not None:
+            since = r.t - seen[0]
+            unmoved = abs(r.pitch - seen[1]) < DECK_LEVEL_RAD
+            if unmoved and since > delay + DECK_START_TOLERANCE_S and \
+                    abs(error) > DECK_MISMATCH_RAD:
+                return (f"deck not moving: at {math.degrees(r.pitch):.1f} deg "
+                        f"{since:.2f} s after the platform took a target")
+            travel = rate * max(left - max(delay - since, 0.0), 0.0)
+        else:                 # the platform has not taken the target yet
+            travel = rate * max(left - delay, 0.0)
+        residual = abs(error) - travel
+        if residual <= DECK_MISMATCH_RAD:
+            return None
+        return (f"deck pitch {math.degrees(r.pitch):.1f} deg cannot reach its target "
+                f"{math.degrees(target):.1f} deg by the touchdown (short by "
+                f"{math.degrees(residual):.1f} deg)")
+
+
+class OdometryJumpDetector:
+    """Position samples that disagree with the velocity between them by more than
+    ODOM_JUMP_M: an estimator reset or a bad fix."""
+
+    def __init__(self) -> None:
+        self._prev = None
+        self.last_jump_m = 0.0
+
+    def jumped(self, odometry) -> bool:
+        if odometry is None:
+            return False
+        prev, self._prev = self._prev, odometry
+        if prev is None or odometry.t <= prev.t:
+            return False
+        predicted = prev.p + 0.5 * (prev.v + odometry.v) * (odometry.t - prev.t)
+        self.last_jump_m = float(np.linalg.norm(odometry.p - predicted))
+        return self.last_jump_m > ODOM_JUMP_M
+
+
+@dataclass
+class Supervisor:
+    platform: PlatformConfig
+    phase: Phase = Phase.IDLE
+    history: list[Transition] = field(default_factory=list)
+    go_arounds: int = 0
+    level_fallback: bool = False
+
+    def __post_init__(self) -> None:
+        self.deck = DeckWatch(self.platform)
+        self.odometry = OdometryJumpDetector()
+        self._pitch_at_go_around = 0.0
+
+    def to(self, t: float, phase: Phase, reason: str = "") -> None:
+        if phase is not self.phase:
+            self.phase = phase
+            self.history.append(Transition(t, phase, reason))
+
+    def commit_blocker(self, touchdown_time: float, deck_target: float,
+                       relative_sigma_m: float) -> str | None:
+        """Checked every tick of the committed phase: a reason to go around, or None."""
+        if relative_sigma_m > COMMIT_SIGMA_M:
+            return (f"relative position too uncertain to commit: sigma "
+                    f"{relative_sigma_m:.3f} m > {COMMIT_SIGMA_M} m (tag detections missing)")
+        return self.deck.mismatch(touchdown_time, deck_target)
+
+    def going_around(self, t: float, reason: str) -> None:
+        """Book a go-around; the second one with a deck that never moved switches the
+        plans to a level touchdown (`level_fallback`)."""
+        self.go_arounds += 1
+        r = self.deck.report
+        pitch = r.pitch if r is not None else 0.0
+        if self.go_arounds >= 2 and abs(pitch) < 0.02 and \
+                abs(pitch - self._pitch_at_go_around) < DECK_LEVEL_RAD:
+            self.level_fallback = True
+        self._pitch_at_go_around = pitch
+        self.to(t, Phase.GO_AROUND, reason + ("; next: level touchdown"
+                                              if self.level_fallback else ""))
+
+    @property
+    def reasons(self) -> list[str]:
+        return [f"{tr.t:.2f} s {tr.phase.name}: {tr.reason}" for tr in self.history]

@@ -1,0 +1,92 @@
+"""Supervisor decisions against closed-form deck kinematics (rate limit 0.6 rad/s, delay
+0.2 s, config/platform.yaml) and its bookkeeping."""
+import math
+
+import numpy as np
+import pytest
+
+from coop_landing.config import load_config
+from coop_landing.guidance.supervisor import (
+    COMMIT_SIGMA_M,
+    DECK_MISMATCH_RAD,
+    DeckReport,
+    OdometryJumpDetector,
+    Phase,
+    Supervisor,
+)
+from coop_landing.link.mavlink import VehicleOdometry
+
+PLATFORM = load_config().platform
+RATE, DELAY = PLATFORM.tilt_rate_max_rad_s, PLATFORM.actuation_delay_s
+TARGET = math.radians(-15.0)
+
+
+def supervisor_with(*reports):
+    s = Supervisor(PLATFORM)
+    for r in reports:
+        s.deck.update(r)
+    return s
+
+
+def test_a_still_deck_is_given_delay_plus_travel():
+    need = DELAY + (abs(TARGET) - DECK_MISMATCH_RAD) / RATE      # just reaches the tolerance
+    s = supervisor_with(DeckReport(10.0, 0.0, 0.0, 0.0))          # no target taken yet
+    assert s.commit_blocker(10.0 + need + 0.01, TARGET, 0.01) is None
+    reason = s.commit_blocker(10.0 + need - 0.05, TARGET, 0.01)
+    assert reason is not None and "cannot reach its target -15.0 deg" in reason
+
+
+def test_a_moving_deck_is_judged_at_its_reported_rate():
+    slow = 0.1 * RATE
+    s = supervisor_with(DeckReport(10.0, -0.1, -slow, TARGET))
+    left = (abs(TARGET) - 0.1) / slow
+    assert s.commit_blocker(10.0 + left, TARGET, 0.01) is None
+    assert s.commit_blocker(10.0 + 0.5 * left, TARGET, 0.01) is not None
+
+
+def test_a_deck_that_took_its_target_and_never_moved_is_not_moving():
+    s = supervisor_with(DeckReport(10.0, 0.0, 0.0, TARGET),
+                        DeckReport(10.0 + DELAY + 0.2, 0.0, 0.0, TARGET))
+    reason = s.commit_blocker(20.0, TARGET, 0.01)                 # time enough, but stuck
+    assert reason is not None and reason.startswith("deck not moving")
+
+
+def test_uncertain_relative_position_blocks_the_commit():
+    s = supervisor_with(DeckReport(10.0, TARGET, 0.0, TARGET))
+    assert s.commit_blocker(11.0, TARGET, COMMIT_SIGMA_M * 0.5) is None
+    assert "too uncertain" in s.commit_blocker(11.0, TARGET, COMMIT_SIGMA_M * 2)
+
+
+def test_second_go_around_with_an_unmoved_level_deck_falls_back_to_level():
+    s = supervisor_with(DeckReport(10.0, 0.0, 0.0, TARGET))
+    s.going_around(10.5, "first")
+    assert not s.level_fallback and s.phase is Phase.GO_AROUND
+    s.going_around(13.0, "second")
+    assert s.level_fallback and s.go_arounds == 2
+    moved = supervisor_with(DeckReport(10.0, 0.0, 0.0, TARGET))
+    moved.going_around(10.5, "first")
+    moved.deck.update(DeckReport(12.0, -0.2, -0.5, TARGET))
+    moved.going_around(13.0, "second")
+    assert not moved.level_fallback
+
+
+def test_transitions_are_recorded_once_with_reasons():
+    s = Supervisor(PLATFORM)
+    s.to(1.0, Phase.ACQUIRE, "landing command")
+    s.to(1.1, Phase.ACQUIRE, "again")
+    s.to(1.2, Phase.APPROACH, "plan 1")
+    assert [t.phase for t in s.history] == [Phase.ACQUIRE, Phase.APPROACH]
+    assert s.reasons[1] == "1.20 s APPROACH: plan 1"
+
+
+def test_odometry_jump_against_its_own_velocity():
+    d = OdometryJumpDetector()
+    v = np.array([2.0, 0.0, 0.0])
+
+    def od(t, x):
+        return VehicleOdometry(t, np.array([x, 0.0, 5.0]), v, np.eye(3), np.zeros(3))
+
+    assert not d.jumped(od(0.0, 0.0))
+    assert not d.jumped(od(0.01, 0.02))          # moved as its velocity says
+    assert d.jumped(od(0.02, 0.04 + 0.5))        # half a metre more
+    assert d.last_jump_m == pytest.approx(0.5)
