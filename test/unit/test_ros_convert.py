@@ -10,13 +10,13 @@ from geometry_msgs.msg import Quaternion
 from nav_msgs.msg import Odometry
 
 from coop_landing.config import load_config
+from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.ros.convert import (
     MessageError,
     deck_command_from_msg,
     deck_state_from_msg,
-    matrix_quaternion,
     odometry_from_msg,
     plan_from_msg,
     plan_to_msg,
@@ -46,7 +46,7 @@ def test_quaternion_round_trip_and_rejection():
         q /= np.linalg.norm(q)
         R = quaternion_matrix("T", Quaternion(*q))
         assert np.allclose(R @ R.T, np.eye(3), atol=1e-12)
-        q2 = np.array(matrix_quaternion(R))
+        q2 = np.array(rot_to_quat(R))
         assert np.allclose(q2, q) or np.allclose(q2, -q)
     with pytest.raises(MessageError, match="quaternion norm"):
         quaternion_matrix("Odometry", Quaternion(0.0, 0.0, 0.0, 2.0))

@@ -577,14 +577,20 @@ class LandingRun:
                                                 unpack_covariance(f["covariance"]),
                                                 "platform_camera")
 
-    def drone_camera(self, t: float, od) -> None:
-        frame = self.rig.capture("drone")
+    def sighting(self, t: float, camera: str, detector: TagDetector):
+        """(frame, first accepted detection) of one camera now, or None (also while a
+        tag_occluded fault hides the tags)."""
+        frame = self.rig.capture(camera)
         if self.occluded(t):
+            return None
+        found, _ = detector.detect(frame.image, frame.camera.K)
+        return (frame, found[0]) if found else None
+
+    def drone_camera(self, t: float, od) -> None:
+        seen = self.sighting(t, "drone", self.deck_detector)
+        if seen is None:
             return
-        found, _ = self.deck_detector.detect(frame.image, frame.camera.K)
-        if not found:
-            return
-        obs = self.drone_camera_faults(t, found[0])
+        frame, obs = seen[0], self.drone_camera_faults(t, seen[1])
         self.detections += 1
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
@@ -677,13 +683,10 @@ class LandingRun:
         return obs
 
     def platform_camera(self, t: float, deck) -> None:
-        frame = self.rig.capture("platform")
-        if self.occluded(t):
+        seen = self.sighting(t, "platform", self.drone_detector)
+        if seen is None:
             return
-        found, _ = self.drone_detector.detect(frame.image, frame.camera.K)
-        if not found:
-            return
-        obs = found[0]
+        frame, obs = seen
         # The deck centre relative to the drone's tag, in the world frame.
         p_rel = (deck.centre - frame.p_world_cam) - frame.R_world_cam @ obs.p_cam_tag
         R = observation_covariance(self.cfg.estimator, "platform_camera", frame.R_world_cam,

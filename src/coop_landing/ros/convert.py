@@ -14,6 +14,7 @@ import numpy as np
 from genpy import Time
 
 from coop_landing.control.deck import DeckMode
+from coop_landing.link import frames
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
 from coop_landing.planning.planner import Plan, PlanKind
@@ -57,33 +58,11 @@ def _stamp(kind: str, name: str, stamp) -> float:
 
 def quaternion_matrix(kind: str, q) -> np.ndarray:
     """R from a geometry_msgs quaternion (x, y, z, w); near-unit ones are renormalised."""
-    x, y, z, w = _vec(kind, "orientation", [q.x, q.y, q.z, q.w], 4)
-    n = math.hypot(x, y, z, w)
+    xyzw = _vec(kind, "orientation", [q.x, q.y, q.z, q.w], 4)
+    n = math.hypot(*xyzw)
     if abs(n - 1.0) > QUATERNION_TOLERANCE:
         raise MessageError(f"{kind}.orientation: quaternion norm {n:.4g} is not 1")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def matrix_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation matrix (Shepperd's method)."""
-    t = float(np.trace(R))
-    if t > 0.0:
-        s = math.sqrt(t + 1.0) * 2
-        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s,
-                0.25 * s)
-    i = int(np.argmax(np.diag(R)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = math.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k]) * 2
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (R[j, i] + R[i, j]) / s
-    q[k] = (R[k, i] + R[i, k]) / s
-    q[3] = (R[k, j] - R[j, k]) / s
-    return tuple(q)
+    return frames.quat_to_rot(xyzw)
 
 
 # -- nav_msgs/Odometry (the MAVLink bridge's output, ENU / FLU) ---------------------------
