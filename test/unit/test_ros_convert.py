@@ -175,3 +175,20 @@ def test_fuzz_subscriber_conversions(kind):
         accepted += 1
     assert accepted + rejected == FUZZ
     assert rejected > 0 and accepted > 0        # both paths exercised
+
+
+def test_deck_message_round_trips():
+    from types import SimpleNamespace
+
+    from coop_landing.control.deck import DeckMode
+    from coop_landing.ros.convert import deck_command_to_msg, deck_state_to_msg
+
+    cmd = deck_command_from_msg(deck_command_to_msg(4.0, DeckMode.TRACK, -0.3, 5.5, 17))
+    assert cmd["mode"] is DeckMode.TRACK and cmd["pitch_target"] == pytest.approx(-0.3)
+    assert cmd["needed_by"] == pytest.approx(5.5) and cmd["plan_sequence"] == 17
+    deck = SimpleNamespace(pitch=-0.2, roll=0.01, pitch_rate=-0.5, roll_rate=0.0,
+                           centre=np.array([3.0, 0.1, 0.61]),
+                           platform_velocity=np.array([1.0, 0.0, 0.0]), heading=0.05)
+    state = deck_state_from_msg(deck_state_to_msg(4.0, deck, -0.3, DeckMode.SERVO))
+    assert state["pitch"] == pytest.approx(-0.2) and state["pitch_target"] == pytest.approx(-0.3)
+    assert np.allclose(state["p"], deck.centre) and state["mode"] is DeckMode.SERVO
