@@ -61,6 +61,31 @@ def parse_vector(text: str, length: int, name: str) -> tuple[float, ...]:
     return values
 
 
+def add_jobs_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--jobs", type=int, default=2, metavar="J",
+                        help="worker processes (default 2)")
+
+
+def check_jobs(args: argparse.Namespace) -> None:
+    if not 1 <= args.jobs <= 64:
+        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+
+
+def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:
+    parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
+                        help=help_text)
+
+
+def fault_specs(args: argparse.Namespace) -> tuple[str, ...]:
+    """The --fault specs, checked (UsageError naming what is wrong)."""
+    from coop_landing.experiments.faults import FaultError, FaultSet
+
+    try:
+        return tuple(FaultSet.parse(args.fault).specs)
+    except FaultError as exc:
+        raise UsageError(f"--fault: {exc}") from None
+
+
 def write_json(obj: object, target: str | None) -> None:
     """Write `obj` as JSON to a file, or to stdout when target is '-'."""
     if target is None:

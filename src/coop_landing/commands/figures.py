@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from coop_landing.cli import UsageError
+from coop_landing.cli import UsageError, add_jobs_option, check_jobs
 from coop_landing.config import load_config, load_sim_config
 
 
@@ -15,14 +15,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed", type=float, default=1.0, metavar="V",
                         help="platform speed of Fig. 5 and 6 [m/s] (default 1.0)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--jobs", type=int, default=2, metavar="J")
+    add_jobs_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     if not 0.0 <= args.speed <= 10.0:
         raise UsageError(f"--speed: {args.speed} is outside [0, 10] m/s")
-    if not 1 <= args.jobs <= 64:
-        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    check_jobs(args)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -7,19 +7,24 @@ import argparse
 import sys
 import time
 
-from coop_landing.cli import UsageError, write_json
+from coop_landing.cli import (
+    UsageError,
+    add_fault_option,
+    add_jobs_option,
+    check_jobs,
+    fault_specs,
+    write_json,
+)
 from coop_landing.config import load_config, load_sim_config
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, required=True, metavar="N")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--jobs", type=int, default=2, metavar="J",
-                        help="worker processes (default 2)")
+    add_jobs_option(parser)
     parser.add_argument("--json", metavar="FILE|-", help="write the report as JSON")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
-                        help="inject this fault in every trial (repeatable)")
+    add_fault_option(parser, "inject this fault in every trial (repeatable)")
     parser.add_argument("--random-faults", action="store_true",
                         help="add one fault per trial, drawn from the catalogue")
 
@@ -48,17 +53,11 @@ class ProgressBar:
 def run(args: argparse.Namespace) -> int:
     if not 1 <= args.trials <= 100000:
         raise UsageError(f"--trials: {args.trials} is outside [1, 100000]")
-    if not 1 <= args.jobs <= 64:
-        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    check_jobs(args)
     if args.seed < 0:
         raise UsageError(f"--seed: {args.seed} must be >= 0")
     from coop_landing.experiments import montecarlo
-    from coop_landing.experiments.faults import FaultError, FaultSet
-
-    try:
-        faults = tuple(FaultSet.parse(args.fault).specs)
-    except FaultError as exc:
-        raise UsageError(f"--fault: {exc}") from None
+    faults = fault_specs(args)
 
     bar = ProgressBar(sys.stderr, not args.no_progress and args.json != "-")
     report = montecarlo.run(load_config(args.config_dir), load_sim_config(args.config_dir),

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from coop_landing.cli import UsageError, parse_vector, write_json
+from coop_landing.cli import UsageError, add_fault_option, fault_specs, parse_vector, write_json
 from coop_landing.config import load_config, load_sim_config
 from coop_landing.guidance import METHODS
 
@@ -29,8 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="give up after this long [s] (default 20)")
     parser.add_argument("--json", metavar="FILE|-", help="write the result as JSON")
     parser.add_argument("--plot", metavar="DIR", help="write the Fig. 6 style plot here")
-    parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
-                        help="inject a fault (repeatable; docs/FAULTS.md lists them)")
+    add_fault_option(parser, "inject a fault (repeatable; docs/FAULTS.md lists them)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,17 +40,12 @@ def run(args: argparse.Namespace) -> int:
     start = parse_vector(args.start, 3, "--start")
     if start[2] <= 0.3:
         raise UsageError(f"--start: Z = {start[2]} must be more than 0.3 m above the deck")
-    from coop_landing.experiments.faults import FaultError, FaultSet
     from coop_landing.experiments.runner import run_landing
     from coop_landing.experiments.scenario import Scenario, result_dict
     from coop_landing.sim.cameras import CameraMode
 
-    try:
-        faults = FaultSet.parse(args.fault)
-    except FaultError as exc:
-        raise UsageError(f"--fault: {exc}") from None
     scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,
-                        args.time_limit, args.method, tuple(faults.specs))
+                        args.time_limit, args.method, fault_specs(args))
     result = run_landing(load_config(args.config_dir), load_sim_config(args.config_dir),
                          scenario)
     report = result_dict(result, scenario, args.method)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from coop_landing.cli import UsageError, write_json
+from coop_landing.cli import UsageError, add_jobs_option, check_jobs, write_json
 from coop_landing.config import load_config, load_sim_config
 
 
@@ -13,14 +13,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("number", choices=["1", "2"], help="which table")
     parser.add_argument("--camera", choices=("fast", "render", "truth"), default="fast")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--jobs", type=int, default=2, metavar="J",
-                        help="worker processes (default 2)")
+    add_jobs_option(parser)
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    if not 1 <= args.jobs <= 64:
-        raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    check_jobs(args)
     from coop_landing.experiments import tables
     from coop_landing.sim.cameras import CameraMode
 

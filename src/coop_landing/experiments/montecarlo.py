@@ -25,7 +25,7 @@ import numpy as np
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.faults import EXPECTED
 from coop_landing.experiments.pool import run_tasks
-from coop_landing.experiments.scenario import Result, Scenario
+from coop_landing.experiments.scenario import Result, Scenario, with_conditions
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
@@ -71,14 +71,8 @@ def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
 
 
 def trial_configs(config: Config, sim: SimConfig, trial: Trial) -> tuple[Config, SimConfig]:
-    cams = config.camera
-    cams = dataclasses.replace(
-        cams, drone=dataclasses.replace(cams.drone, noise_std=trial.camera_noise),
-        platform=dataclasses.replace(cams.platform, noise_std=trial.camera_noise))
-    radio = dataclasses.replace(config.radio, latency_s=trial.latency_s, loss=trial.loss)
-    world = dataclasses.replace(sim.sim, gust_std_m_s=trial.gust_std_m_s)
-    return (dataclasses.replace(config, camera=cams, radio=radio),
-            dataclasses.replace(sim, sim=world))
+    return with_conditions(config, sim, radio_loss=trial.loss, radio_latency_s=trial.latency_s,
+                           camera_noise=trial.camera_noise, gust_std_m_s=trial.gust_std_m_s)
 
 
 def classify(result: Result, deck_size_m: float) -> str:

@@ -26,7 +26,7 @@ from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
 from coop_landing.experiments.faults import FaultSet
-from coop_landing.experiments.scenario import Result, Scenario, _failed
+from coop_landing.experiments.scenario import Result, Scenario, _failed, with_conditions
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
 from coop_landing.guidance.falanga import level_deck_config
@@ -100,22 +100,11 @@ class PlatformView:
 
 
 def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Config, SimConfig]:
-    """The faults that change the world or a link's model (docs/FAULTS.md)."""
-    radio = config.radio
-    if faults.get("radio_loss") is not None:
-        radio = dataclasses.replace(radio, loss=faults.get("radio_loss"))
-    if faults.get("radio_latency") is not None:
-        radio = dataclasses.replace(radio, latency_s=faults.get("radio_latency"))
-    cams = config.camera
-    if faults.get("camera_noise") is not None:
-        noise = faults.get("camera_noise")
-        cams = dataclasses.replace(cams, drone=dataclasses.replace(cams.drone, noise_std=noise),
-                                   platform=dataclasses.replace(cams.platform, noise_std=noise))
-    world = sim.sim
-    if faults.get("gust") is not None:
-        world = dataclasses.replace(world, gust_std_m_s=faults.get("gust"))
-    return (dataclasses.replace(config, radio=radio, camera=cams),
-            dataclasses.replace(sim, sim=world))
+    """The faults that change a link's model, the cameras or the wind (docs/FAULTS.md)."""
+    return with_conditions(config, sim, radio_loss=faults.get("radio_loss"),
+                           radio_latency_s=faults.get("radio_latency"),
+                           camera_noise=faults.get("camera_noise"),
+                           gust_std_m_s=faults.get("gust"))
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:

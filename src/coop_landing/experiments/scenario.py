@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from coop_landing.config import Config, SimConfig
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
@@ -59,3 +60,23 @@ def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
                seed=scenario.seed, camera=scenario.camera.value,
                faults=list(scenario.faults))
     return out
+
+
+def with_conditions(config: Config, sim: SimConfig, *, radio_loss: float | None = None,
+                    radio_latency_s: float | None = None, camera_noise: float | None = None,
+                    gust_std_m_s: float | None = None) -> tuple[Config, SimConfig]:
+    """The configuration with the given sensing, link and wind conditions (None: as
+    configured): what Monte Carlo draws and what the link and weather faults set."""
+    radio, cams, world = config.radio, config.camera, sim.sim
+    if radio_loss is not None:
+        radio = dataclasses.replace(radio, loss=radio_loss)
+    if radio_latency_s is not None:
+        radio = dataclasses.replace(radio, latency_s=radio_latency_s)
+    if camera_noise is not None:
+        cams = dataclasses.replace(
+            cams, drone=dataclasses.replace(cams.drone, noise_std=camera_noise),
+            platform=dataclasses.replace(cams.platform, noise_std=camera_noise))
+    if gust_std_m_s is not None:
+        world = dataclasses.replace(world, gust_std_m_s=gust_std_m_s)
+    return (dataclasses.replace(config, radio=radio, camera=cams),
+            dataclasses.replace(sim, sim=world))
