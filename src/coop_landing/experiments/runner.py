@@ -32,6 +32,7 @@ from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralW
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
+from coop_landing.guidance.reference import plan_reference, replan_start, window_end
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
     GO_AROUND_MIN_HEIGHT_M,
@@ -48,6 +49,7 @@ from coop_landing.link.radio import (
     unpack_covariance,
 )
 from coop_landing.link.radio_transport import EmulatedLink, LinkModel
+from coop_landing.perception.extrinsics import DRONE_TAG_IN_BODY
 from coop_landing.perception.tags import TagDetector
 from coop_landing.planning.planner import (
     CooperativePlanner,
@@ -70,15 +72,12 @@ HANDSHAKE_LIMIT_S = 5.0
 CUT_HEIGHT_M = 0.03       # gear this close to the deck (along its normal): motors to idle
 AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
-DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])   # urdf/quadrotor_*.urdf tag joint
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
 CLIMB_S = 2.0             # and hold for this long (no contact may follow)
 GO_AROUND_S = 1.5         # a go-around: at least this long, to a point GO_AROUND_BACK_M
 GO_AROUND_BACK_M = 2.5    # behind and GO_AROUND_UP_M above the deck (both tags in view
 GO_AROUND_UP_M = 2.5      # again), moving with the platform; closing at most
 GO_AROUND_SPEED_M_S = 2.0  # this fast relative to it; then replan
-REANCHOR_POSITION_M = 0.3    # replan from the odometry beyond this tracking error
-REANCHOR_VELOCITY_MPS = 0.5
 ODOM_POSITION_PERIOD_S = 0.1
 ODOM_POSITION_SIGMA_M = 0.05
 PLATFORM_VELOCITY_SIGMA = 0.05
@@ -438,26 +437,13 @@ class LandingRun:
     def window_end(self) -> float | None:
         """Latest touchdown time [s] from the platform's lane report (proposed only)."""
         view = self.view
-        if view is None or view.lane_remaining_m is None:
+        if view is None:
             return None
-        speed = float(np.linalg.norm(view.v[:2]))
-        if speed < 0.1:
-            return None
-        return view.t + max(view.lane_remaining_m - 0.5 * self.cfg.platform.deck_size_m,
-                            0.0) / speed
+        return window_end(view.t, view.lane_remaining_m, view.v, self.cfg.platform.deck_size_m)
 
     def replan_start(self, t: float, plan: Plan | None) -> DroneState:
-        """Replan from the reference state while the drone tracks it (so replanning does
-        not push the touchdown later by the tracking lag each time), from the odometry once
-        the drone is off it by more than the re-anchoring thresholds."""
         od = self.client.odometry
-        if plan is None:
-            return DroneState(od.p, od.v, np.zeros(3))
-        p, v, a, _ = plan.sample(t)
-        if (np.linalg.norm(od.p - p) < REANCHOR_POSITION_M
-                and np.linalg.norm(od.v - v) < REANCHOR_VELOCITY_MPS):
-            return DroneState(p, v, a)
-        return DroneState(od.p, od.v, a)
+        return replan_start(t, plan, od.p, od.v)
 
     def _finish(self, outcome, reason, monitor, t_command, plan, replans, trace) -> Result:
         f = monitor.figures
@@ -471,24 +457,9 @@ class LandingRun:
             self.detections, trace)
 
     def reference(self, t, plan, platform, deck) -> Reference:
-        if plan.kind is PlanKind.HOLD and t > plan.touchdown_time:
-            # A hold or go-around ran out before the next plan: keep its end velocity.
-            p = plan.sample(plan.touchdown_time)[0]
-            v = plan.terminal_velocity
-            return Reference(p + v * (t - plan.touchdown_time), v, np.zeros(3), np.zeros(3),
-                             yaw=platform.heading_rad)
-        if t <= plan.touchdown_time:
-            p, v, a, _ = plan.sample(t)
-            j = plan.sample(t + self.cfg.controller.jerk_lead_s)[3]
-            return Reference(p, v, a, j, yaw=platform.heading_rad)
-        # Past the planned touchdown without contact: keep descending onto the deck along
-        # its normal, moving with it.
-        # The terminal acceleration is kept, so the attitude stays that of the deck.
-        s_td = self.cfg.planner.touchdown_speed_m_s
-        normal = deck.normal
-        target = platform.p_deck_world + normal * (self.gear - 0.05)
-        return Reference(target, platform.v_world - s_td * normal, plan.terminal_acceleration,
-                         np.zeros(3), yaw=platform.heading_rad)
+        c = self.cfg
+        return plan_reference(t, plan, platform, deck.normal, self.gear,
+                              c.controller.jerk_lead_s, c.planner.touchdown_speed_m_s)
 
     # -- the drone ------------------------------------------------------------------------
     def radio_alive(self, t: float) -> bool:

@@ -19,24 +19,16 @@ import cv2
 import numpy as np
 
 from coop_landing.config import CameraConfig, CamerasConfig
+from coop_landing.perception.extrinsics import (  # noqa: F401 (re-exported)
+    R_LINK_OPTICAL,
+    T_BODY_DRONE_CAMERA,
+    drone_camera_rotation,
+)
 from coop_landing.perception.tag_family import CELLS_BLACK_SQUARE, CELLS_WITH_BORDER, tag_texture
 from coop_landing.sim.bullet import p
 from coop_landing.sim.camera_mode import CameraMode  # noqa: F401 (the rig's modes)
 from coop_landing.sim.world import World
 
-# Drone camera: under the body, looking down, image top towards the nose; the mount tilts
-# it forward by `drone_camera_tilt_rad` (config/camera.yaml).
-R_BODY_DRONE_OPTICAL_DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-
-
-def drone_camera_rotation(tilt_rad: float) -> np.ndarray:
-    """R_body_optical of the drone camera tilted forward by tilt_rad from straight down."""
-    c, s = math.cos(tilt_rad), math.sin(tilt_rad)
-    forward_tilt = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])   # Ry(-tilt)
-    return forward_tilt @ R_BODY_DRONE_OPTICAL_DOWN
-T_BODY_DRONE_CAMERA = np.array([0.06, 0.0, -0.04])
-# Upward camera link: x along the optical axis (ROS camera_link) -> optical frame.
-R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 DECK_TAG_OUTER_M = 0.50      # urdf/agv.urdf deck_tag mesh scale
 DRONE_TAG_OUTER_M = 0.20     # urdf/quadrotor_*.urdf tag mesh scale
 TEXTURE_CELL_PX = 32
