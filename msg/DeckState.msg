@@ -10,3 +10,6 @@ geometry_msgs/Point position     # [m] deck centre, world ENU
 geometry_msgs/Vector3 velocity   # [m/s] platform velocity, world ENU
 float64 heading        # [rad] platform yaw, world ENU
 uint8 mode             # DeckCommand.MODE_*
+bool lane_known                  # the platform knows its landing lane (sim, map)
+float64 lane_remaining           # [m] landing lane left ahead of the deck centre
+float64 accel_norm               # [m/s^2] |a_p| from the platform IMU (R^p vibration term)

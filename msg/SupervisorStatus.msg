@@ -16,3 +16,6 @@ string reason
 uint32 replans
 float64 deck_pitch_error   # [rad] |deck pitch - phi_opt| at the last check
 float64 time_to_touchdown  # [s] negative when not planned
+uint32 go_arounds
+bool level_fallback         # a deck that never moved: plans for a level touchdown
+time landing_command        # when the landing began (ACQUIRE), zero before

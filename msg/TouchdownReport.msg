@@ -7,6 +7,8 @@ uint8 TIMEOUT=4
 uint8 ABORTED=5
 uint8 CRASHED=6
 uint8 TARGET_LOST=7
+uint8 WINDOW_MISSED=8
+uint8 ERROR=9
 
 std_msgs/Header header
 uint8 outcome
@@ -20,3 +22,4 @@ float64 pitch_error           # [rad] |quad pitch - deck pitch|
 float64 normal_speed          # [m/s] relative, along the deck normal
 float64 tangential_speed      # [m/s] relative, in the deck plane
 float64 offset                # [m] from the deck centre
+string reason

@@ -32,7 +32,12 @@ from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralW
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
-from coop_landing.guidance.reference import plan_reference, replan_start, window_end
+from coop_landing.guidance.reference import (
+    go_around_goal,
+    plan_reference,
+    replan_start,
+    window_end,
+)
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
     GO_AROUND_MIN_HEIGHT_M,
@@ -74,10 +79,6 @@ AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into th
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
 CLIMB_S = 2.0             # and hold for this long (no contact may follow)
-GO_AROUND_S = 1.5         # a go-around: at least this long, to a point GO_AROUND_BACK_M
-GO_AROUND_BACK_M = 2.5    # behind and GO_AROUND_UP_M above the deck (both tags in view
-GO_AROUND_UP_M = 2.5      # again), moving with the platform; closing at most
-GO_AROUND_SPEED_M_S = 2.0  # this fast relative to it; then replan
 ODOM_POSITION_PERIOD_S = 0.1
 ODOM_POSITION_SIGMA_M = 0.05
 PLATFORM_VELOCITY_SIGMA = 0.05
@@ -398,16 +399,9 @@ class LandingRun:
         all since the last go-around gets a level touchdown instead."""
         self.supervisor.going_around(t, reason)
         od = self.client.odometry
-        estimate = self.platform_last
-        # Back to where both cameras see their tags again: behind and above the deck.
-        heading = estimate.heading_rad
-        back = np.array([-math.cos(heading), -math.sin(heading), 0.0]) * GO_AROUND_BACK_M
-        rel_now = od.p - estimate.p_deck_world
-        rel_goal = back + np.array([0.0, 0.0, GO_AROUND_UP_M])
-        T = max(GO_AROUND_S, float(np.linalg.norm(rel_goal - rel_now)) / GO_AROUND_SPEED_M_S)
-        target = estimate.p_deck_world + estimate.v_world * T + rel_goal
+        target, T = go_around_goal(od.p, self.platform_last)
         hold = self.active_planner().go_around(
-            t, DroneState(od.p, od.v, plan.sample(t)[2]), target, estimate.v_world, T,
+            t, DroneState(od.p, od.v, plan.sample(t)[2]), target, self.platform_last.v_world, T,
             f"go-around: {reason}")
         # The deck keeps its target meanwhile (the next plan will most likely want it).
         hold = dataclasses.replace(hold, deck_target_rad=0.0 if self.supervisor.level_fallback

@@ -3,6 +3,8 @@ replan starts from, and the landing window's end from the platform's lane report
 the in-process runner and the planner and controller nodes."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from coop_landing.control.offboard import Reference
@@ -58,3 +60,22 @@ def window_end(report_t: float, lane_remaining_m: float | None, v_platform: np.n
     if speed < 0.1:
         return None
     return report_t + max(lane_remaining_m - 0.5 * deck_size_m, 0.0) / speed
+
+
+GO_AROUND_S = 1.5         # a go-around: at least this long, to a point GO_AROUND_BACK_M
+GO_AROUND_BACK_M = 2.5    # behind and GO_AROUND_UP_M above the deck (both tags in view
+GO_AROUND_UP_M = 2.5      # again), moving with the platform; closing at most
+GO_AROUND_SPEED_M_S = 2.0  # this fast relative to it; then replan
+
+
+def go_around_goal(p_drone: np.ndarray, platform: PlatformState) -> tuple[np.ndarray, float]:
+    """(world point [m], duration [s]) of a go-around: back to where both cameras see their
+    tags again, behind and above the deck, where the deck will be by then."""
+    heading = platform.heading_rad
+    back = np.array([-math.cos(heading), -math.sin(heading), 0.0]) * GO_AROUND_BACK_M
+    p_deck = np.asarray(platform.p_deck_world, float)
+    v = np.asarray(platform.v_world, float)
+    rel_goal = back + np.array([0.0, 0.0, GO_AROUND_UP_M])
+    T = max(GO_AROUND_S, float(np.linalg.norm(rel_goal - (p_drone - p_deck)))
+            / GO_AROUND_SPEED_M_S)
+    return p_deck + v * T + rel_goal, T

@@ -12,6 +12,7 @@ reprojection error).
 """
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass
 
@@ -47,6 +48,14 @@ class Rejection:
     reason: str
 
 
+_errno_location = ctypes.CDLL(None).__errno_location
+_errno_location.restype = ctypes.POINTER(ctypes.c_int)
+
+
+def _clear_errno() -> None:
+    _errno_location().contents.value = 0
+
+
 def square_object_points(size_m: float) -> np.ndarray:
     """The black square's corners in the tag frame, in the order IPPE_SQUARE wants:
     top-left, top-right, bottom-right, bottom-left (x right, y up)."""
@@ -76,6 +85,10 @@ class TagDetector:
             shape = None if image is None else (image.shape, image.dtype)
             return [], [Rejection(-1, f"not a mono8 image: {shape}")]
         accepted, rejected = [], []
+        # python3-apriltag reports "Unable to create threads" whenever an image has no
+        # detection and errno happens to hold EAGAIN from an earlier call in this thread
+        # (a non-blocking socket read, say): clear errno first.
+        _clear_errno()
         for d in self._detector.detect(np.ascontiguousarray(image)):
             tag_id = int(d["id"])
             reason = self._screen(d)

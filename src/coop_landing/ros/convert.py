@@ -9,6 +9,7 @@ the counts on its status topic. Nothing malformed reaches the core.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from genpy import Time
@@ -17,7 +18,7 @@ from coop_landing.control.deck import DeckMode
 from coop_landing.link import frames
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
-from coop_landing.planning.planner import Plan, PlanKind
+from coop_landing.planning.planner import Plan, PlanKind, PlatformState
 from coop_landing.planning.primitives import Feasibility
 
 QUATERNION_TOLERANCE = 1e-3   # |q| must be within this of 1 (then it is renormalised)
@@ -147,9 +148,13 @@ def deck_state_from_msg(msg) -> dict:
             raise MessageError(f"{kind}.{name}: {out[name]} rad is beyond +-pi/2")
     if msg.mode not in tuple(int(m) for m in DeckMode):
         raise MessageError(f"{kind}.mode: {msg.mode} is not a DeckCommand mode")
+    lane = _num(kind, "lane_remaining", msg.lane_remaining) if msg.lane_known else None
+    accel = _num(kind, "accel_norm", msg.accel_norm)
+    if accel < 0.0 or accel > 1e3:
+        raise MessageError(f"{kind}.accel_norm: {accel} m/s^2 not in [0, 1000]")
     out.update(t=_stamp(kind, "header.stamp", msg.header.stamp),
                p=_xyz(kind, "position", msg.position), v=_xyz(kind, "velocity", msg.velocity),
-               mode=DeckMode(msg.mode))
+               mode=DeckMode(msg.mode), lane_remaining_m=lane, accel_norm=accel)
     return out
 
 
@@ -178,7 +183,9 @@ def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float
     return msg
 
 
-def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode) -> DeckState:
+def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
+                      lane_remaining_m: float | None = None, accel_norm: float = 0.0
+                      ) -> DeckState:
     msg = DeckState()
     msg.header.stamp = Time.from_sec(t)
     msg.pitch, msg.roll = float(deck.pitch), float(deck.roll)
@@ -188,6 +195,9 @@ def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode) -> DeckStat
     msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in
                                                       deck.platform_velocity)
     msg.heading, msg.mode = float(deck.heading), int(mode)
+    msg.lane_known = lane_remaining_m is not None
+    msg.lane_remaining = float(lane_remaining_m) if lane_remaining_m is not None else 0.0
+    msg.accel_norm = float(accel_norm)
     return msg
 
 
@@ -209,3 +219,62 @@ def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarr
         raise MessageError(f"{kind}.covariance: eigenvalues {eig[0]:.3g}..{eig[-1]:.3g} m^2 "
                            f"not in (0, 1e4]")
     return _stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C
+
+
+# -- TagDetectionArray ---------------------------------------------------------------------
+def tag_detections_from_msg(msg) -> tuple[float, list[tuple[int, np.ndarray, np.ndarray]]]:
+    """(stamp, [(id, p_cam_tag [m], centre [px])]) of a TagDetectionArray."""
+    kind = "TagDetectionArray"
+    out = []
+    for d in msg.detections:
+        p = _xyz(kind, "detections.pose.pose.position", d.pose.pose.position)
+        if not 0.0 < p[2] < 500.0:
+            raise MessageError(f"{kind}.detections.pose: depth {p[2]:.3g} m not in (0, 500)")
+        corners = _vec(kind, "detections.corners", d.corners, 8).reshape(4, 2)
+        out.append((int(d.id), p, corners.mean(axis=0)))
+    return _stamp(kind, "header.stamp", msg.header.stamp), out
+
+
+# -- PlatformEstimate ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Estimate:
+    """A valid PlatformEstimate: the platform as the drone knows it."""
+
+    t: float
+    p: np.ndarray
+    v: np.ndarray
+    heading: float
+    sigma_relative: float
+    sigma_velocity: float
+    report_t: float
+    deck_pitch: float
+    deck_pitch_rate: float
+    deck_pitch_target: float
+    lane_remaining_m: float | None
+
+    def platform_at(self, t: float) -> PlatformState:
+        """Carried to t at its velocity (the estimate is valid at self.t)."""
+        ahead = max(t - self.t, 0.0)
+        return PlatformState(self.p + self.v * ahead, self.v, heading_rad=self.heading,
+                             deck_pitch_rad=self.deck_pitch)
+
+
+def estimate_from_msg(msg) -> Estimate | None:
+    """None while the estimator is not initialised (valid false)."""
+    kind = "PlatformEstimate"
+    if not msg.valid:
+        return None
+    sig = [_num(kind, n, getattr(msg, n)) for n in ("sigma_relative", "sigma_velocity")]
+    if min(sig) < 0.0:
+        raise MessageError(f"{kind}.sigma_*: negative standard deviation {min(sig)}")
+    angles = {n: _num(kind, n, getattr(msg, n)) for n in
+              ("heading", "deck_pitch", "deck_pitch_rate", "deck_pitch_target")}
+    for n in ("deck_pitch", "deck_pitch_target"):
+        if abs(angles[n]) > PITCH_LIMIT_RAD:
+            raise MessageError(f"{kind}.{n}: {angles[n]} rad is beyond +-pi/2")
+    lane = _num(kind, "lane_remaining", msg.lane_remaining) if msg.lane_known else None
+    return Estimate(_stamp(kind, "header.stamp", msg.header.stamp),
+                    _xyz(kind, "position", msg.position), _xyz(kind, "velocity", msg.velocity),
+                    angles["heading"], sig[0], sig[1],
+                    _stamp(kind, "report_stamp", msg.report_stamp), angles["deck_pitch"],
+                    angles["deck_pitch_rate"], angles["deck_pitch_target"], lane)

@@ -1,0 +1,46 @@
+<launch>
+  <!-- The drone's nodes in /drone (its own ROS master in the field): MAVLink bridge, tag
+       detector, EKF, planner, controller, supervisor, radio link. Included by sim.launch
+       and field.launch. -->
+  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="fcu_url"/>
+  <arg name="simulation" default="false"/>
+  <arg name="faults" default=""/>
+  <arg name="seed" default="0"/>
+  <arg name="radio_transport" default="serial"/>
+  <arg name="radio_port" default="14600"/>
+  <arg name="thrust_to_weight" default="2.33"/>
+  <arg name="image_topic" default="camera/image_raw"/>
+  <arg name="camera_info_topic" default="camera/camera_info"/>
+
+  <group ns="drone">
+    <include file="$(find coop_landing)/launch/config.launch">
+      <arg name="config_dir" value="$(arg config_dir)"/>
+    </include>
+    <node pkg="coop_landing" type="mavlink_bridge" name="mavlink_bridge" output="screen"
+          required="true">
+      <param name="fcu_url" value="$(arg fcu_url)"/>
+      <param name="thrust_to_weight" value="$(arg thrust_to_weight)" type="double"/>
+      <param name="auto_offboard" value="$(arg simulation)"/>
+      <param name="vehicle_clock_is_ros_time" value="$(arg simulation)"/>
+      <param name="faults" value="$(arg faults)" type="str"/>
+    </node>
+    <node pkg="coop_landing" type="tag_detector" name="tag_detector" output="screen">
+      <param name="target" value="deck"/>
+      <remap from="camera/image_raw" to="$(arg image_topic)"/>
+      <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
+    </node>
+    <node pkg="coop_landing" type="ekf" name="ekf" output="screen"/>
+    <node pkg="coop_landing" type="planner" name="planner" output="screen"/>
+    <node pkg="coop_landing" type="controller" name="controller" output="screen"/>
+    <node pkg="coop_landing" type="supervisor" name="supervisor" output="screen"/>
+    <node pkg="coop_landing" type="radio_link" name="radio_link" output="screen">
+      <param name="side" value="drone"/>
+      <param name="transport" value="$(arg radio_transport)"/>
+      <param name="local_port" value="$(eval int(arg('radio_port')) + 1)"/>
+      <param name="peer_port" value="$(arg radio_port)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="faults" value="$(arg faults)" type="str"/>
+    </node>
+  </group>
+</launch>

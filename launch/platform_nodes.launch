@@ -1,0 +1,31 @@
+<launch>
+  <!-- The platform's nodes in /platform (the AGV's own ROS master in the field): upward
+       tag detector, z^p observer, tilt servo, radio link. Included by sim.launch and
+       platform.launch. -->
+  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="faults" default=""/>
+  <arg name="seed" default="0"/>
+  <arg name="radio_transport" default="serial"/>
+  <arg name="radio_port" default="14600"/>
+
+  <group ns="platform">
+    <include file="$(find coop_landing)/launch/config.launch">
+      <arg name="config_dir" value="$(arg config_dir)"/>
+    </include>
+    <node pkg="coop_landing" type="tag_detector" name="tag_detector" output="screen">
+      <param name="target" value="drone"/>
+    </node>
+    <node pkg="coop_landing" type="platform_observer" name="platform_observer" output="screen"/>
+    <node pkg="coop_landing" type="tilt_servo" name="tilt_servo" output="screen">
+      <param name="faults" value="$(arg faults)" type="str"/>
+    </node>
+    <node pkg="coop_landing" type="radio_link" name="radio_link" output="screen">
+      <param name="side" value="platform"/>
+      <param name="transport" value="$(arg radio_transport)"/>
+      <param name="local_port" value="$(arg radio_port)"/>
+      <param name="peer_port" value="$(eval int(arg('radio_port')) + 1)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="faults" value="$(arg faults)" type="str"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,72 @@
+<launch>
+  <!-- The whole landing graph with the PyBullet world in place of the hardware. The drone
+       (/drone) and the platform (/platform) each load their own copy of config/ and share
+       nothing but the emulated radio (two radio_link nodes over UDP); /sim is the world.
+       roslaunch coop_landing sim.launch platform_speed:=1.3 start:="-5, 0, 5" record:=true -->
+  <arg name="platform_speed" default="1.0"/>       <!-- [m/s] -->
+  <arg name="start" default="-5.0, 0.0, 5.0"/>     <!-- [m] drone relative to the deck centre -->
+  <arg name="method" default="proposed"/>          <!-- the graph flies the proposed method -->
+  <arg name="camera" default="fast"/>              <!-- fast | render -->
+  <arg name="gui" default="false"/>
+  <arg name="seed" default="0"/>
+  <arg name="faults" default=""/>                  <!-- "deck_delay=1.5 radio_loss=0.2" -->
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="time_limit" default="20.0"/>          <!-- [s] from the landing command -->
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"/>
+  <arg name="record_images" default="false"/>      <!-- images make the bag ~18 MB/s -->
+  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="mavlink_port" default="14580"/>
+  <arg name="radio_port" default="14600"/>         <!-- platform end; the drone end is +1 -->
+
+  <param name="/use_sim_time" value="true"/>
+
+  <group ns="sim">
+    <include file="$(find coop_landing)/launch/config.launch">
+      <arg name="config_dir" value="$(arg config_dir)"/>
+    </include>
+    <node pkg="coop_landing" type="sim_world" name="sim_world" output="screen" required="true">
+      <param name="config_dir" value="$(arg config_dir)"/>
+      <param name="platform_speed" value="$(arg platform_speed)" type="double"/>
+      <param name="start" value="[$(arg start)]" type="yaml"/>
+      <param name="camera" value="$(arg camera)"/>
+      <param name="gui" value="$(arg gui)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="faults" value="$(arg faults)" type="str"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)" type="double"/>
+      <param name="time_limit" value="$(arg time_limit)" type="double"/>
+      <param name="mavlink_port" value="$(arg mavlink_port)"/>
+      <param name="method" value="$(arg method)"/>
+    </node>
+  </group>
+
+  <include file="$(find coop_landing)/launch/drone.launch">
+    <arg name="config_dir" value="$(arg config_dir)"/>
+    <arg name="fcu_url" value="udpout:127.0.0.1:$(arg mavlink_port)"/>
+    <arg name="simulation" value="true"/>
+    <arg name="faults" value="$(arg faults)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="radio_transport" value="emulated"/>
+    <arg name="radio_port" value="$(arg radio_port)"/>
+  </include>
+
+  <include file="$(find coop_landing)/launch/platform_nodes.launch">
+    <arg name="config_dir" value="$(arg config_dir)"/>
+    <arg name="faults" value="$(arg faults)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="radio_transport" value="emulated"/>
+    <arg name="radio_port" value="$(arg radio_port)"/>
+  </include>
+
+  <!-- What replay.launch and `coop-landing evaluate` need (images only on request). -->
+  <arg name="bag_topics" value="/clock /tf /sim/quad/odometry /sim/deck/state /sim/touchdown
+       /sim/landing_command /drone/mavros/odometry /drone/mavros/state /drone/tag_detections
+       /drone/camera/camera_info /drone/radio/platform_state /drone/radio/relative_observation
+       /drone/platform_estimate /drone/landing_plan /drone/supervisor/status
+       /drone/mavros/setpoint_raw/rates_thrust /platform/deck/state /platform/deck/command
+       /platform/radio/plan_summary /platform/relative_observation"/>
+  <arg name="image_topics" value="/drone/camera/image_raw /platform/camera/image_raw
+       /platform/camera/camera_info /platform/camera/pose /platform/tag_detections"/>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
+        args="$(eval '-O ' + bag + ' ' + bag_topics + (' ' + image_topics if record_images else ''))"/>
+</launch>

@@ -1,0 +1,131 @@
+"""Node `controller` (drone): the Eq. 8-10 tracking controller at `controller/rate_hz` on
+the newest odometry (carried forward to now) -> collective thrust + body rates to the
+MAVLink bridge.
+
+What it flies follows the supervisor's phase: before a plan, hold where the landing began;
+the latest plan (plan_reference: the plan's point, then onto the deck along its normal);
+TOUCHDOWN and LANDED: motors to idle; ABORT: climb CLIMB_M above where it was and hold
+(the supervisor aborts when the planner falls silent). Stale odometry sends nothing (the
+FC's offboard failsafe takes over).
+"""
+from __future__ import annotations
+
+import numpy as np
+import rospy
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Header
+
+from coop_landing.control.geometric import GeometricController
+from coop_landing.control.offboard import OffboardLoop, Reference
+from coop_landing.experiments.runner import CLIMB_M
+from coop_landing.guidance.reference import plan_reference
+from coop_landing.link.mavlink import VehicleStatus
+from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus
+from coop_landing.ros import node
+from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_from_msg
+from coop_landing.ros.supervisor import deck_normal
+
+CUT_PHASES = (SupervisorStatus.TOUCHDOWN, SupervisorStatus.LANDED)
+
+
+class RosSetpointClient:
+    """What OffboardLoop needs of a MAVLink client, over ROS: the odometry the bridge
+    published, and setpoints out on the bridge's topic (it does heartbeat and handshake)."""
+
+    def __init__(self, publisher) -> None:
+        self.odometry = None
+        self.status = VehicleStatus()
+        self.publisher = publisher
+        self.bias = np.zeros(3)
+
+    def heartbeat(self, t: float) -> None:
+        pass
+
+    def poll(self, t: float) -> int:
+        return 0
+
+    def send_rates_thrust(self, t: float, omega_flu, thrust_m_s2: float) -> None:
+        msg = RatesThrust(header=Header(stamp=rospy.Time.from_sec(t)), thrust=float(thrust_m_s2))
+        msg.body_rate.x, msg.body_rate.y, msg.body_rate.z = (float(c) for c in omega_flu)
+        msg.motors_cut = bool(not np.any(omega_flu) and thrust_m_s2 <= self.cut_thrust)
+        msg.feedback_bias.x, msg.feedback_bias.y, msg.feedback_bias.z = (float(c)
+                                                                         for c in self.bias)
+        self.publisher.publish(msg)
+
+    cut_thrust = 0.0
+
+
+class ControllerNode:
+    def __init__(self) -> None:
+        self.cfg = node.start("controller")
+        c = self.cfg.controller
+        pub = rospy.Publisher("mavros/setpoint_raw/rates_thrust", RatesThrust, **node.FAST)
+        self.client = RosSetpointClient(pub)
+        self.client.cut_thrust = c.thrust_min_m_s2
+        self.loop = OffboardLoop(self.client, GeometricController(c),
+                                 bias_time_constant_s=c.feedback_bias_time_constant_s,
+                                 k_integral_1_s=c.k_integral_1_s,
+                                 integral_max_m_s2=c.integral_max_m_s2)
+        self.gear = self.cfg.quadrotor.gear_height_m
+        self.hover: np.ndarray | None = None
+        self.climb_to: np.ndarray | None = None
+        self.plan = None
+        self.estimate = None
+        self.phase = SupervisorStatus.IDLE
+        self.guard = node.InputGuard()
+        for topic, kind, callback in (
+                ("supervisor/status", SupervisorStatus, self.on_status),
+                ("platform_estimate", PlatformEstimate, self.on_estimate),
+                ("landing_plan", LandingPlan, self.on_plan)):
+            rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
+                             tcp_nodelay=True)
+        rospy.Subscriber("mavros/odometry", Odometry,
+                         self.guard.wrap("mavros/odometry", self.on_odometry), **node.FAST)
+        rospy.Timer(rospy.Duration(1.0 / c.rate_hz), self.on_tick)
+
+    def on_status(self, msg) -> None:
+        self.phase = msg.phase
+
+    def on_estimate(self, msg) -> None:
+        self.estimate = estimate_from_msg(msg)
+
+    def on_plan(self, msg) -> None:
+        if msg.status in (LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD):
+            self.plan = plan_from_msg(msg)
+
+    def reference(self, t: float, od) -> tuple[Reference, bool]:
+        """(reference, motors cut)."""
+        if self.hover is None:
+            self.hover = od.p.copy()
+        if self.phase in CUT_PHASES:
+            return Reference.hold(od.p), True
+        if self.phase == SupervisorStatus.ABORT:
+            if self.climb_to is None:
+                self.climb_to = od.p + np.array([0.0, 0.0, CLIMB_M])
+            return Reference.hold(self.climb_to), False
+        plan, est = self.plan, self.estimate
+        if self.phase == SupervisorStatus.IDLE or plan is None or est is None:
+            return Reference.hold(self.hover), False
+        platform = est.platform_at(t)
+        normal = deck_normal(est.deck_pitch, est.heading)
+        c = self.cfg
+        return plan_reference(t, plan, platform, normal, self.gear, c.controller.jerk_lead_s,
+                              c.planner.touchdown_speed_m_s), False
+
+    def on_odometry(self, msg) -> None:
+        self.client.odometry = odometry_from_msg(msg)
+
+    def on_tick(self, _event) -> None:
+        od = self.client.odometry
+        if od is None:
+            return
+        t = node.now()
+        reference, cut = self.reference(t, od)
+        self.client.bias = self.loop.feedback_bias
+        thrust = self.cfg.controller.thrust_min_m_s2 if cut else None
+        self.loop.tick(t, reference, thrust_override_m_s2=thrust)
+
+
+def main() -> None:
+    ControllerNode()
+    rospy.spin()

@@ -1,0 +1,93 @@
+"""What every node shares: start-up (configuration from rosparam, private parameters with
+their checks: a bad one makes the node log the key and exit 1), the input guard (malformed
+or non-finite messages are dropped, counted and reported on ~diagnostics, never passed on), and
+the ROS clock in seconds."""
+from __future__ import annotations
+
+import math
+import sys
+from collections import Counter
+from collections.abc import Callable
+
+import rospy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+from coop_landing.config import Config, ConfigError
+from coop_landing.ros.convert import MessageError
+from coop_landing.ros.params import load_config_from_rosparam
+
+FAST = {"queue_size": 1, "tcp_nodelay": True}          # 30-100 Hz topics: newest only
+IMAGE = {"queue_size": 1, "tcp_nodelay": True, "buff_size": 2 ** 22}   # 640x480 frames
+
+
+def now() -> float:
+    return rospy.Time.now().to_sec()
+
+
+def fail_start(message: str) -> None:
+    """A node that cannot start: log why (naming the parameter) and exit 1."""
+    rospy.logfatal(f"{rospy.get_name()}: {message}")
+    sys.exit(1)
+
+
+def start(name: str) -> Config:
+    """init_node + the configuration, or exit 1 naming the bad key."""
+    rospy.init_node(name)
+    try:
+        return load_config_from_rosparam()
+    except ConfigError as exc:
+        fail_start(f"bad parameters: {exc}")
+        raise  # unreachable: fail_start exits
+
+
+def param(name: str, default, kind: type, check: Callable | None = None, what: str = ""):
+    """A private parameter `~name` of type `kind` (int accepted for float), optionally
+    checked; exits naming the parameter when it is of the wrong type or fails the check."""
+    value = rospy.get_param(f"~{name}", default)
+    full = rospy.resolve_name(f"~{name}")
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind) or (kind is float and not math.isfinite(value)):
+        fail_start(f"parameter {full}: expected {kind.__name__}, got {value!r}")
+    if check is not None and not check(value):
+        fail_start(f"parameter {full}: {value!r} is not {what}")
+    return value
+
+
+class InputGuard:
+    """Wraps subscriber callbacks: a MessageError (bad field) drops the message, counts it
+    per topic and logs it (throttled); ~diagnostics reports the counts once a second."""
+
+    def __init__(self) -> None:
+        self.dropped: Counter = Counter()
+        self.last_reason: dict[str, str] = {}
+        self.values: dict[str, str] = {}          # extra figures a node reports
+        self.level = DiagnosticStatus.OK
+        self.message = "running"
+        self._status = rospy.Publisher("~diagnostics", DiagnosticArray, queue_size=1, latch=True)
+        rospy.Timer(rospy.Duration(1.0), lambda _: self.publish())
+
+    def wrap(self, topic: str, callback: Callable) -> Callable:
+        def guarded(msg):
+            try:
+                callback(msg)
+            except MessageError as exc:
+                self.reject(topic, str(exc))
+        return guarded
+
+    def reject(self, topic: str, reason: str) -> None:
+        self.dropped[topic] += 1
+        self.last_reason[topic] = reason
+        rospy.logwarn_throttle(1.0, f"{rospy.get_name()}: dropped a message on {topic}: "
+                               f"{reason} ({self.dropped[topic]} so far)")
+
+    def publish(self) -> None:
+        status = DiagnosticStatus(level=self.level, name=rospy.get_name(), message=self.message)
+        status.values = [KeyValue(key=f"dropped {t}", value=str(n))
+                         for t, n in sorted(self.dropped.items())]
+        status.values += [KeyValue(key=f"last reason {t}", value=r)
+                          for t, r in sorted(self.last_reason.items())]
+        status.values += [KeyValue(key=k, value=v) for k, v in sorted(self.values.items())]
+        report = DiagnosticArray(status=[status])
+        report.header.stamp = rospy.Time.now()
+        self._status.publish(report)

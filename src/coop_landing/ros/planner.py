@@ -1,0 +1,155 @@
+"""Node `planner` (drone): the two-stage cooperative planner (Eq. 2 with CasADi, then the
+minimum-jerk primitives), replanning every `planner/replan_period_s` from the reference
+state, and the go-around trajectory when the supervisor calls one.
+
+in: `mavros/odometry`, `platform_estimate`, `supervisor/status`,
+`mavros/setpoint_raw/rates_thrust` (the controller's feedback bias);
+out: `landing_plan` (LandingPlan; STATUS_WINDOW_MISSED with the reason when the landing
+window closes), `markers` (plan, predicted touchdown point, landing window), `planner/tick`
+(every replan period: the supervisor's liveness check).
+It stops replanning once the touchdown is COMMIT_S away, as the in-process runner does.
+"""
+from __future__ import annotations
+
+import dataclasses
+import threading
+
+import numpy as np
+import rospy
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
+
+from coop_landing.experiments.runner import AIM_BELOW_M
+from coop_landing.guidance.falanga import level_deck_config
+from coop_landing.guidance.reference import go_around_goal, replan_start, window_end
+from coop_landing.guidance.supervisor import COMMIT_S, Phase
+from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus
+from coop_landing.planning.planner import (
+    CooperativePlanner,
+    DroneState,
+    PlanKind,
+    PlatformState,
+)
+from coop_landing.ros import markers, node
+from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_to_msg
+
+PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
+HOLD_FLOWN_S = 0.3       # a go-around is flown to this close to its end before replanning
+
+
+class PlannerNode:
+    def __init__(self) -> None:
+        self.cfg = node.start("planner")
+        gear = self.cfg.quadrotor.gear_height_m
+        self.planners = {False: CooperativePlanner(self.cfg, contact_offset_m=gear - AIM_BELOW_M),
+                         True: CooperativePlanner(level_deck_config(self.cfg),
+                                                  contact_offset_m=gear - AIM_BELOW_M)}
+        self.lock = threading.Lock()
+        self.od = None
+        self.estimate = None
+        self.status = None
+        self.bias = np.zeros(3)
+        self.plan = None
+        self.go_arounds_done = 0
+        self.guard = node.InputGuard()
+        self.pub = rospy.Publisher("landing_plan", LandingPlan, queue_size=5, tcp_nodelay=True,
+                                   latch=True)
+        self.pub_markers = rospy.Publisher("markers", MarkerArray, queue_size=2)
+        self.pub_tick = rospy.Publisher("planner/tick", Header, queue_size=1, tcp_nodelay=True)
+        for topic, kind, callback in (
+                ("mavros/odometry", Odometry, self.on_odometry),
+                ("platform_estimate", PlatformEstimate, self.on_estimate),
+                ("supervisor/status", SupervisorStatus, self.on_status),
+                ("mavros/setpoint_raw/rates_thrust", RatesThrust, self.on_setpoint)):
+            rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), **node.FAST)
+        self.warm_up()
+        rospy.Timer(rospy.Duration(self.cfg.planner.replan_period_s), self.on_timer)
+
+    def warm_up(self) -> None:
+        """One plan of each planner before the landing: the solver's first call costs far
+        more than a replan (CasADi/IPOPT set-up)."""
+        drone = DroneState(np.array([-5.0, 0.0, 5.7]), np.zeros(3), np.zeros(3))
+        platform = PlatformState(np.array([0.0, 0.0, 0.7]), np.array([1.0, 0.0, 0.0]))
+        for planner in self.planners.values():
+            planner.plan(0.0, drone, platform)
+            planner.sequence = 0
+            planner.previous = None
+
+    def on_odometry(self, msg) -> None:
+        self.od = odometry_from_msg(msg)
+
+    def on_estimate(self, msg) -> None:
+        self.estimate = estimate_from_msg(msg)
+
+    def on_setpoint(self, msg) -> None:
+        b = np.array([msg.feedback_bias.x, msg.feedback_bias.y, msg.feedback_bias.z])
+        if np.all(np.isfinite(b)):
+            self.bias = b
+
+    def on_status(self, msg) -> None:
+        self.status = msg
+        if msg.phase == SupervisorStatus.GO_AROUND and msg.go_arounds > self.go_arounds_done:
+            with self.lock:
+                self.go_around(node.now(), msg)
+
+    # -- planning ----------------------------------------------------------------------------
+    def planner(self) -> CooperativePlanner:
+        return self.planners[bool(self.status is not None and self.status.level_fallback)]
+
+    def publish(self, plan, status: int | None = None) -> None:
+        msg = plan_to_msg(plan)
+        if status is not None:
+            msg.status = status
+        self.pub.publish(msg)
+        est = self.estimate
+        self.pub_markers.publish(markers.plan_markers(plan, est, self.cfg.platform.deck_size_m))
+
+    def go_around(self, t: float, status) -> None:
+        od, est, plan = self.od, self.estimate, self.plan
+        self.go_arounds_done = status.go_arounds
+        if od is None or est is None or plan is None:
+            return
+        platform = est.platform_at(t)
+        target, T = go_around_goal(od.p, platform)
+        hold = self.planner().go_around(t, DroneState(od.p, od.v, plan.sample(t)[2]), target,
+                                        platform.v_world, T, f"go-around: {status.reason}")
+        # The deck keeps its target meanwhile (the next plan will most likely want it).
+        self.plan = dataclasses.replace(hold, deck_target_rad=0.0 if status.level_fallback
+                                        else plan.deck_target_rad)
+        self.publish(self.plan)
+
+    def on_timer(self, _event) -> None:
+        with self.lock:
+            t = node.now()
+            self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
+            self.replan(t)
+
+    def replan(self, t: float) -> None:
+        od, est, status, plan = self.od, self.estimate, self.status, self.plan
+        if od is None or est is None or status is None or status.phase not in PLANNING_PHASES:
+            return
+        if status.phase == SupervisorStatus.GO_AROUND and status.go_arounds > self.go_arounds_done:
+            return                           # its go-around comes with the status callback
+        if plan is not None and plan.kind is not PlanKind.HOLD and \
+                plan.touchdown_time - t < COMMIT_S:
+            return                           # committed: no more replans
+        if plan is not None and plan.kind is PlanKind.HOLD and \
+                t < plan.touchdown_time - HOLD_FLOWN_S:
+            return                           # fly the go-around first
+        platform = est.platform_at(t)
+        window = window_end(est.report_t, est.lane_remaining_m, est.v,
+                            self.cfg.platform.deck_size_m)
+        new = self.planner().plan(t, replan_start(t, plan, od.p, od.v), platform,
+                                  window_end_s=window, force_bias_m_s2=self.bias)
+        if new.kind is PlanKind.HOLD and "window" in new.reason:
+            self.publish(new, LandingPlan.STATUS_WINDOW_MISSED)
+            return
+        if new.kind is PlanKind.COOPERATIVE or plan is None:
+            self.plan = new
+            self.publish(new)
+
+
+def main() -> None:
+    PlannerNode()
+    rospy.spin()

@@ -1,0 +1,88 @@
+"""Node `platform_observer` (platform): z^p of Eq. 12 from the upward camera. The drone's
+tag seen in the camera (`tag_detections`), the camera's pose at that image (`camera/pose`:
+AGV localisation and the mount), and the deck centre (`deck/state`, carried to the image
+time at the platform's velocity) give the deck centre relative to the drone's tag in the
+world frame, with its covariance R^p (range, focal length, vibration term k_vib |a_p|).
+
+out: `relative_observation` (RelativeObservation, stamp = capture time), sent on by the
+platform's radio_link.
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped
+from std_msgs.msg import Header
+
+from coop_landing.estimation.ekf import observation_covariance
+from coop_landing.msg import DeckState, RelativeObservation, TagDetectionArray
+from coop_landing.ros import node
+from coop_landing.ros.convert import (
+    MessageError,
+    _stamp,
+    _xyz,
+    deck_state_from_msg,
+    quaternion_matrix,
+    tag_detections_from_msg,
+)
+
+HISTORY = 64           # camera poses and deck states kept to match image stamps
+MATCH_S = 0.02         # a camera pose this close to the image stamp belongs to it
+
+
+class PlatformObserverNode:
+    def __init__(self) -> None:
+        self.cfg = node.start("platform_observer")
+        self.fx = self.cfg.camera.platform.fx_px
+        self.tag_id = self.cfg.camera.drone_tag_id
+        self.poses: deque = deque(maxlen=HISTORY)
+        self.decks: deque = deque(maxlen=HISTORY)
+        self.guard = node.InputGuard()
+        self.pub = rospy.Publisher("relative_observation", RelativeObservation, queue_size=10,
+                                   tcp_nodelay=True)
+        rospy.Subscriber("camera/pose", PoseStamped,
+                         self.guard.wrap("camera/pose", self.on_pose), queue_size=10)
+        rospy.Subscriber("deck/state", DeckState, self.guard.wrap("deck/state", self.on_deck),
+                         queue_size=10)
+        rospy.Subscriber("tag_detections", TagDetectionArray,
+                         self.guard.wrap("tag_detections", self.on_detections), queue_size=10)
+
+    def on_pose(self, msg) -> None:
+        kind = "PoseStamped"
+        self.poses.append((_stamp(kind, "header.stamp", msg.header.stamp),
+                           _xyz(kind, "pose.position", msg.pose.position),
+                           quaternion_matrix(kind, msg.pose.orientation)))
+
+    def on_deck(self, msg) -> None:
+        self.decks.append(deck_state_from_msg(msg))
+
+    def on_detections(self, msg) -> None:
+        t, found = tag_detections_from_msg(msg)
+        found = [f for f in found if f[0] == self.tag_id]
+        if not found or not self.poses or not self.decks:
+            return
+        pose = min(self.poses, key=lambda item: abs(item[0] - t))
+        if abs(pose[0] - t) > MATCH_S:
+            raise MessageError(f"TagDetectionArray: no camera pose within {MATCH_S} s of "
+                               f"the image stamp {t:.3f}")
+        deck = min(self.decks, key=lambda d: abs(d["t"] - t))
+        _, p_cam, R_cam = pose
+        centre = deck["p"] + deck["v"] * (t - deck["t"])
+        p_cam_tag = found[0][1]
+        # The deck centre relative to the drone's tag, in the world frame.
+        p_rel = (centre - p_cam) - R_cam @ p_cam_tag
+        R = observation_covariance(self.cfg.estimator, "platform_camera", R_cam,
+                                   float(p_cam_tag[2]), self.fx,
+                                   accel_platform_norm=deck["accel_norm"])
+        out = RelativeObservation(header=Header(stamp=msg.header.stamp, frame_id="world"),
+                                  source=RelativeObservation.SOURCE_PLATFORM_CAMERA)
+        out.p_rel.x, out.p_rel.y, out.p_rel.z = (float(c) for c in p_rel)
+        out.covariance = [float(c) for c in np.ravel(R)]
+        self.pub.publish(out)
+
+
+def main() -> None:
+    PlatformObserverNode()
+    rospy.spin()

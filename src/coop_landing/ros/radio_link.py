@@ -1,0 +1,243 @@
+"""Node `radio_link`: one end of the drone<->platform radio (the paper's LoRa), one on each
+side; the only thing that crosses between the two namespaces.
+
+`~side: drone` sends each landing plan's summary (PLAN_SUMMARY) and publishes what arrives
+as `radio/platform_state` (DeckState) and `radio/relative_observation`;
+`~side: platform` sends `deck/state` at `radio/platform_state_rate_hz` (PLATFORM_STATE) and
+every `relative_observation` (z^p), and publishes arriving plans as `radio/plan_summary`
+(DeckCommand, mode TRACK: the drone's request). Frames are coop_landing.link.radio's
+(CRC, version, sequence); the decoder drops and counts malformed or replayed ones
+(~diagnostics). `~transport: serial` uses the modem on `radio/serial_port`; `emulated` (sim)
+sends UDP datagrams to the other end through the link model (latency, jitter, loss,
+bandwidth of config/radio.yaml), timed in ROS time.
+Faults: radio_loss=P, radio_latency=S (both ends); radio_dead=T0 (drone end, both
+directions: nothing passes T0 s after the landing command).
+"""
+from __future__ import annotations
+
+import contextlib
+import socket
+import threading
+
+import numpy as np
+import rospy
+from std_msgs.msg import Header
+
+from coop_landing.control.deck import DeckMode
+from coop_landing.experiments.faults import FaultError, FaultSet
+from coop_landing.experiments.scenario import with_conditions
+from coop_landing.link.radio import (
+    FrameDecoder,
+    MessageType,
+    Sender,
+    pack_covariance,
+    unpack_covariance,
+)
+from coop_landing.link.radio_transport import EmulatedLink, LinkModel, SerialTransport
+from coop_landing.msg import (
+    DeckCommand,
+    DeckState,
+    LandingPlan,
+    RelativeObservation,
+    SupervisorStatus,
+)
+from coop_landing.ros import node
+from coop_landing.ros.convert import (
+    deck_command_to_msg,
+    deck_state_from_msg,
+    plan_from_msg,
+    relative_observation_from_msg,
+)
+
+LANE_UNKNOWN_M = 1e8
+TICK_S = 0.002
+
+
+class UdpEmulated:
+    """Bytes to a peer over UDP on localhost, each frame delayed/lost by the link model."""
+
+    def __init__(self, model: LinkModel, seed: int, local_port: int, peer_port: int) -> None:
+        self.link = EmulatedLink(model, seed=seed)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", local_port))
+        self.sock.setblocking(False)
+        self.peer = ("127.0.0.1", peer_port)
+
+    def send(self, data: bytes, t: float) -> None:
+        self.link.send(data, t)
+
+    def flush(self, t: float) -> None:
+        data = self.link.receive(t)
+        if data:
+            with contextlib.suppress(OSError):   # the other end is not up: the radio loses it
+                self.sock.sendto(data, self.peer)
+
+    def receive(self, t: float) -> bytes:
+        chunks = []
+        while True:
+            try:
+                chunks.append(self.sock.recv(65536))
+            except (BlockingIOError, OSError):
+                return b"".join(chunks)
+
+
+class SerialRadio:
+    def __init__(self, port: str, baudrate: int) -> None:
+        self.serial = SerialTransport(port, baudrate)
+
+    def send(self, data: bytes, t: float) -> None:
+        self.serial.send(data, t)
+
+    def flush(self, t: float) -> None:
+        pass
+
+    def receive(self, t: float) -> bytes:
+        return self.serial.receive(t)
+
+
+class RadioLinkNode:
+    def __init__(self) -> None:
+        cfg = node.start("radio_link")
+        self.side = node.param("side", "drone", str, lambda v: v in ("drone", "platform"),
+                               "drone or platform")
+        transport = node.param("transport", "emulated", str,
+                               lambda v: v in ("emulated", "serial"), "emulated or serial")
+        try:
+            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
+        except FaultError as exc:
+            node.fail_start(f"parameter ~faults: {exc}")
+        cfg, _ = with_conditions(cfg, None, radio_loss=self.faults.get("radio_loss"),
+                                 radio_latency_s=self.faults.get("radio_latency"))
+        self.cfg = cfg
+        r = cfg.radio
+        if transport == "serial":
+            try:
+                self.transport = SerialRadio(r.serial_port, r.baudrate)
+            except OSError as exc:
+                node.fail_start(str(exc))
+        else:
+            local = node.param("local_port", 14600, int, lambda v: 1024 <= v <= 65535,
+                               "a UDP port in 1024..65535")
+            peer = node.param("peer_port", 14601, int, lambda v: 1024 <= v <= 65535,
+                              "a UDP port in 1024..65535")
+            seed = node.param("seed", 0, int, lambda v: v >= 0, "a non-negative integer")
+            model = LinkModel(r.latency_s, r.jitter_s, r.loss, r.bandwidth_bps)
+            try:
+                self.transport = UdpEmulated(model, seed * 2 + (1 if self.side == "platform"
+                                                                else 2), local, peer)
+            except OSError as exc:
+                node.fail_start(f"parameter ~local_port: cannot bind {local}: {exc}")
+        self.lock = threading.Lock()
+        self.sender, self.decoder = Sender(), FrameDecoder()
+        self.guard = node.InputGuard()
+        self.t_command: float | None = None
+        self.next_state = 0.0
+        if self.side == "drone":
+            self.pub_state = rospy.Publisher("radio/platform_state", DeckState, **node.FAST)
+            self.pub_rel = rospy.Publisher("radio/relative_observation", RelativeObservation,
+                                           queue_size=10, tcp_nodelay=True)
+            subs = (("landing_plan", LandingPlan, self.on_plan),
+                    ("supervisor/status", SupervisorStatus, self.on_status))
+        else:
+            self.pub_plan = rospy.Publisher("radio/plan_summary", DeckCommand, queue_size=10,
+                                            tcp_nodelay=True, latch=True)
+            subs = (("deck/state", DeckState, self.on_deck_state),
+                    ("relative_observation", RelativeObservation, self.on_relative))
+        for topic, kind, callback in subs:
+            rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
+                             tcp_nodelay=True)
+        rospy.Timer(rospy.Duration(TICK_S), self.on_tick)
+        rospy.Timer(rospy.Duration(1.0), lambda _: self.report())
+
+    def dead(self, t: float) -> bool:
+        dead = self.faults.get("radio_dead")
+        return dead is not None and self.t_command is not None and t - self.t_command >= dead
+
+    def send(self, kind: MessageType, stamp: float, fields: dict) -> None:
+        t = node.now()
+        if self.dead(t):
+            return
+        with self.lock:
+            self.transport.send(self.sender.frame(kind, stamp, fields), t)
+
+    # -- drone end ---------------------------------------------------------------------------
+    def on_status(self, msg) -> None:
+        if msg.landing_command.to_sec() > 0.0 and self.t_command is None:
+            self.t_command = msg.landing_command.to_sec()
+
+    def on_plan(self, msg) -> None:
+        if msg.status not in (LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD):
+            return
+        plan = plan_from_msg(msg)
+        self.send(MessageType.PLAN_SUMMARY, node.now(), {
+            "plan_sequence": plan.sequence, "phi_opt": plan.deck_target_rad, "t_f": plan.t_f,
+            "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point})
+
+    # -- platform end ------------------------------------------------------------------------
+    def on_deck_state(self, msg) -> None:
+        d = deck_state_from_msg(msg)
+        if d["t"] + 1e-9 < self.next_state:
+            return
+        self.next_state = max(self.next_state + 1.0 / self.cfg.radio.platform_state_rate_hz,
+                              d["t"])
+        lane = d["lane_remaining_m"]
+        self.send(MessageType.PLATFORM_STATE, d["t"], {
+            "p": d["p"], "v": d["v"], "heading": d["heading"], "deck_pitch": d["pitch"],
+            "deck_roll": d["roll"], "deck_pitch_rate": d["pitch_rate"],
+            "deck_roll_rate": d["roll_rate"], "accel_norm": d["accel_norm"],
+            "lane_remaining_m": LANE_UNKNOWN_M if lane is None else lane,
+            "deck_pitch_target": d["pitch_target"]})
+
+    def on_relative(self, msg) -> None:
+        t, source, p_rel, C = relative_observation_from_msg(msg)
+        self.send(MessageType.RELATIVE_OBSERVATION, t, {
+            "source": source, "p_rel": p_rel, "covariance": pack_covariance(C)})
+
+    # -- both --------------------------------------------------------------------------------
+    def on_tick(self, _event) -> None:
+        t = node.now()
+        with self.lock:
+            self.transport.flush(t)
+            data = self.transport.receive(t)
+        if self.dead(t):
+            return
+        for message in self.decoder.feed(data):
+            self.deliver(message)
+
+    def deliver(self, message) -> None:
+        f, stamp = message.fields, rospy.Time.from_sec(message.stamp_s)
+        if self.side == "drone" and message.kind is MessageType.PLATFORM_STATE:
+            lane = float(f["lane_remaining_m"])
+            msg = DeckState(header=Header(stamp=stamp, frame_id="world"),
+                            pitch=float(f["deck_pitch"]), roll=float(f["deck_roll"]),
+                            pitch_rate=float(f["deck_pitch_rate"]),
+                            roll_rate=float(f["deck_roll_rate"]),
+                            pitch_target=float(f["deck_pitch_target"]),
+                            heading=float(f["heading"]), mode=int(DeckMode.LEVEL),
+                            lane_known=lane < LANE_UNKNOWN_M,
+                            lane_remaining=lane if lane < LANE_UNKNOWN_M else 0.0,
+                            accel_norm=float(f["accel_norm"]))
+            msg.position.x, msg.position.y, msg.position.z = (float(c) for c in f["p"])
+            msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in f["v"])
+            self.pub_state.publish(msg)
+        elif self.side == "drone" and message.kind is MessageType.RELATIVE_OBSERVATION:
+            msg = RelativeObservation(header=Header(stamp=stamp, frame_id="world"),
+                                      source=int(round(float(f["source"]))))
+            msg.p_rel.x, msg.p_rel.y, msg.p_rel.z = (float(c) for c in f["p_rel"])
+            msg.covariance = [float(c) for c in np.ravel(unpack_covariance(f["covariance"]))]
+            self.pub_rel.publish(msg)
+        elif self.side == "platform" and message.kind is MessageType.PLAN_SUMMARY:
+            self.pub_plan.publish(deck_command_to_msg(
+                node.now(), DeckMode.TRACK, float(f["phi_opt"]), float(f["touchdown_time"]),
+                int(round(float(f["plan_sequence"])))))
+        else:
+            self.guard.reject("radio", f"{message.kind.name} is not for the {self.side} end")
+
+    def report(self) -> None:
+        self.guard.values.update({f"radio dropped {k}": str(v)
+                                  for k, v in self.decoder.counts.items()})
+
+
+def main() -> None:
+    RadioLinkNode()
+    rospy.spin()

@@ -1,0 +1,327 @@
+"""Node `sim_world`: the PyBullet world standing in for the hardware of both vehicles.
+
+It steps the physics at its rate against the wall clock (real-time factor `~real_time_factor`,
+slower only when the machine cannot keep up; the achieved factor is on ~diagnostics) and
+publishes `/clock`. What each side's hardware would give goes into that side's namespace:
+
+- drone: the simulated flight controller's MAVLink endpoint (UDP `~mavlink_port`), the
+  downward camera (`/drone/camera/image_raw`, `camera_info`);
+- platform: the upward camera (`/platform/camera/image_raw`, `camera_info`, `pose`), the
+  deck and AGV state from its encoders and odometry (`/platform/deck/state`, 100 Hz), the
+  deck joint command in (`/platform/deck/command`);
+- evaluation only (no landing node reads it): ground truth `/sim/quad/odometry`,
+  `/sim/deck/state`, TF, and `/sim/touchdown` (TouchdownReport from physics contacts).
+
+The operator's landing command is given once the drone reports OFFBOARD (`/drone/mavros/
+state`, as a ground station shows it): the
+platform is set at speed then (as the in-process runner does) and `/drone/landing_command`
+(std_msgs/Header) tells the drone's supervisor; landing times run from its stamp.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped, TransformStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
+
+from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
+from coop_landing.control.deck import DeckMode
+from coop_landing.experiments.faults import FaultError, FaultSet
+from coop_landing.experiments.runner import apply_faults
+from coop_landing.link.frames import rot_to_quat
+from coop_landing.msg import DeckCommand, FlightStatus, TouchdownReport
+from coop_landing.ros import node
+from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
+from coop_landing.sim.camera_mode import CameraMode
+from coop_landing.sim.cameras import CameraRig
+from coop_landing.sim.flight_controller import FCMode
+from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
+from coop_landing.sim.vehicle import SimulatedVehicle
+from coop_landing.sim.world import World
+
+OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is not Outcome.PENDING}
+STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
+TF_RATE_HZ = 50.0
+
+
+def stamp(t: float) -> rospy.Time:
+    return rospy.Time.from_sec(t)
+
+
+def image_msg(frame, frame_id: str) -> Image:
+    img = frame.image
+    msg = Image(height=img.shape[0], width=img.shape[1], encoding="mono8", is_bigendian=0,
+                step=img.shape[1], data=img.tobytes())
+    msg.header = Header(stamp=stamp(frame.stamp), frame_id=frame_id)
+    return msg
+
+
+def info_msg(frame, frame_id: str) -> CameraInfo:
+    msg = CameraInfo(**frame.camera.camera_info())
+    msg.header = Header(stamp=stamp(frame.stamp), frame_id=frame_id)
+    return msg
+
+
+def set_pose(pose, p, R) -> None:
+    pose.position.x, pose.position.y, pose.position.z = (float(c) for c in p)
+    q = rot_to_quat(R)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (
+        float(c) for c in q)
+
+
+def transform(t: float, parent: str, child: str, p, R) -> TransformStamped:
+    tf = TransformStamped()
+    tf.header = Header(stamp=stamp(t), frame_id=parent)
+    tf.child_frame_id = child
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = (
+        float(c) for c in p)
+    q = rot_to_quat(R)
+    (tf.transform.rotation.x, tf.transform.rotation.y, tf.transform.rotation.z,
+     tf.transform.rotation.w) = (float(c) for c in q)
+    return tf
+
+
+class SimWorldNode:
+    def __init__(self) -> None:
+        self.cfg = node.start("sim_world")
+        config_dir = node.param("config_dir", str(CONFIG_DIR), str)
+        try:
+            sim = load_sim_config(Path(config_dir))
+            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
+        except (ConfigError, FaultError, OSError) as exc:
+            node.fail_start(str(exc))
+        self.cfg, self.sim = apply_faults(self.cfg, sim, self.faults)
+        self.speed = node.param("platform_speed", 1.0, float, lambda v: 0.0 <= v <= 10.0,
+                                "in [0, 10] m/s")
+        start = node.param("start", [-5.0, 0.0, 5.0], list,
+                           lambda v: len(v) == 3 and all(isinstance(c, int | float)
+                                                         and math.isfinite(c) for c in v),
+                           "three finite numbers [m]")
+        camera = node.param("camera", "fast", str, lambda v: v in ("fast", "render"),
+                            "fast or render (the graph needs images)")
+        seed = node.param("seed", 0, int, lambda v: v >= 0, "a non-negative integer")
+        self.time_limit = node.param("time_limit", 20.0, float, lambda v: v > 0, "> 0 s")
+        self.rtf = node.param("real_time_factor", 1.0, float, lambda v: 0.05 <= v <= 20.0,
+                              "in [0.05, 20]")
+        port = node.param("mavlink_port", 14580, int, lambda v: 1024 <= v <= 65535,
+                          "a UDP port in 1024..65535")
+        gui = node.param("gui", False, bool)
+        cfg = self.cfg
+        self.world = World(self.sim.sim, cfg.platform, gui=gui, seed=seed,
+                           deck_tag_id=cfg.platform.tag_id, drone_tag_id=cfg.camera.drone_tag_id)
+        self.vehicle = SimulatedVehicle(self.world, self.sim.flight_controller,
+                                        url=f"udpin:127.0.0.1:{port}")
+        if self.faults.get("mass_error") is not None:
+            self.world.scale_quad_mass(self.faults.get("mass_error"))
+        if self.faults.get("deck_slow") is not None:
+            self.world.deck.rate_limit *= self.faults.get("deck_slow")
+        self.rig = CameraRig(self.world, cfg.camera, CameraMode(camera), cfg.platform.tag_id,
+                             seed=seed)
+        self.start = self.world.deck_truth().centre + np.asarray(start, float)
+        self.vehicle.spawn_hovering(self.start)
+        self.monitor = TouchdownMonitor(cfg.platform.deck_size_m, cfg.quadrotor.gear_height_m,
+                                        self.sim.sim.landed_dwell_s,
+                                        self.sim.sim.tip_over_angle_rad)
+        self.t_command: float | None = None
+        self.deck_target = 0.0
+        self.deck_mode = DeckMode.LEVEL
+        self._deck_command = None
+        self._report_sent = False
+        self._deck_v_prev = None
+        self.deck_accel = 0.0      # |a_p| as the platform's IMU gives it (R^p vibration term)
+        self.guard = node.InputGuard()
+        self.pub = {
+            "clock": rospy.Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True),
+            "drone_image": rospy.Publisher("/drone/camera/image_raw", Image, **node.FAST),
+            "drone_info": rospy.Publisher("/drone/camera/camera_info", CameraInfo, **node.FAST),
+            "platform_image": rospy.Publisher("/platform/camera/image_raw", Image, **node.FAST),
+            "platform_info": rospy.Publisher("/platform/camera/camera_info", CameraInfo,
+                                             **node.FAST),
+            "platform_pose": rospy.Publisher("/platform/camera/pose", PoseStamped, **node.FAST),
+            "deck": rospy.Publisher("/platform/deck/state", type(deck_state_to_msg(
+                0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL)), **node.FAST),
+            "truth_quad": rospy.Publisher("/sim/quad/odometry", Odometry, **node.FAST),
+            "truth_deck": rospy.Publisher("/sim/deck/state", type(deck_state_to_msg(
+                0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL)), **node.FAST),
+            "tf": rospy.Publisher("/tf", TFMessage, queue_size=10),
+            "touchdown": rospy.Publisher("/sim/touchdown", TouchdownReport, queue_size=1,
+                                         latch=True),
+            "command": rospy.Publisher("/drone/landing_command", Header, queue_size=1,
+                                       latch=True),
+        }
+        rospy.Subscriber("/platform/deck/command", DeckCommand,
+                         self.guard.wrap("/platform/deck/command", self.on_deck_command),
+                         **node.FAST)
+        # The operator gives the landing command once the ground station shows OFFBOARD.
+        self.drone_offboard = False
+        rospy.Subscriber("/drone/mavros/state", FlightStatus, self.on_flight, queue_size=1)
+        self.vehicle.step_hooks.append(self.contact_hook)
+        self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
+
+    # -- inputs (subscriber threads: stored, applied in the physics loop) ---------------------
+    def on_deck_command(self, msg) -> None:
+        command = deck_command_from_msg(msg)
+        if abs(command["pitch_target"]) > self.cfg.platform.tilt_max_rad + 1e-9:
+            raise MessageError(f"DeckCommand.pitch_target: {command['pitch_target']:.3f} rad "
+                               f"beyond the deck's {self.cfg.platform.tilt_max_rad} rad")
+        self._deck_command = command
+
+    def contact_hook(self, world) -> None:
+        if self.t_command is not None:
+            self.monitor.update(world.t, world.quad_state(), world.deck_truth(),
+                                world.contacts())
+
+    # -- the loop ---------------------------------------------------------------------------
+    def run(self) -> None:
+        world, vehicle = self.world, self.vehicle
+        wall0, t0 = time.perf_counter(), world.t
+        lag_steps, steps = 0, 0
+        self.publish_clock()
+        while not rospy.is_shutdown():
+            self.apply_inputs()
+            vehicle.advance(world.dt)
+            steps += 1
+            t = world.t
+            self.publish_clock()
+            self.landing_command(t)
+            self.sensors(t)
+            self.report(t)
+            ahead = (t - t0) / self.rtf - (time.perf_counter() - wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            elif ahead < -0.05:
+                lag_steps += 1
+            if steps % 240 == 0:
+                wall = time.perf_counter() - wall0
+                self.guard.values["real_time_factor"] = f"{(t - t0) / max(wall, 1e-9):.3f}"
+                self.guard.values["sim_time_s"] = f"{t:.2f}"
+                self.guard.values["steps_behind_wall_clock"] = str(lag_steps)
+        vehicle.close()
+
+    def publish_clock(self) -> None:
+        self.pub["clock"].publish(Clock(clock=stamp(self.world.t)))
+
+    def apply_inputs(self) -> None:
+        command, self._deck_command = self._deck_command, None
+        if command is None:
+            return
+        self.deck_mode = command["mode"]
+        target = command["pitch_target"] if command["mode"] is DeckMode.TRACK else 0.0
+        if self.faults.get("deck_stuck"):
+            return                                # a stuck actuator takes no command
+        if abs(target - self.deck_target) > 1e-6:
+            self.deck_target = target
+            self.world.deck.command(self.world.t, target, 0.0)
+
+    def on_flight(self, msg) -> None:
+        self.drone_offboard = bool(msg.offboard)
+
+    def landing_command(self, t: float) -> None:
+        if self.t_command is None and self.drone_offboard and \
+                self.vehicle.fc.mode is FCMode.OFFBOARD:
+            self.t_command = t
+            self.world.set_platform_speed(self.speed)
+            window = self.faults.get("window")
+            if window is not None:
+                self.world.lane_end_m = (self.world.deck_truth().centre[0]
+                                         + 0.5 * self.cfg.platform.deck_size_m
+                                         + self.speed * window)
+            self.pub["command"].publish(Header(stamp=stamp(t), frame_id="world"))
+            rospy.loginfo(f"sim_world: landing command at {t:.3f} s (drone in OFFBOARD), "
+                          f"platform at {self.speed} m/s")
+        jump = self.faults.get("odom_jump")
+        if jump is not None and self.t_command is not None and t - self.t_command >= 1.5 \
+                and not self.vehicle.fc.position_offset.any():
+            self.vehicle.fc.position_offset = np.array([jump, 0.0, 0.0])
+
+    def due(self, name: str, t: float, period: float) -> bool:
+        if t + 1e-9 >= self._next[name]:
+            self._next[name] = max(self._next[name] + period, t)
+            return True
+        return False
+
+    def sensors(self, t: float) -> None:
+        cams = self.cfg.camera
+        if self.due("drone_cam", t, 1.0 / cams.drone.rate_hz):
+            frame = self.rig.capture("drone")
+            self.pub["drone_image"].publish(image_msg(frame, "drone/camera_optical"))
+            self.pub["drone_info"].publish(info_msg(frame, "drone/camera_optical"))
+        if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
+            frame = self.rig.capture("platform")
+            pose = PoseStamped(header=Header(stamp=stamp(frame.stamp), frame_id="world"))
+            set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
+            self.pub["platform_pose"].publish(pose)
+            self.pub["platform_image"].publish(image_msg(frame, "platform/camera_optical"))
+            self.pub["platform_info"].publish(info_msg(frame, "platform/camera_optical"))
+        if self.due("state", t, 1.0 / STATE_RATE_HZ):
+            deck = self.world.deck_truth()
+            lane = self.world.landing_lane_remaining_m()
+            if self._deck_v_prev is not None and t > self._deck_v_prev[0]:
+                self.deck_accel = float(np.linalg.norm(deck.velocity - self._deck_v_prev[1])
+                                        / (t - self._deck_v_prev[0]))
+            self._deck_v_prev = (t, deck.velocity.copy())
+            msg = deck_state_to_msg(t, deck, self.deck_target, self.deck_mode, lane,
+                                    self.deck_accel)
+            self.pub["deck"].publish(msg)
+            self.pub["truth_deck"].publish(msg)
+            q = self.world.quad_state()
+            od = Odometry(header=Header(stamp=stamp(t), frame_id="world"),
+                          child_frame_id="drone/base_link")
+            set_pose(od.pose.pose, q.p, q.R)
+            v_body = q.R.T @ q.v
+            od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.linear.z = (
+                float(c) for c in v_body)
+            (od.twist.twist.angular.x, od.twist.twist.angular.y,
+             od.twist.twist.angular.z) = (float(c) for c in q.omega_body)
+            self.pub["truth_quad"].publish(od)
+        if self.due("tf", t, 1.0 / TF_RATE_HZ):
+            self.publish_tf(t)
+
+    def publish_tf(self, t: float) -> None:
+        w, q = self.world, self.world.quad_state()
+        deck = w.deck_truth()
+        R_dc, p_dc = self.rig.pose("drone")
+        R_pc, p_pc = self.rig.pose("platform")
+        p_tag, R_tag = w.link_pose(w.agv, "deck_tag")
+        self.pub["tf"].publish(TFMessage(transforms=[
+            transform(t, "world", "drone/base_link", q.p, q.R),
+            transform(t, "world", "drone/camera_optical", p_dc, R_dc),
+            transform(t, "world", "platform/deck", deck.centre, deck.R),
+            transform(t, "world", "platform/camera_optical", p_pc, R_pc),
+            transform(t, "world", "platform/deck_tag", p_tag, R_tag),
+        ]))
+
+    def report(self, t: float) -> None:
+        if self._report_sent or self.t_command is None:
+            return
+        m = self.monitor
+        if not m.done and t - self.t_command < self.time_limit:
+            return
+        outcome = m.outcome if m.done else Outcome.TIMEOUT
+        msg = TouchdownReport(outcome=OUTCOME_CODES[outcome], outcome_name=outcome.value,
+                              success=outcome is Outcome.LANDED,
+                              reason=m.reason or "no touchdown within the time limit")
+        msg.header = Header(stamp=stamp(t), frame_id="world")
+        f = m.figures
+        if f is not None:
+            msg.landing_time = f.time_s - self.t_command
+            msg.quad_pitch, msg.deck_pitch, msg.pitch_error = (f.quad_pitch, f.deck_pitch,
+                                                               f.pitch_error)
+            msg.normal_speed, msg.tangential_speed, msg.offset = (f.normal_speed,
+                                                                  f.tangential_speed, f.offset)
+        msg.desired_pitch = self.deck_target
+        self.pub["touchdown"].publish(msg)
+        self._report_sent = True
+        rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason})")
+
+
+def main() -> None:
+    SimWorldNode().run()
