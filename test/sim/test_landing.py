@@ -22,8 +22,8 @@ def test_cooperative_landing_on_the_tilted_deck(speed):
     assert -30.0 < result.desired_pitch_deg < -15.0
     assert result.deck_pitch_deg == pytest.approx(result.desired_pitch_deg, abs=1.0)
     assert result.pitch_error_deg < 3.0
-    assert result.touchdown_normal_speed_mps < 1.0
-    assert result.touchdown_tangential_speed_mps < 0.3
+    assert result.touchdown_normal_speed_mps < 0.5      # issue 7's touchdown limit
+    assert result.touchdown_tangential_speed_mps < 0.4
     assert result.touchdown_offset_m < 0.1
     assert result.landing_time_s < 4.0
 

@@ -74,7 +74,8 @@ from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
 
 HANDSHAKE_LIMIT_S = 5.0
-CUT_HEIGHT_M = 0.03       # gear this close to the deck (along its normal): motors to idle
+CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
+#                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
 AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
