@@ -11,6 +11,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from coop_landing.config import Config, SimConfig
+from coop_landing.experiments.scenario import with_conditions
+
 
 class FaultError(ValueError):
     """A malformed fault spec; the message names the fault and what is wrong."""
@@ -148,3 +151,11 @@ EXPECTED = {
     "camera_noise=15": "land",
     "window=2.0": "abort",
 }
+
+
+def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Config, SimConfig]:
+    """The faults that change a link's model, the cameras or the wind (docs/FAULTS.md)."""
+    return with_conditions(config, sim, radio_loss=faults.get("radio_loss"),
+                           radio_latency_s=faults.get("radio_latency"),
+                           camera_noise=faults.get("camera_noise"),
+                           gust_std_m_s=faults.get("gust"))

@@ -25,13 +25,23 @@ from coop_landing.control.deck import DeckMode, DeckTiltController
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
-from coop_landing.experiments.faults import FaultSet
-from coop_landing.experiments.scenario import Result, Scenario, _failed, with_conditions
+from coop_landing.experiments.faults import FaultSet, apply_faults
+from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
+from coop_landing.guidance.landing import (
+    ACQUIRE_LIMIT_S,
+    AIM_BELOW_M,
+    CLIMB_M,
+    CLIMB_S,
+    CUT_HEIGHT_M,
+    ODOM_POSITION_PERIOD_S,
+    ODOM_POSITION_SIGMA_M,
+    PLATFORM_VELOCITY_SIGMA,
+)
 from coop_landing.guidance.reference import (
     go_around_goal,
     plan_reference,
@@ -74,15 +84,6 @@ from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
 
 HANDSHAKE_LIMIT_S = 5.0
-CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
-#                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
-AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
-ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
-CLIMB_M = 1.5             # abort: climb this far above where the drone is
-CLIMB_S = 2.0             # and hold for this long (no contact may follow)
-ODOM_POSITION_PERIOD_S = 0.1
-ODOM_POSITION_SIGMA_M = 0.05
-PLATFORM_VELOCITY_SIGMA = 0.05
 
 
 
@@ -98,14 +99,6 @@ class PlatformView:
     lane_remaining_m: float | None = None
     deck_pitch_rate: float = 0.0
     deck_pitch_target: float = 0.0
-
-
-def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Config, SimConfig]:
-    """The faults that change a link's model, the cameras or the wind (docs/FAULTS.md)."""
-    return with_conditions(config, sim, radio_loss=faults.get("radio_loss"),
-                           radio_latency_s=faults.get("radio_latency"),
-                           camera_noise=faults.get("camera_noise"),
-                           gust_std_m_s=faults.get("gust"))
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:

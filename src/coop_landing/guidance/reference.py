@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from coop_landing.control.offboard import Reference
-from coop_landing.planning.planner import DroneState, Plan, PlanKind, PlatformState
+from coop_landing.planning.plan import DroneState, Plan, PlanKind, PlatformState
 
 REANCHOR_POSITION_M = 0.3    # replan from the odometry beyond this tracking error
 REANCHOR_VELOCITY_MPS = 0.5

@@ -19,24 +19,15 @@ batch, one primitive at a time with an explicit stack of sections.
 """
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from coop_landing.planning.plan import Feasibility  # noqa: F401 (its home was here)
+
 GRAVITY = 9.81
-
-
-class Feasibility(enum.IntEnum):
-    """Result of the input-feasibility test for one primitive."""
-
-    FEASIBLE = 0
-    INDETERMINABLE = 1
-    INFEASIBLE_THRUST_HIGH = 2
-    INFEASIBLE_THRUST_LOW = 3
-    INFEASIBLE_RATES = 4
 
 
 def coefficients_fixed(dp, dv, da, T):

@@ -17,7 +17,7 @@ from std_msgs.msg import Header
 
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
-from coop_landing.experiments.runner import CLIMB_M
+from coop_landing.guidance.landing import CLIMB_M
 from coop_landing.guidance.reference import plan_reference
 from coop_landing.link.mavlink import VehicleStatus
 from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus

@@ -18,8 +18,7 @@ from coop_landing.control.deck import DeckMode
 from coop_landing.link import frames
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
-from coop_landing.planning.planner import Plan, PlanKind, PlatformState
-from coop_landing.planning.primitives import Feasibility
+from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlatformState
 
 QUATERNION_TOLERANCE = 1e-3   # |q| must be within this of 1 (then it is renormalised)
 MAX_SEGMENTS = 64             # LandingPlan: more segments than any plan has

@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
 from coop_landing.estimation.ekf import BidirectionalEKF
-from coop_landing.experiments.runner import (
+from coop_landing.guidance.landing import (
     ODOM_POSITION_PERIOD_S,
     ODOM_POSITION_SIGMA_M,
     PLATFORM_VELOCITY_SIGMA,

@@ -20,8 +20,8 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from coop_landing.experiments.runner import AIM_BELOW_M
 from coop_landing.guidance.falanga import level_deck_config
+from coop_landing.guidance.landing import AIM_BELOW_M
 from coop_landing.guidance.reference import go_around_goal, replan_start, window_end
 from coop_landing.guidance.supervisor import COMMIT_S, Phase
 from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus

@@ -50,7 +50,7 @@ from coop_landing.ros.convert import (
 )
 
 LANE_UNKNOWN_M = 1e8
-TICK_S = 0.002
+TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
 
 
 class UdpEmulated:

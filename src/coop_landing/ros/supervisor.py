@@ -18,7 +18,7 @@ import rospy
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
-from coop_landing.experiments.runner import ACQUIRE_LIMIT_S, CUT_HEIGHT_M
+from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, CUT_HEIGHT_M
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
     GO_AROUND_MIN_HEIGHT_M,
@@ -34,7 +34,7 @@ from coop_landing.msg import (
     PlatformEstimate,
     SupervisorStatus,
 )
-from coop_landing.planning.planner import PlanKind
+from coop_landing.planning.plan import PlanKind
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     deck_state_from_msg,

@@ -1,0 +1,13 @@
+"""The numbers of one landing that the in-process runner and the ROS nodes share: when
+the motors go to idle, where the plan aims, how an abort climbs, how the estimator takes
+the odometry and the radio's platform velocity."""
+
+CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
+#                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
+AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
+ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
+CLIMB_M = 1.5             # abort: climb this far above where the drone is
+CLIMB_S = 2.0             # and hold for this long (no contact may follow)
+ODOM_POSITION_PERIOD_S = 0.1   # [s] odometry position into the EKF this often
+ODOM_POSITION_SIGMA_M = 0.05    # [m] with this standard deviation
+PLATFORM_VELOCITY_SIGMA = 0.05  # [m/s] the radio's platform velocity
