@@ -12,13 +12,18 @@
   <arg name="thrust_to_weight" default="2.33"/>
   <arg name="image_topic" default="camera/image_raw"/>
   <arg name="camera_info_topic" default="camera/camera_info"/>
+  <!-- The control path (bridge, controller) runs ahead of the rest; GNU nice only warns
+       and runs the node at the normal priority when it may not raise it. -->
+  <arg name="control_prefix" default="nice -n -5"/>
 
+  <!-- No drone node is `required`: one that dies must not take the controller and the
+       bridge down with it (the supervisor aborts on a silent planner or stale inputs). -->
   <group ns="drone">
     <include file="$(find coop_landing)/launch/config.launch">
       <arg name="config_dir" value="$(arg config_dir)"/>
     </include>
     <node pkg="coop_landing" type="mavlink_bridge" name="mavlink_bridge" output="screen"
-          required="true">
+          launch-prefix="$(arg control_prefix)">
       <param name="fcu_url" value="$(arg fcu_url)"/>
       <param name="thrust_to_weight" value="$(arg thrust_to_weight)" type="double"/>
       <param name="auto_offboard" value="$(arg simulation)"/>
@@ -32,7 +37,8 @@
     </node>
     <node pkg="coop_landing" type="ekf" name="ekf" output="screen"/>
     <node pkg="coop_landing" type="planner" name="planner" output="screen"/>
-    <node pkg="coop_landing" type="controller" name="controller" output="screen"/>
+    <node pkg="coop_landing" type="controller" name="controller" output="screen"
+          launch-prefix="$(arg control_prefix)"/>
     <node pkg="coop_landing" type="supervisor" name="supervisor" output="screen"/>
     <node pkg="coop_landing" type="radio_link" name="radio_link" output="screen">
       <param name="side" value="drone"/>

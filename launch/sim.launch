@@ -60,7 +60,7 @@
 
   <!-- What replay.launch and `coop-landing evaluate` need (images only on request). -->
   <arg name="bag_topics" value="/clock /tf /sim/quad/odometry /sim/deck/state /sim/touchdown
-       /sim/landing_command /drone/mavros/odometry /drone/mavros/state /drone/tag_detections
+       /drone/landing_command /drone/mavros/odometry /drone/mavros/state /drone/tag_detections
        /drone/camera/camera_info /drone/radio/platform_state /drone/radio/relative_observation
        /drone/platform_estimate /drone/landing_plan /drone/supervisor/status
        /drone/mavros/setpoint_raw/rates_thrust /platform/deck/state /platform/deck/command

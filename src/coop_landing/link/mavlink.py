@@ -90,6 +90,8 @@ class MavlinkClient:
         self.foreign_messages = 0
         self.bad_messages = 0
         self._next_heartbeat = -math.inf
+        # Called with each new VehicleOdometry (the ROS bridge publishes every one).
+        self.odometry_listeners: list = []
 
     # -- in -------------------------------------------------------------------------------
     def poll(self, t: float) -> int:
@@ -131,10 +133,14 @@ class MavlinkClient:
         R_ned_frd = frames.quat_to_rot([q[1], q[2], q[3], q[0]])
         R = frames.rot_ned_frd_to_enu_flu(R_ned_frd)
         v_ned = R_ned_frd @ np.array([msg.vx, msg.vy, msg.vz])    # twist is in FRD
+        # With a known offset the vehicle's stamp is used as it is: in the ROS graph the FC
+        # runs on the sim clock, which the companion's ROS clock may trail by a few steps.
         stamp = t if self.clock_offset is None else msg.time_usec * 1e-6 + self.clock_offset
         self.odometry = VehicleOdometry(
-            min(stamp, t), frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
+            stamp, frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
             frames.frd_to_flu([msg.rollspeed, msg.pitchspeed, msg.yawspeed]))
+        for listener in self.odometry_listeners:
+            listener(self.odometry)
 
     # -- out ------------------------------------------------------------------------------
     def heartbeat(self, t: float) -> None:

@@ -1,6 +1,6 @@
-"""Node `controller` (drone): the Eq. 8-10 tracking controller at `controller/rate_hz` on
-the newest odometry (carried forward to now) -> collective thrust + body rates to the
-MAVLink bridge.
+"""Node `controller` (drone): the Eq. 8-10 tracking controller on every odometry message
+(the FC streams it at 100 Hz, `controller/rate_hz`), carried forward to now -> collective
+thrust + body rates to the MAVLink bridge.
 
 What it flies follows the supervisor's phase: before a plan, hold where the landing began;
 the latest plan (plan_reference: the plan's point, then onto the deck along its normal);
@@ -59,7 +59,8 @@ class ControllerNode:
     def __init__(self) -> None:
         self.cfg = node.start("controller")
         c = self.cfg.controller
-        pub = rospy.Publisher("mavros/setpoint_raw/rates_thrust", RatesThrust, **node.FAST)
+        pub = rospy.Publisher("mavros/setpoint_raw/rates_thrust", RatesThrust, queue_size=10,
+                              tcp_nodelay=True)
         self.client = RosSetpointClient(pub)
         self.client.cut_thrust = c.thrust_min_m_s2
         self.loop = OffboardLoop(self.client, GeometricController(c),
@@ -80,8 +81,8 @@ class ControllerNode:
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
                              tcp_nodelay=True)
         rospy.Subscriber("mavros/odometry", Odometry,
-                         self.guard.wrap("mavros/odometry", self.on_odometry), **node.FAST)
-        rospy.Timer(rospy.Duration(1.0 / c.rate_hz), self.on_tick)
+                         self.guard.wrap("mavros/odometry", self.on_odometry), queue_size=5,
+                         tcp_nodelay=True)
 
     def on_status(self, msg) -> None:
         self.phase = msg.phase
@@ -113,13 +114,9 @@ class ControllerNode:
                               c.planner.touchdown_speed_m_s), False
 
     def on_odometry(self, msg) -> None:
-        self.client.odometry = odometry_from_msg(msg)
-
-    def on_tick(self, _event) -> None:
-        od = self.client.odometry
-        if od is None:
-            return
-        t = node.now()
+        od = odometry_from_msg(msg)
+        self.client.odometry = od
+        t = max(node.now(), od.t)      # the odometry is the freshest clock there is
         reference, cut = self.reference(t, od)
         self.client.bias = self.loop.feedback_bias
         thrust = self.cfg.controller.thrust_min_m_s2 if cut else None

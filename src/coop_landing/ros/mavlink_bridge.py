@@ -55,8 +55,9 @@ class MavlinkBridgeNode:
         self.handshake: OffboardHandshake | None = None
         self.setpoints = 0
         self.t_offboard: float | None = None
-        self._last_odometry = None
-        self.pub_odom = rospy.Publisher("mavros/odometry", Odometry, **node.FAST)
+        self.client.odometry_listeners.append(self.publish_odometry)
+        self.pub_odom = rospy.Publisher("mavros/odometry", Odometry, queue_size=10,
+                                        tcp_nodelay=True)
         self.pub_state = rospy.Publisher("mavros/state", FlightStatus, queue_size=1,
                                          tcp_nodelay=True)
         rospy.Subscriber("mavros/setpoint_raw/rates_thrust", RatesThrust,
@@ -130,10 +131,6 @@ class MavlinkBridgeNode:
                         self.handshake = OffboardHandshake(self.client, t)
             if self.client.status.offboard and self.t_offboard is None:
                 self.t_offboard = t
-            od = self.client.odometry
-            if od is not None and od is not self._last_odometry:
-                self._last_odometry = od
-                self.publish_odometry(od)
         self.client.close()
 
 

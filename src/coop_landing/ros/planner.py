@@ -6,13 +6,14 @@ in: `mavros/odometry`, `platform_estimate`, `supervisor/status`,
 `mavros/setpoint_raw/rates_thrust` (the controller's feedback bias);
 out: `landing_plan` (LandingPlan; STATUS_WINDOW_MISSED with the reason when the landing
 window closes), `markers` (plan, predicted touchdown point, landing window), `planner/tick`
-(every replan period: the supervisor's liveness check).
+(every replan period once the landing began: the supervisor's liveness check).
 It stops replanning once the touchdown is COMMIT_S away, as the in-process runner does.
 """
 from __future__ import annotations
 
 import dataclasses
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -35,6 +36,7 @@ from coop_landing.ros import markers, node
 from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_to_msg
 
 PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
+ODOMETRY_TOO_OLD_S = 0.1  # no replan from odometry older than this
 HOLD_FLOWN_S = 0.3       # a go-around is flown to this close to its end before replanning
 
 
@@ -63,8 +65,9 @@ class PlannerNode:
                 ("supervisor/status", SupervisorStatus, self.on_status),
                 ("mavros/setpoint_raw/rates_thrust", RatesThrust, self.on_setpoint)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), **node.FAST)
+        self.next_plan: float | None = None       # set by the landing command
+        self.solve_ms: list[float] = []
         self.warm_up()
-        rospy.Timer(rospy.Duration(self.cfg.planner.replan_period_s), self.on_timer)
 
     def warm_up(self) -> None:
         """One plan of each planner before the landing: the solver's first call costs far
@@ -80,7 +83,21 @@ class PlannerNode:
         self.od = odometry_from_msg(msg)
 
     def on_estimate(self, msg) -> None:
+        """Replans are due every replan period from the landing command on, checked on each
+        estimate (100 Hz), so the first plan follows the first estimate at once (as in the
+        in-process runner)."""
         self.estimate = estimate_from_msg(msg)
+        t = node.now()
+        if self.estimate is None:
+            if self.next_plan is not None:     # liveness while waiting for the estimate
+                self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
+            return
+        if self.next_plan is None or t + 1e-9 < self.next_plan:
+            return
+        self.next_plan = max(self.next_plan + self.cfg.planner.replan_period_s, t)
+        with self.lock:
+            self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
+            self.replan(t)
 
     def on_setpoint(self, msg) -> None:
         b = np.array([msg.feedback_bias.x, msg.feedback_bias.y, msg.feedback_bias.z])
@@ -89,6 +106,8 @@ class PlannerNode:
 
     def on_status(self, msg) -> None:
         self.status = msg
+        if self.next_plan is None and msg.landing_command.to_sec() > 0.0:
+            self.next_plan = msg.landing_command.to_sec()
         if msg.phase == SupervisorStatus.GO_AROUND and msg.go_arounds > self.go_arounds_done:
             with self.lock:
                 self.go_around(node.now(), msg)
@@ -119,12 +138,6 @@ class PlannerNode:
                                         else plan.deck_target_rad)
         self.publish(self.plan)
 
-    def on_timer(self, _event) -> None:
-        with self.lock:
-            t = node.now()
-            self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
-            self.replan(t)
-
     def replan(self, t: float) -> None:
         od, est, status, plan = self.od, self.estimate, self.status, self.plan
         if od is None or est is None or status is None or status.phase not in PLANNING_PHASES:
@@ -137,11 +150,22 @@ class PlannerNode:
         if plan is not None and plan.kind is PlanKind.HOLD and \
                 t < plan.touchdown_time - HOLD_FLOWN_S:
             return                           # fly the go-around first
+        age = t - od.t
+        if age > ODOMETRY_TOO_OLD_S:
+            rospy.logwarn_throttle(1.0, f"planner: odometry {age:.2f} s old: no replan")
+            return
+        # The odometry carried to now: re-anchoring on an old sample would jump the plan.
+        p_now, v_now = od.p + od.v * max(age, 0.0), od.v
         platform = est.platform_at(t)
         window = window_end(est.report_t, est.lane_remaining_m, est.v,
                             self.cfg.platform.deck_size_m)
-        new = self.planner().plan(t, replan_start(t, plan, od.p, od.v), platform,
+        wall = time.perf_counter()
+        new = self.planner().plan(t, replan_start(t, plan, p_now, v_now), platform,
                                   window_end_s=window, force_bias_m_s2=self.bias)
+        self.solve_ms.append(1e3 * (time.perf_counter() - wall))
+        self.guard.values.update(first_solve_ms=f"{self.solve_ms[0]:.1f}",
+                                 median_solve_ms=f"{np.median(self.solve_ms):.1f}",
+                                 max_solve_ms=f"{max(self.solve_ms):.1f}")
         if new.kind is PlanKind.HOLD and "window" in new.reason:
             self.publish(new, LandingPlan.STATUS_WINDOW_MISSED)
             return

@@ -49,6 +49,12 @@ from coop_landing.sim.world import World
 OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is not Outcome.PENDING}
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
+CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
+# Faults the graph injects (each where the hardware would fail: world, radio_link,
+# mavlink_bridge, tilt_servo); tag_flip and tag_jump exist in the in-process runner only.
+GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "radio_loss",
+                "radio_latency", "radio_dead", "mavlink_stall", "odom_jump", "gust",
+                "mass_error", "camera_noise", "window")
 
 
 def stamp(t: float) -> rospy.Time:
@@ -97,6 +103,11 @@ class SimWorldNode:
             self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
         except (ConfigError, FaultError, OSError) as exc:
             node.fail_start(str(exc))
+        unsupported = [f.name for f in self.faults.faults if f.name not in GRAPH_FAULTS]
+        if unsupported:
+            node.fail_start(f"parameter ~faults: {', '.join(unsupported)} not injected in the "
+                            f"ROS graph (in-process: coop-landing simulate --fault); the graph "
+                            f"has {', '.join(GRAPH_FAULTS)}")
         self.cfg, self.sim = apply_faults(self.cfg, sim, self.faults)
         self.speed = node.param("platform_speed", 1.0, float, lambda v: 0.0 <= v <= 10.0,
                                 "in [0, 10] m/s")
@@ -135,6 +146,7 @@ class SimWorldNode:
         self._deck_command = None
         self._report_sent = False
         self._deck_v_prev = None
+        self.target_at_contact: float | None = None   # [rad] the deck's target then
         self.deck_accel = 0.0      # |a_p| as the platform's IMU gives it (R^p vibration term)
         self.guard = node.InputGuard()
         self.pub = {
@@ -177,6 +189,8 @@ class SimWorldNode:
         if self.t_command is not None:
             self.monitor.update(world.t, world.quad_state(), world.deck_truth(),
                                 world.contacts())
+            if self.monitor.figures is not None and self.target_at_contact is None:
+                self.target_at_contact = self.deck_target
 
     # -- the loop ---------------------------------------------------------------------------
     def run(self) -> None:
@@ -189,7 +203,8 @@ class SimWorldNode:
             vehicle.advance(world.dt)
             steps += 1
             t = world.t
-            self.publish_clock()
+            if steps % CLOCK_EVERY == 0:
+                self.publish_clock()
             self.landing_command(t)
             self.sensors(t)
             self.report(t)
@@ -247,14 +262,21 @@ class SimWorldNode:
             return True
         return False
 
+    def capture(self, name: str, t: float):
+        window = self.faults.get("tag_occluded")
+        if window is not None and self.t_command is not None and \
+                window[0] <= t - self.t_command < window[1]:
+            return self.rig.capture_occluded(name)
+        return self.rig.capture(name)
+
     def sensors(self, t: float) -> None:
         cams = self.cfg.camera
         if self.due("drone_cam", t, 1.0 / cams.drone.rate_hz):
-            frame = self.rig.capture("drone")
+            frame = self.capture("drone", t)
             self.pub["drone_image"].publish(image_msg(frame, "drone/camera_optical"))
             self.pub["drone_info"].publish(info_msg(frame, "drone/camera_optical"))
         if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
-            frame = self.rig.capture("platform")
+            frame = self.capture("platform", t)
             pose = PoseStamped(header=Header(stamp=stamp(frame.stamp), frame_id="world"))
             set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
             self.pub["platform_pose"].publish(pose)
@@ -316,7 +338,8 @@ class SimWorldNode:
                                                                f.pitch_error)
             msg.normal_speed, msg.tangential_speed, msg.offset = (f.normal_speed,
                                                                   f.tangential_speed, f.offset)
-        msg.desired_pitch = self.deck_target
+        msg.desired_pitch = (self.target_at_contact if self.target_at_contact is not None
+                             else self.deck_target)
         self.pub["touchdown"].publish(msg)
         self._report_sent = True
         rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason})")

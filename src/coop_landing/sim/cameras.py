@@ -149,6 +149,14 @@ class CameraRig:
             image = None
         return Frame(image, self.world.t, R_cam, p_cam, cam)
 
+    def capture_occluded(self, name: str) -> Frame:
+        """A frame with both tags hidden (something in front of the lens): the background
+        and the sensor noise only (fault tag_occluded in the ROS graph)."""
+        R_cam, p_cam = self.pose(name)
+        cam = self.cameras[name]
+        return Frame(self._add_noise(name, self._base[name].copy()), self.world.t, R_cam,
+                     p_cam, cam)
+
     def _render(self, cam: PinholeCamera, R_cam: np.ndarray, p_cam: np.ndarray) -> np.ndarray:
         target = p_cam + R_cam[:, 2]
         view = p.computeViewMatrix(p_cam.tolist(), target.tolist(), (-R_cam[:, 1]).tolist())

@@ -342,7 +342,10 @@ class SimFlightController:
             self.conn.mav.extended_sys_state_send(mav.MAV_VTOL_STATE_MC, landed)
         if t < self._next_telemetry:
             return
-        self._next_telemetry = t + 1.0 / self.cfg.telemetry_rate_hz
+        # Scheduled, not restarted: 100 Hz on a 240 Hz physics clock stays 100 Hz on
+        # average (every 2 or 3 steps) instead of falling to 80 Hz.
+        self._next_telemetry = max(self._next_telemetry + 1.0 / self.cfg.telemetry_rate_hz,
+                                   t)
         R_ned_frd = frames.rot_enu_flu_to_ned_frd(state.R)
         qx, qy, qz, qw = frames.rot_to_quat(R_ned_frd)
         w = frames.flu_to_frd(state.omega_body)

@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""rostest: one landing cycle through the whole graph (sim.launch), asserting the outcome
+the test file asks for (private parameters):
+
+~expect           land | go_around_then_land | abort | failsafe | planner_killed
+~reason           text the deciding supervisor transition must contain (go-around, abort)
+~platform_speed, ~start, ~faults   the scenario, as given to sim.launch
+~compare_runner   also run the in-process runner on the same scenario: same outcome,
+                  landing times within 5 %
+~check_rates      controller >= 100 Hz and camera >= 30 Hz over the landing (sim time),
+                  real-time factor >= 0.9, whole graph below 1.5 GB resident
+"""
+import math
+import time
+import unittest
+
+import numpy as np
+import rosnode
+import rospy
+import rostest
+from landing_watch import LandingWatch
+from nav_msgs.msg import Odometry
+from rostest_helpers import LatestMessage, wait_for
+
+from coop_landing.msg import FlightStatus
+
+MAX_PITCH_ERROR_DEG = 2.0
+MAX_NORMAL_SPEED_M_S = 0.5
+RUNNER_TIME_TOLERANCE = 0.05
+WALL_TIMEOUT_S = 120.0
+
+
+def param(name, default):
+    return rospy.get_param(f"~{name}", default)
+
+
+class LandingCycleTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("landing_cycle_test")
+        cls.expect = param("expect", "land")
+        cls.reason = param("reason", "")
+        cls.watch = LandingWatch(count_images=param("check_rates", False))
+        cls.truth = LatestMessage("/sim/quad/odometry", Odometry)
+        cls.deck = LatestMessage("/sim/deck/state", __import__(
+            "coop_landing.msg", fromlist=["DeckState"]).DeckState)
+        cls.flight = LatestMessage("/drone/mavros/state", FlightStatus)
+
+    def wait_phase(self, name, timeout_s=WALL_TIMEOUT_S):
+        w = self.watch
+        wait_for(lambda: any(p == name for _, p, _ in w.phases), w.describe, timeout_s,
+                 f"supervisor phase {name}")
+        return next((t, r) for t, p, r in w.phases if p == name)
+
+    def wait_report(self):
+        w = self.watch
+        deadline = time.monotonic() + WALL_TIMEOUT_S
+        while w.report is None and time.monotonic() < deadline and not rospy.is_shutdown():
+            w.sample_memory()
+            time.sleep(0.5)
+        self.assertIsNotNone(w.report, w.describe())
+        return w.report
+
+    def height_above_deck(self):
+        q, d = self.truth.msg, self.deck.msg
+        return q.pose.pose.position.z - d.position.z
+
+    def assert_touchdown_limits(self, report):
+        w = self.watch
+        self.assertTrue(report.success, w.describe())
+        self.assertLessEqual(math.degrees(report.pitch_error), MAX_PITCH_ERROR_DEG,
+                             w.describe())
+        self.assertLessEqual(report.normal_speed, MAX_NORMAL_SPEED_M_S, w.describe())
+
+    def test_landing_cycle(self):
+        getattr(self, f"case_{self.expect}")()
+
+    # -- the cases -------------------------------------------------------------------------
+    def case_land(self):
+        report = self.wait_report()
+        self.assert_touchdown_limits(report)
+        names = [p for _, p, _ in self.watch.phases]
+        for phase in ("ACQUIRE", "APPROACH", "COMMIT", "TOUCHDOWN"):
+            self.assertIn(phase, names, self.watch.describe())
+        self.assertNotIn("ABORT", names, self.watch.describe())
+        print(f"[landing] {report.outcome_name}: landing time {report.landing_time:.3f} s, "
+              f"pitch error {math.degrees(report.pitch_error):.2f} deg, normal speed "
+              f"{report.normal_speed:.3f} m/s, tangential {report.tangential_speed:.3f} m/s, "
+              f"offset {report.offset:.3f} m")
+        if param("check_rates", False):
+            self.check_rates(report)
+        if param("compare_runner", False):
+            self.compare_runner(report)
+
+    def case_go_around_then_land(self):
+        t_go, reason = self.wait_phase("GO_AROUND")
+        self.assertIn(self.reason, reason, self.watch.describe())
+        report = self.wait_report()
+        self.assert_touchdown_limits(report)
+        # Landed only after the deck matched: the touchdown came after the go-around.
+        self.assertGreater(self.watch.command + report.landing_time, t_go, self.watch.describe())
+        print(f"[go-around] {reason}; then {report.outcome_name} at {report.landing_time:.3f}"
+              f" s, pitch error {math.degrees(report.pitch_error):.2f} deg")
+
+    def case_abort(self):
+        t_abort, reason = self.wait_phase("ABORT")
+        self.assertIn(self.reason, reason, self.watch.describe())
+        report = self.wait_report()
+        # No contact of any kind until the time limit: no touchdown in a no-landing zone.
+        self.assertEqual(report.outcome_name, "timeout", self.watch.describe())
+        self.assertGreater(self.height_above_deck(), 1.0, self.watch.describe())
+        print(f"[abort] {reason}; no contact; {self.height_above_deck():.2f} m above the deck")
+
+    def case_failsafe(self):
+        flight = self.flight
+        wait_for(lambda: flight.msg is not None and flight.msg.offboard, self.watch.describe,
+                 WALL_TIMEOUT_S, "the FC in OFFBOARD")
+        wait_for(lambda: flight.msg.holding or flight.msg.landing,
+                 lambda: f"{flight.msg.mode}; {self.watch.describe()}", 30.0,
+                 "the FC's offboard failsafe (HOLD or LAND)")
+        self.assertIsNone(self.watch.report, self.watch.describe())
+        self.assertGreater(self.height_above_deck(), 0.5, self.watch.describe())
+        print(f"[failsafe] FC in {flight.msg.mode}; {self.height_above_deck():.2f} m above "
+              "the deck, no contact")
+
+    def case_planner_killed(self):
+        t_approach, _ = self.wait_phase("APPROACH")
+        wait_for(lambda: self.watch.status is not None and
+                 self.watch.status.header.stamp.to_sec() > t_approach + 0.5,
+                 self.watch.describe, 30.0, "0.5 s into the approach")
+        killed, _ = rosnode.kill_nodes(["/drone/planner"])
+        self.assertEqual(killed, ["/drone/planner"])
+        t_abort, reason = self.wait_phase("ABORT", 30.0)
+        self.assertIn("planner silent", reason, self.watch.describe())
+        report = self.wait_report()
+        self.assertEqual(report.outcome_name, "timeout", self.watch.describe())
+        self.assertGreater(self.height_above_deck(), 1.0, self.watch.describe())
+        print(f"[planner killed] {reason}; {self.height_above_deck():.2f} m above the deck")
+
+    # -- cross-checks ----------------------------------------------------------------------
+    def check_rates(self, report):
+        w = self.watch
+        t0, t1 = w.command, w.command + report.landing_time
+        controller, camera = w.rate("setpoints", t0, t1), w.rate("images", t0, t1)
+        detections = w.rate("detections", t0, t1)
+        pss, rss = w.memory_peak
+        print(f"[rates] controller {controller:.1f} Hz, camera {camera:.1f} Hz, detections "
+              f"{detections:.1f} Hz over {t1 - t0:.2f} s; real-time factor {w.rtf}; graph "
+              f"memory peak {rss:.0f} MB RSS ({pss:.0f} MB PSS)")
+        self.assertGreaterEqual(controller, 99.0)
+        self.assertGreaterEqual(camera, 29.5)
+        self.assertGreaterEqual(w.rtf, 0.9)
+        self.assertLess(rss, 1536.0)
+
+    def compare_runner(self, report):
+        from coop_landing.config import load_config, load_sim_config
+        from coop_landing.experiments.runner import run_landing
+        from coop_landing.experiments.scenario import Scenario
+        from coop_landing.sim.camera_mode import CameraMode
+
+        start = tuple(float(c) for c in param("start", [-5.0, 0.0, 5.0]))
+        scenario = Scenario(float(param("platform_speed", 1.0)), start, CameraMode.FAST,
+                            faults=tuple(param("faults", "").split()))
+        result = run_landing(load_config(), load_sim_config(), scenario)
+        print(f"[runner] {result.outcome.value} at {result.landing_time_s:.3f} s vs the graph's "
+              f"{report.outcome_name} at {report.landing_time:.3f} s")
+        self.assertEqual(result.outcome.value, report.outcome_name)
+        self.assertLessEqual(abs(result.landing_time_s - report.landing_time),
+                             RUNNER_TIME_TOLERANCE * result.landing_time_s)
+        self.assertTrue(np.isfinite(result.pitch_error_deg))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("coop_landing", "landing_cycle", LandingCycleTest)
