@@ -13,7 +13,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import Header
 
-from coop_landing.msg import RatesThrust, SupervisorStatus, TagDetectionArray, TouchdownReport
+from coop_landing.msg import (
+    FlightStatus,
+    RatesThrust,
+    SupervisorStatus,
+    TagDetectionArray,
+    TouchdownReport,
+)
 
 
 def pss_and_rss_mb(pid: int) -> tuple[float, float]:
@@ -37,6 +43,7 @@ class LandingWatch:
         self.rtf: float | None = None
         self.memory_peak = (0.0, 0.0)
         self.status: SupervisorStatus | None = None
+        self.forwarded: list[tuple[float, int]] = []
         self._subs = [
             rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self._status,
                              queue_size=50),
@@ -48,6 +55,7 @@ class LandingWatch:
                              self._stamp("detections"), queue_size=100),
             rospy.Subscriber("/sim/sim_world/diagnostics", DiagnosticArray, self._diag,
                              queue_size=1),
+            rospy.Subscriber("/drone/mavros/state", FlightStatus, self._flight, queue_size=20),
         ]
         if count_images:      # camera_info comes with every image, with its stamp
             self._subs.append(rospy.Subscriber("/drone/camera/camera_info", CameraInfo,
@@ -57,6 +65,16 @@ class LandingWatch:
         self.status = msg
         if not self.phases or self.phases[-1][1] != msg.phase_name:
             self.phases.append((msg.header.stamp.to_sec(), msg.phase_name, msg.reason))
+
+    def _flight(self, msg) -> None:
+        self.forwarded.append((msg.header.stamp.to_sec(), msg.setpoints))
+
+    def forwarded_rate(self, t0: float, t1: float) -> float:
+        """Setpoints the bridge forwarded to the FC per second of sim time in [t0, t1]
+        (from its cumulative count, sampled at 20 Hz)."""
+        inside = [(t, n) for t, n in self.forwarded if t0 <= t <= t1]
+        (ta, na), (tb, nb) = inside[0], inside[-1]
+        return (nb - na) / (tb - ta)
 
     def _report(self, msg) -> None:
         self.report = msg

@@ -141,10 +141,12 @@ class LandingCycleTest(unittest.TestCase):
     def check_rates(self, report):
         w = self.watch
         t0, t1 = w.command, w.command + report.landing_time
-        controller, camera = w.rate("setpoints", t0, t1), w.rate("images", t0, t1)
+        controller, camera = w.forwarded_rate(t0, t1), w.rate("images", t0, t1)
         detections = w.rate("detections", t0, t1)
         pss, rss = w.memory_peak
-        print(f"[rates] controller {controller:.1f} Hz, camera {camera:.1f} Hz, detections "
+        print(f"[rates] controller {controller:.1f} Hz (setpoints forwarded to the FC; "
+              f"{w.rate('setpoints', t0, t1):.1f} Hz seen by the test), camera {camera:.1f} Hz, "
+              f"detections "
               f"{detections:.1f} Hz over {t1 - t0:.2f} s; real-time factor {w.rtf}; graph "
               f"memory peak {rss:.0f} MB RSS ({pss:.0f} MB PSS)")
         self.assertGreaterEqual(controller, 99.0)

@@ -145,3 +145,16 @@ class DeckTiltController:
             return DeckMode.LEVEL
         needed = self.time_to_reach(pitch_now, phi_opt) + self.cfg.track_margin_s
         return DeckMode.TRACK if touchdown_time - t <= needed else DeckMode.SERVO
+
+
+def link_lost_before_touchdown(t: float, touchdown_time: float | None, plan_arrival_t: float,
+                               config) -> bool:
+    """The platform's rule for levelling on radio silence (deck_control/level_on_link_loss):
+    no plan for radio/link_timeout_s, that timeout running out before the planned touchdown.
+    A silence that only runs out after it (the drone stops replanning COMMIT_S before the
+    touchdown) leaves the deck as it is: the drone may be sitting on it with its motors
+    idle, and levelling under it would throw it off."""
+    if touchdown_time is None or not config.deck_control.level_on_link_loss:
+        return False
+    timeout = config.radio.link_timeout_s
+    return t - plan_arrival_t > timeout and plan_arrival_t + timeout < touchdown_time

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.control.deck import DeckMode, DeckTiltController
+from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
@@ -37,10 +37,10 @@ from coop_landing.guidance.landing import (
     AIM_BELOW_M,
     CLIMB_M,
     CLIMB_S,
-    CUT_HEIGHT_M,
     ODOM_POSITION_PERIOD_S,
     ODOM_POSITION_SIGMA_M,
     PLATFORM_VELOCITY_SIGMA,
+    motors_to_idle,
 )
 from coop_landing.guidance.reference import (
     go_around_goal,
@@ -129,7 +129,7 @@ class LandingRun:
         self.cfg, self.sim, self.scenario = config, sim, scenario
         self.faults = faults or FaultSet()
         self.t_command = math.inf
-        self.supervisor = Supervisor(config.platform)
+        self.supervisor = Supervisor(config.platform, config.deck_control.track_margin_s)
         self._level_planner: CooperativePlanner | None = None
         self.platform_last: PlatformState | None = None
         self._last_jump_s = -math.inf
@@ -342,10 +342,14 @@ class LandingRun:
             if committed and not cut:
                 self.supervisor.to(t, Phase.COMMIT, "touchdown within "
                                    f"{COMMIT_S} s; deck and estimate checked")
-            if est_height < CUT_HEIGHT_M and not cut:
+            closing = -float((self.client.odometry.v - np.asarray(platform.v_world, float))
+                             @ deck.normal)
+            planned = plan.touchdown_time if plan is not None and \
+                plan.kind is not PlanKind.HOLD else None
+            if not cut and motors_to_idle(est_height, closing, t, planned):
                 cut = True
                 self.supervisor.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the "
-                                   "deck: motors to idle")
+                                   f"deck, closing at {closing:.2f} m/s: motors to idle")
             if reference is None:
                 reference = self.reference(t, plan, platform, deck)
             self.tick(reference, cut=cut)
@@ -583,8 +587,8 @@ class LandingRun:
         if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
             self.platform_camera(t, deck)
         plan = self.platform_plan
-        silent = plan is not None and t - self.platform_plan_t > cfg.radio.link_timeout_s
-        if silent and cfg.deck_control.level_on_link_loss:
+        if link_lost_before_touchdown(t, plan and plan["touchdown_time"], self.platform_plan_t,
+                                      cfg):
             plan = None                      # the drone has gone quiet: level the deck
         mode = self.deck_ctrl.mode_for(t, plan["touchdown_time"] if plan else None, deck.pitch,
                                        plan["phi_opt"] if plan else None)

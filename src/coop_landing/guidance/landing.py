@@ -4,10 +4,24 @@ the odometry and the radio's platform velocity."""
 
 CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
 #                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
-AIM_BELOW_M = 0.03        # [m] the plan's touchdown point lies this far into the deck
+AIM_BELOW_M = 0.01        # [m] the plan's touchdown point lies this far into the deck;
+#                           3 cm made contact 0.2 s early, 0.15 m/s faster along the normal
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
 CLIMB_S = 2.0             # and hold for this long (no contact may follow)
 ODOM_POSITION_PERIOD_S = 0.1   # [s] odometry position into the EKF this often
 ODOM_POSITION_SIGMA_M = 0.05    # [m] with this standard deviation
 PLATFORM_VELOCITY_SIGMA = 0.05  # [m/s] the radio's platform velocity
+SETTLED_HEIGHT_M = 0.03   # within this of the deck, past the planned touchdown, and no longer
+SETTLED_SPEED_M_S = 0.05  # closing on it faster than this: the gear is on the deck
+
+
+def motors_to_idle(est_height_m: float, closing_speed_m_s: float, t: float,
+                   touchdown_time: float | None) -> bool:
+    """The touchdown decision: the gear within CUT_HEIGHT_M of the deck (estimate), or, past
+    the planned touchdown, within SETTLED_HEIGHT_M and no longer closing (the deck has
+    stopped the drone: a land detector, for an estimate that rests a few mm high)."""
+    if est_height_m < CUT_HEIGHT_M:
+        return True
+    return (touchdown_time is not None and t > touchdown_time
+            and est_height_m < SETTLED_HEIGHT_M and closing_speed_m_s < SETTLED_SPEED_M_S)

@@ -68,8 +68,12 @@ class DeckWatch:
     """Follows the platform's deck reports: when it first took a (non-level) target and
     where the deck was then."""
 
-    def __init__(self, platform: PlatformConfig) -> None:
+    def __init__(self, platform: PlatformConfig, track_margin_s: float | None = None) -> None:
+        """track_margin_s: how early the platform starts tracking (deck_control); given,
+        a report newer than that start that still shows no target means the deck is late
+        (its actuation held back, or the plan never reached it)."""
         self.platform = platform
+        self.track_margin_s = track_margin_s
         self.report: DeckReport | None = None
         self.target_seen: tuple[float, float] | None = None    # (stamp, pitch then)
 
@@ -102,6 +106,12 @@ class DeckWatch:
                         f"{since:.2f} s after the platform took a target")
             travel = rate * max(left - max(delay - since, 0.0), 0.0)
         else:                 # the platform has not taken the target yet
+            if self.track_margin_s is not None and abs(error) > DECK_MISMATCH_RAD:
+                start = touchdown_time - delay - abs(error) / rate - self.track_margin_s
+                if r.t > start + DECK_START_TOLERANCE_S:
+                    return (f"deck not tracking: no target in the platform's report "
+                            f"{r.t - start:.2f} s after it should have taken "
+                            f"{math.degrees(target):.1f} deg")
             travel = rate * max(left - delay, 0.0)
         residual = abs(error) - travel
         if residual <= DECK_MISMATCH_RAD:
@@ -133,13 +143,14 @@ class OdometryJumpDetector:
 @dataclass
 class Supervisor:
     platform: PlatformConfig
+    track_margin_s: float | None = None     # deck_control/track_margin_s (see DeckWatch)
     phase: Phase = Phase.IDLE
     history: list[Transition] = field(default_factory=list)
     go_arounds: int = 0
     level_fallback: bool = False
 
     def __post_init__(self) -> None:
-        self.deck = DeckWatch(self.platform)
+        self.deck = DeckWatch(self.platform, self.track_margin_s)
         self.odometry = OdometryJumpDetector()
         self._pitch_at_go_around = 0.0
 

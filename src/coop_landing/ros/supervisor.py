@@ -18,7 +18,7 @@ import rospy
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
-from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, CUT_HEIGHT_M
+from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, motors_to_idle
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
     GO_AROUND_MIN_HEIGHT_M,
@@ -59,7 +59,7 @@ def deck_normal(pitch: float, heading: float) -> np.ndarray:
 class SupervisorNode:
     def __init__(self) -> None:
         self.cfg = node.start("supervisor")
-        self.sup = Supervisor(self.cfg.platform)
+        self.sup = Supervisor(self.cfg.platform, self.cfg.deck_control.track_margin_s)
         self.gear = self.cfg.quadrotor.gear_height_m
         self.lock = threading.Lock()
         self.t_command: float | None = None
@@ -193,10 +193,13 @@ class SupervisorNode:
         if committed and not self.cut:
             self.to(t, Phase.COMMIT, f"touchdown within {COMMIT_S} s; deck and estimate "
                     "checked")
-        if est_height < CUT_HEIGHT_M and not self.cut:
+        closing = -float((od.v - platform.v_world) @ normal)
+        planned = plan.touchdown_time if plan is not None and \
+            plan.kind is not PlanKind.HOLD else None
+        if not self.cut and motors_to_idle(est_height, closing, t, planned):
             self.cut = True
-            self.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the deck: motors "
-                    "to idle")
+            self.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the deck, closing at "
+                    f"{closing:.2f} m/s: motors to idle")
         if self.cut:
             still = est_height < ON_DECK_HEIGHT_M and float(
                 np.linalg.norm(od.v - platform.v_world)) < ON_DECK_SPEED_M_S

@@ -1,7 +1,8 @@
 """Node `tilt_servo` (platform): the deck's active control. Level without a plan; once the
 deck must start moving to reach phi_opt by the touchdown (delay plus rate-limited travel
 plus `deck_control/track_margin_s`), TRACK phi_opt; level again when the drone's radio has
-been silent for `radio/link_timeout_s` (deck_control/level_on_link_loss).
+been silent for `radio/link_timeout_s` before the planned touchdown (after it the deck
+holds: the drone may be on it).
 
 in: `radio/plan_summary` (DeckCommand from the drone's plan), `deck/state`;
 out: `deck/command` (DeckCommand to the deck joints: the sim world or the servo driver).
@@ -14,7 +15,7 @@ import math
 
 import rospy
 
-from coop_landing.control.deck import DeckMode, DeckTiltController
+from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
 from coop_landing.experiments.faults import FaultError, FaultSet
 from coop_landing.msg import DeckCommand, DeckState
 from coop_landing.ros import node
@@ -64,8 +65,7 @@ class TiltServoNode:
         deck = deck_state_from_msg(msg)
         t = node.now()
         plan = self.plan
-        if plan is not None and t - self.plan_t > self.cfg.radio.link_timeout_s and \
-                self.cfg.deck_control.level_on_link_loss:
+        if link_lost_before_touchdown(t, plan and plan["needed_by"], self.plan_t, self.cfg):
             plan = None                       # the drone has gone quiet: level the deck
         mode = self.ctrl.mode_for(t, plan["needed_by"] if plan else None, deck["pitch"],
                                   plan["pitch_target"] if plan else None)
