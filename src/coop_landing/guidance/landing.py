@@ -4,8 +4,9 @@ the odometry and the radio's platform velocity."""
 
 CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
 #                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
-AIM_BELOW_M = 0.01        # [m] the plan's touchdown point lies this far into the deck;
-#                           3 cm made contact 0.2 s early, 0.15 m/s faster along the normal
+AIM_BELOW_M = 0.02        # [m] the plan's touchdown point lies this far into the deck;
+#                           3 cm made contact 0.2 s early, 0.15 m/s faster along the normal;
+#                           1 cm left too little room for the estimate's error in the graph
 ACQUIRE_LIMIT_S = 3.0     # no estimate of the platform by then: abort
 CLIMB_M = 1.5             # abort: climb this far above where the drone is
 CLIMB_S = 2.0             # and hold for this long (no contact may follow)

@@ -62,7 +62,7 @@ class MavlinkBridgeNode:
                                          tcp_nodelay=True)
         rospy.Subscriber("mavros/setpoint_raw/rates_thrust", RatesThrust,
                          self.guard.wrap("mavros/setpoint_raw/rates_thrust", self.on_setpoint),
-                         **node.FAST)
+                         queue_size=10, tcp_nodelay=True)
         rospy.Timer(rospy.Duration(1.0 / STATUS_RATE_HZ), lambda _: self.publish_state())
 
     def on_setpoint(self, msg) -> None:

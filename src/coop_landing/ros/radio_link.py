@@ -3,7 +3,8 @@ side; the only thing that crosses between the two namespaces.
 
 `~side: drone` sends each landing plan's summary (PLAN_SUMMARY) and publishes what arrives
 as `radio/platform_state` (DeckState) and `radio/relative_observation`;
-`~side: platform` sends `deck/state` at `radio/platform_state_rate_hz` (PLATFORM_STATE) and
+`~side: platform` sends `deck/state` at `radio/platform_state_rate_hz` (PLATFORM_STATE; at
+once when the platform's velocity changes by VELOCITY_CHANGE_M_S) and
 every `relative_observation` (z^p), and publishes arriving plans as `radio/plan_summary`
 (DeckCommand, mode TRACK: the drone's request). Frames are coop_landing.link.radio's
 (CRC, version, sequence); the decoder drops and counts malformed or replayed ones
@@ -50,6 +51,7 @@ from coop_landing.ros.convert import (
 )
 
 LANE_UNKNOWN_M = 1e8
+VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its state now
 TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
 
 
@@ -132,6 +134,7 @@ class RadioLinkNode:
         self.guard = node.InputGuard()
         self.t_command: float | None = None
         self.next_state = 0.0
+        self.last_v: np.ndarray | None = None
         if self.side == "drone":
             self.pub_state = rospy.Publisher("radio/platform_state", DeckState, **node.FAST)
             self.pub_rel = rospy.Publisher("radio/relative_observation", RelativeObservation,
@@ -176,8 +179,11 @@ class RadioLinkNode:
     # -- platform end ------------------------------------------------------------------------
     def on_deck_state(self, msg) -> None:
         d = deck_state_from_msg(msg)
-        if d["t"] + 1e-9 < self.next_state:
+        changed = self.last_v is not None and \
+            float(np.linalg.norm(d["v"] - self.last_v)) > VELOCITY_CHANGE_M_S
+        if d["t"] + 1e-9 < self.next_state and not changed:
             return
+        self.last_v = d["v"]
         self.next_state = max(self.next_state + 1.0 / self.cfg.radio.platform_state_rate_hz,
                               d["t"])
         lane = d["lane_remaining_m"]
