@@ -40,6 +40,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
                "the fault catalogue: each fault injected, outcome against docs/FAULTS.md"),
     "figures": ("coop_landing.commands.figures",
                 "the paper's Fig. 4(a), 5 and 6 as PNG from fresh runs"),
+    "evaluate": ("coop_landing.commands.evaluate",
+                 "a recorded landing (bag): touchdown figures again from its trajectories, "
+                 "Fig. 6 plots"),
     "bench": ("coop_landing.commands.bench",
               "benchmarks: planner, world, perception, estimator"),
     "check-config": ("coop_landing.commands.check_config",

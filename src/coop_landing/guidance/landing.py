@@ -2,8 +2,9 @@
 the motors go to idle, where the plan aims, how an abort climbs, how the estimator takes
 the odometry and the radio's platform velocity."""
 
-CUT_HEIGHT_M = 0.005      # gear this close to the deck (estimate, along its normal): idle;
-#                           from 3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
+CUT_HEIGHT_M = 0.01       # gear this close to the deck (estimate, along its normal): idle;
+#                           the gear touches at ~8 mm by this measure (its geometry); from
+#                           3 cm the drone fell onto the deck at 0.6 m/s; at 0 it bounced
 AIM_BELOW_M = 0.02        # [m] the plan's touchdown point lies this far into the deck;
 #                           3 cm made contact 0.2 s early, 0.15 m/s faster along the normal;
 #                           1 cm left too little room for the estimate's error in the graph

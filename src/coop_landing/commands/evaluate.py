@@ -1,0 +1,60 @@
+"""`coop-landing evaluate BAG`: the touchdown figures of a recorded landing computed again
+from its ground-truth trajectories, beside the figures the world published when it
+happened, and the paper's Fig. 6 plots (trajectory, drone vs deck pitch, alignment error)."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from coop_landing.cli import UsageError, write_json
+from coop_landing.config import load_config
+
+FIGURES = ("landing_time_s", "pitch_error_deg", "quad_pitch_deg", "deck_pitch_deg",
+           "touchdown_normal_speed_mps", "touchdown_tangential_speed_mps", "touchdown_offset_m")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("bag", metavar="BAG", help="a bag from sim.launch record:=true")
+    parser.add_argument("--json", metavar="FILE|-", help="write the figures as JSON")
+    parser.add_argument("--plot", metavar="DIR", help="write fig6_<bag>.png there")
+
+
+def run(args: argparse.Namespace) -> int:
+    from coop_landing.ros.bag_evaluation import (
+        BagError,
+        read_bag,
+        recorded_figures,
+        touchdown_figures,
+        trace,
+    )
+
+    try:
+        rec = read_bag(args.bag)
+    except BagError as exc:
+        raise UsageError(str(exc)) from None
+    evaluated = touchdown_figures(rec, load_config().quadrotor.gear_height_m)
+    recorded = recorded_figures(rec)
+    out = {"bag": str(args.bag), "evaluated": evaluated, "recorded": recorded}
+    if args.plot:
+        from coop_landing.experiments import plots
+
+        path = Path(args.plot) / f"fig6_{Path(args.bag).stem}.png"
+        try:
+            out["plot"] = str(plots.fig6(trace(rec), path, f"{Path(args.bag).name}"))
+        except OSError as exc:
+            raise UsageError(f"--plot {args.plot}: cannot write ({exc.strerror})") from None
+    if args.json:
+        write_json(out, args.json)
+        if args.json == "-":
+            return 0
+    print(f"bag {args.bag}: {recorded['outcome'] if recorded else 'no touchdown report'}"
+          + (f" ({recorded['reason']})" if recorded else ""))
+    print(f"{'figure':34s} {'evaluated':>10s} {'recorded':>10s}")
+    for key in FIGURES:
+        e = evaluated.get(key) if evaluated else None
+        r = recorded.get(key) if recorded else None
+        print(f"{key:34s} {'-' if e is None else f'{e:10.3f}':>10s} "
+              f"{'-' if r is None else f'{r:10.3f}':>10s}")
+    if "plot" in out:
+        print(f"plot: {out['plot']}")
+    return 0

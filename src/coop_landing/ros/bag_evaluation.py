@@ -1,0 +1,138 @@
+"""A recorded landing (sim.launch record:=true) read back from its bag, and its touchdown
+figures computed again from the ground-truth trajectories: the first sample where the gear
+reaches the deck (along its normal) is the contact, and the figures are those of
+TouchdownMonitor (pitch alignment error, normal and tangential speed, offset) at the
+sample before it. Used by `coop-landing evaluate` and the record/replay rostest."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from coop_landing.link.frames import rot_zyx
+from coop_landing.ros.convert import MessageError, deck_state_from_msg, odometry_from_msg
+from coop_landing.sim.touchdown import plane_pitch
+
+CONTACT_MARGIN_M = 0.01      # gear this close to the deck counts as touching (~8 mm at contact)
+
+
+class BagError(ValueError):
+    """The bag cannot be evaluated; the text says why (missing topic, no landing...)."""
+
+
+@dataclass
+class RecordedLanding:
+    command_t: float
+    t: np.ndarray            # (N,) truth sample times [s]
+    p: np.ndarray            # (N, 3) quadrotor position
+    v: np.ndarray            # (N, 3)
+    R: np.ndarray            # (N, 3, 3)
+    deck_p: np.ndarray       # (N, 3) deck centre, sampled at the quadrotor's times
+    deck_v: np.ndarray       # (N, 3) platform velocity
+    deck_pitch: np.ndarray   # (N,)
+    deck_heading: np.ndarray
+    plan_t: np.ndarray       # plan arrival times and their phi_opt (deck target) [rad]
+    plan_phi: np.ndarray
+    report: object | None    # the TouchdownReport recorded, if any
+
+
+def read_bag(path: Path | str) -> RecordedLanding:
+    import rosbag
+
+    path = Path(path)
+    if not path.is_file():
+        raise BagError(f"{path}: no such bag file")
+    try:
+        bag = rosbag.Bag(str(path))
+    except Exception as exc:      # rosbag raises its own ROSBagException family
+        raise BagError(f"{path}: not a readable bag ({exc})") from None
+    quad, deck, plans, report, command = [], [], [], None, None
+    with bag:
+        for topic, msg, _ in bag.read_messages(topics=[
+                "/sim/quad/odometry", "/sim/deck/state", "/drone/landing_plan",
+                "/sim/touchdown", "/drone/landing_command"]):
+            try:
+                if topic == "/sim/quad/odometry":
+                    quad.append(odometry_from_msg(msg))
+                elif topic == "/sim/deck/state":
+                    deck.append(deck_state_from_msg(msg))
+                elif topic == "/drone/landing_plan" and msg.status in (0, 4):
+                    plans.append((msg.header.stamp.to_sec(), msg.phi_opt))
+                elif topic == "/sim/touchdown":
+                    report = msg
+                elif topic == "/drone/landing_command":
+                    command = msg.stamp.to_sec()
+            except MessageError:
+                continue
+    if command is None:
+        raise BagError(f"{path}: no /drone/landing_command: not a recorded landing")
+    if len(quad) < 10 or len(deck) < 10:
+        raise BagError(f"{path}: {len(quad)} /sim/quad/odometry and {len(deck)} "
+                       "/sim/deck/state messages: record with sim.launch record:=true")
+    t = np.array([q.t for q in quad])
+    dt = np.array([d["t"] for d in deck])
+    idx = np.clip(np.searchsorted(dt, t), 0, len(deck) - 1)
+    pick = [deck[i] for i in idx]
+    return RecordedLanding(
+        command, t, np.array([q.p for q in quad]), np.array([q.v for q in quad]),
+        np.array([q.R for q in quad]), np.array([d["p"] for d in pick]),
+        np.array([d["v"] for d in pick]), np.array([d["pitch"] for d in pick]),
+        np.array([d["heading"] for d in pick]),
+        np.array([p[0] for p in plans]), np.array([p[1] for p in plans]), report)
+
+
+def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None:
+    """The figures at the first deck contact found in the trajectories, or None."""
+    normals = np.array([rot_zyx(0.0, pitch, h)[:, 2] for pitch, h in
+                        zip(rec.deck_pitch, rec.deck_heading, strict=True)])
+    rel = rec.p - rec.deck_p
+    height = np.einsum("ij,ij->i", rel, normals) - gear_height_m
+    after = rec.t >= rec.command_t
+    touching = np.nonzero(after & (height < CONTACT_MARGIN_M))[0]
+    if touching.size == 0:
+        return None
+    i = max(int(touching[0]) - 1, 0)
+    n = normals[i]
+    v_rel = rec.v[i] - rec.deck_v[i]
+    v_n = float(v_rel @ n)
+    in_plane = rel[i] - float(rel[i] @ n) * n
+    quad_pitch = plane_pitch(rec.R[i][:, 2], float(rec.deck_heading[i]))
+    deck_pitch = plane_pitch(n, float(rec.deck_heading[i]))
+    return {"landing_time_s": float(rec.t[touching[0]] - rec.command_t),
+            "quad_pitch_deg": math.degrees(quad_pitch),
+            "deck_pitch_deg": math.degrees(deck_pitch),
+            "pitch_error_deg": math.degrees(abs(quad_pitch - deck_pitch)),
+            "touchdown_normal_speed_mps": -v_n,
+            "touchdown_tangential_speed_mps": float(np.linalg.norm(v_rel - v_n * n)),
+            "touchdown_offset_m": float(np.linalg.norm(in_plane))}
+
+
+def recorded_figures(rec: RecordedLanding) -> dict | None:
+    """The figures the world's contact monitor published (TouchdownReport), if recorded."""
+    r = rec.report
+    if r is None:
+        return None
+    out = {"outcome": r.outcome_name, "success": bool(r.success), "reason": r.reason}
+    if r.outcome_name != "timeout" and r.landing_time > 0.0:
+        out.update(landing_time_s=r.landing_time, quad_pitch_deg=math.degrees(r.quad_pitch),
+                   deck_pitch_deg=math.degrees(r.deck_pitch),
+                   pitch_error_deg=math.degrees(r.pitch_error),
+                   touchdown_normal_speed_mps=r.normal_speed,
+                   touchdown_tangential_speed_mps=r.tangential_speed,
+                   touchdown_offset_m=r.offset)
+    return out
+
+
+def trace(rec: RecordedLanding) -> dict:
+    """The Fig. 6 trace (experiments.plots.fig6) from the landing command on."""
+    keep = rec.t >= rec.command_t
+    phi = np.zeros(int(keep.sum()))
+    if rec.plan_t.size:
+        j = np.searchsorted(rec.plan_t, rec.t[keep], side="right") - 1
+        phi = np.where(j >= 0, rec.plan_phi[np.clip(j, 0, None)], 0.0)
+    return {"t": (rec.t[keep] - rec.command_t).tolist(), "p": rec.p[keep].tolist(),
+            "deck_p": rec.deck_p[keep].tolist(), "deck_pitch": rec.deck_pitch[keep].tolist(),
+            "quad_pitch": [math.atan2(R[0, 2], R[2, 2]) for R in rec.R[keep]],
+            "phi_opt": phi.tolist()}
