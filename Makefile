@@ -12,12 +12,13 @@ MSGS := $(wildcard $(ROOT)/msg/*.msg)
 ROSTESTS := $(wildcard $(ROOT)/test/rostest/*.test)
 PKG_ENTRIES := package.xml CMakeLists.txt setup.py src nodes msg launch urdf config rviz scripts test
 
-.PHONY: setup test lint pytest rostest clean help
+.PHONY: setup test demo lint pytest rostest clean help
 .DEFAULT_GOAL := help
 
 help:
 	@echo "make setup   install apt packages, venv, pinned PyPI packages, catkin build"
 	@echo "make test    setup if needed, then ruff, pytest (unit + sim), rostest"
+	@echo "make demo    setup if needed, then one landing through the ROS graph (demo/)"
 	@echo "make lint    ruff over the Python sources"
 	@echo "make clean   remove the build folder (.build/)"
 
@@ -52,6 +53,9 @@ lint: setup
 
 test: setup
 	@$(ENV); $(ROOT)/test/run_all.sh
+
+demo: setup
+	@$(ENV); $(ROOT)/scripts/demo $(ROOT)/demo
 
 clean:
 	rm -rf $(BUILD)

@@ -1,8 +1,9 @@
 """A recorded landing (sim.launch record:=true) read back from its bag, and its touchdown
-figures computed again from the ground-truth trajectories: the first sample where the gear
-reaches the deck (along its normal) is the contact, and the figures are those of
-TouchdownMonitor (pitch alignment error, normal and tangential speed, offset) at the
-sample before it. Used by `coop-landing evaluate` and the record/replay rostest."""
+figures computed again from the ground-truth trajectories (the quadrotor at every physics
+step): the contact is the first step near the deck where the normal velocity jumps (the
+contact impulse), and the figures are those of TouchdownMonitor (pitch alignment error,
+normal and tangential speed, offset) at the step before it. Used by `coop-landing
+evaluate` and the record/replay rostest."""
 from __future__ import annotations
 
 import math
@@ -15,7 +16,8 @@ from coop_landing.link.frames import rot_zyx
 from coop_landing.ros.convert import MessageError, deck_state_from_msg, odometry_from_msg
 from coop_landing.sim.touchdown import plane_pitch
 
-CONTACT_MARGIN_M = 0.01      # gear this close to the deck counts as touching (~8 mm at contact)
+NEAR_M = 0.02                # the gear this close to the deck (CoM height measure) and
+IMPULSE_M_S = 0.1            # its normal velocity jumping by this in one physics step: contact
 
 
 class BagError(ValueError):
@@ -73,11 +75,15 @@ def read_bag(path: Path | str) -> RecordedLanding:
                        "/sim/deck/state messages: record with sim.launch record:=true")
     t = np.array([q.t for q in quad])
     dt = np.array([d["t"] for d in deck])
-    idx = np.clip(np.searchsorted(dt, t), 0, len(deck) - 1)
+    # The deck (100 Hz) at the quadrotor's sample times (every physics step): its centre
+    # carried from the sample before at the platform's velocity, its angles held.
+    idx = np.clip(np.searchsorted(dt, t, side="right") - 1, 0, len(deck) - 1)
     pick = [deck[i] for i in idx]
+    ahead = (t - dt[idx])[:, None]
+    centre = np.array([d["p"] for d in pick]) + np.array([d["v"] for d in pick]) * ahead
     return RecordedLanding(
         command, t, np.array([q.p for q in quad]), np.array([q.v for q in quad]),
-        np.array([q.R for q in quad]), np.array([d["p"] for d in pick]),
+        np.array([q.R for q in quad]), centre,
         np.array([d["v"] for d in pick]), np.array([d["pitch"] for d in pick]),
         np.array([d["heading"] for d in pick]),
         np.array([p[0] for p in plans]), np.array([p[1] for p in plans]), report)
@@ -89,8 +95,10 @@ def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None
                         zip(rec.deck_pitch, rec.deck_heading, strict=True)])
     rel = rec.p - rec.deck_p
     height = np.einsum("ij,ij->i", rel, normals) - gear_height_m
+    v_n_all = np.einsum("ij,ij->i", rec.v - rec.deck_v, normals)
+    jump = np.diff(v_n_all, prepend=v_n_all[0])
     after = rec.t >= rec.command_t
-    touching = np.nonzero(after & (height < CONTACT_MARGIN_M))[0]
+    touching = np.nonzero(after & (height < NEAR_M) & (jump > IMPULSE_M_S))[0]
     if touching.size == 0:
         return None
     i = max(int(touching[0]) - 1, 0)

@@ -54,6 +54,8 @@ class PlannerNode:
         self.bias = np.zeros(3)
         self.plan = None
         self.go_arounds_done = 0
+        self.next_plan: float | None = None       # set by the landing command
+        self.solve_ms: list[float] = []
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("landing_plan", LandingPlan, queue_size=5, tcp_nodelay=True,
                                    latch=True)
@@ -65,8 +67,6 @@ class PlannerNode:
                 ("supervisor/status", SupervisorStatus, self.on_status),
                 ("mavros/setpoint_raw/rates_thrust", RatesThrust, self.on_setpoint)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), **node.FAST)
-        self.next_plan: float | None = None       # set by the landing command
-        self.solve_ms: list[float] = []
         self.warm_up()
 
     def warm_up(self) -> None:

@@ -9,7 +9,8 @@ publishes `/clock`. What each side's hardware would give goes into that side's n
 - platform: the upward camera (`/platform/camera/image_raw`, `camera_info`, `pose`), the
   deck and AGV state from its encoders and odometry (`/platform/deck/state`, 100 Hz), the
   deck joint command in (`/platform/deck/command`);
-- evaluation only (no landing node reads it): ground truth `/sim/quad/odometry`,
+- evaluation only (no landing node reads it): ground truth `/sim/quad/odometry` (every
+  physics step),
   `/sim/deck/state`, TF, and `/sim/touchdown` (TouchdownReport from physics contacts).
 
 The operator's landing command is given once the drone reports OFFBOARD (`/drone/mavros/
@@ -293,18 +294,21 @@ class SimWorldNode:
                                     self.deck_accel)
             self.pub["deck"].publish(msg)
             self.pub["truth_deck"].publish(msg)
-            q = self.world.quad_state()
-            od = Odometry(header=Header(stamp=stamp(t), frame_id="world"),
-                          child_frame_id="drone/base_link")
-            set_pose(od.pose.pose, q.p, q.R)
-            v_body = q.R.T @ q.v
-            od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.linear.z = (
-                float(c) for c in v_body)
-            (od.twist.twist.angular.x, od.twist.twist.angular.y,
-             od.twist.twist.angular.z) = (float(c) for c in q.omega_body)
-            self.pub["truth_quad"].publish(od)
+        self.publish_truth(t)             # every physics step: evaluation from a bag
         if self.due("tf", t, 1.0 / TF_RATE_HZ):
             self.publish_tf(t)
+
+    def publish_truth(self, t: float) -> None:
+        q = self.world.quad_state()
+        od = Odometry(header=Header(stamp=stamp(t), frame_id="world"),
+                  child_frame_id="drone/base_link")
+        set_pose(od.pose.pose, q.p, q.R)
+        v_body = q.R.T @ q.v
+        od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.linear.z = (
+            float(c) for c in v_body)
+        (od.twist.twist.angular.x, od.twist.twist.angular.y,
+         od.twist.twist.angular.z) = (float(c) for c in q.omega_body)
+        self.pub["truth_quad"].publish(od)
 
     def publish_tf(self, t: float) -> None:
         w, q = self.world, self.world.quad_state()

@@ -1,0 +1,13 @@
+<launch>
+  <!-- The platform side in the field (the AGV's computer, its own ROS master): upward
+       camera tag detection, z^p, the tilt servo, the LoRa radio. The AGV's drivers provide
+       /platform/camera/{image_raw,camera_info,pose} (camera pose from its localisation and
+       the mount), /platform/deck/state (DeckState from the joint encoders and odometry) and
+       take /platform/deck/command (DeckCommand).
+       roslaunch coop_landing platform.launch -->
+  <arg name="config_dir" default="$(find coop_landing)/config"/>   <!-- radio/serial_port there -->
+  <include file="$(find coop_landing)/launch/platform_nodes.launch">
+    <arg name="config_dir" value="$(arg config_dir)"/>
+    <arg name="radio_transport" value="serial"/>
+  </include>
+</launch>

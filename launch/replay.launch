@@ -1,0 +1,38 @@
+<launch>
+  <!-- Offline tuning: the drone's estimator and planner re-run on a recorded landing
+       (sim.launch record:=true, or a field bag with the same topics), with the parameters
+       of config_dir, publishing in their own namespace (/replay by default) beside the
+       recorded /drone topics:
+       roslaunch coop_landing replay.launch bag:=landing.bag config_dir:=my_config -->
+  <arg name="bag"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="ns" default="replay"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="rosbag" type="play" name="play" required="true" output="screen"
+        args="--clock --quiet -r $(arg rate) $(arg bag) --topics /drone/mavros/odometry
+              /drone/tag_detections /drone/radio/platform_state
+              /drone/radio/relative_observation /drone/landing_command
+              /drone/supervisor/status /drone/mavros/setpoint_raw/rates_thrust /tf
+              /sim/quad/odometry /sim/deck/state"/>
+
+  <group ns="$(arg ns)">
+    <include file="$(find coop_landing)/launch/config.launch">
+      <arg name="config_dir" value="$(arg config_dir)"/>
+    </include>
+    <node pkg="coop_landing" type="ekf" name="ekf" output="screen">
+      <remap from="mavros/odometry" to="/drone/mavros/odometry"/>
+      <remap from="tag_detections" to="/drone/tag_detections"/>
+      <remap from="radio/platform_state" to="/drone/radio/platform_state"/>
+      <remap from="radio/relative_observation" to="/drone/radio/relative_observation"/>
+      <remap from="landing_command" to="/drone/landing_command"/>
+    </node>
+    <!-- Plans from the replayed estimate; the recorded supervisor's phases drive it. -->
+    <node pkg="coop_landing" type="planner" name="planner" output="screen">
+      <remap from="mavros/odometry" to="/drone/mavros/odometry"/>
+      <remap from="supervisor/status" to="/drone/supervisor/status"/>
+      <remap from="mavros/setpoint_raw/rates_thrust" to="/drone/mavros/setpoint_raw/rates_thrust"/>
+    </node>
+  </group>
+</launch>
