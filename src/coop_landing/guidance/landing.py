@@ -14,16 +14,18 @@ CLIMB_S = 2.0             # and hold for this long (no contact may follow)
 ODOM_POSITION_PERIOD_S = 0.1   # [s] odometry position into the EKF this often
 ODOM_POSITION_SIGMA_M = 0.05    # [m] with this standard deviation
 PLATFORM_VELOCITY_SIGMA = 0.05  # [m/s] the radio's platform velocity
-SETTLED_HEIGHT_M = 0.03   # within this of the deck, past the planned touchdown, and no longer
-SETTLED_SPEED_M_S = 0.05  # closing on it faster than this: the gear is on the deck
+SETTLED_HEIGHT_M = 0.05   # within this of the deck (estimate), in the last SETTLED_WINDOW_S
+SETTLED_WINDOW_S = 0.3    # before the planned touchdown or after it, and no longer closing
+SETTLED_SPEED_M_S = 0.05  # on it faster than this: the gear is on the deck
 
 
 def motors_to_idle(est_height_m: float, closing_speed_m_s: float, t: float,
                    touchdown_time: float | None) -> bool:
-    """The touchdown decision: the gear within CUT_HEIGHT_M of the deck (estimate), or, past
-    the planned touchdown, within SETTLED_HEIGHT_M and no longer closing (the deck has
-    stopped the drone: a land detector, for an estimate that rests a few mm high)."""
+    """The touchdown decision: the gear within CUT_HEIGHT_M of the deck (estimate), or, from
+    SETTLED_WINDOW_S before the planned touchdown on (the plan closes at >= its touchdown
+    speed there), within SETTLED_HEIGHT_M and no longer closing: the deck has stopped the
+    drone (a land detector, for an estimate a few cm off the deck)."""
     if est_height_m < CUT_HEIGHT_M:
         return True
-    return (touchdown_time is not None and t > touchdown_time
+    return (touchdown_time is not None and t > touchdown_time - SETTLED_WINDOW_S
             and est_height_m < SETTLED_HEIGHT_M and closing_speed_m_s < SETTLED_SPEED_M_S)
