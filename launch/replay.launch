@@ -8,10 +8,11 @@
   <arg name="config_dir" default="$(find coop_landing)/config"/>
   <arg name="rate" default="1.0"/>
   <arg name="ns" default="replay"/>
+  <arg name="delay" default="8.0"/>   <!-- [s] before playing: the planner loads and warms its solver -->
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="play" required="true" output="screen"
-        args="--clock --quiet -r $(arg rate) $(arg bag) --topics /drone/mavros/odometry
+        args="--clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag) --topics /drone/mavros/odometry
               /drone/tag_detections /drone/radio/platform_state
               /drone/radio/relative_observation /drone/landing_command
               /drone/supervisor/status /drone/mavros/setpoint_raw/rates_thrust /tf

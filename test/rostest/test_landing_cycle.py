@@ -9,13 +9,21 @@ the test file asks for (private parameters):
                   landing times within 5 %
 ~check_rates      controller >= 100 Hz and camera >= 30 Hz over the landing (sim time),
                   real-time factor >= 0.9, whole graph below 1.5 GB resident
+~bag              the landing is recorded there: `coop-landing evaluate` must reproduce the
+                  published figures and replay.launch must plan again from it
+~deck_levels      (abort) the deck must be level again at the end
 """
+import json
 import math
+import os
+import subprocess
+import sys
 import time
 import unittest
 
 import numpy as np
 import rosnode
+import rospkg
 import rospy
 import rostest
 from landing_watch import LandingWatch
@@ -28,6 +36,7 @@ MAX_PITCH_ERROR_DEG = 2.0
 MAX_NORMAL_SPEED_M_S = 0.5
 RUNNER_TIME_TOLERANCE = 0.05
 WALL_TIMEOUT_S = 120.0
+REPLAY_PORT = 11422          # replay.launch runs on its own master
 
 
 def param(name, default):
@@ -91,6 +100,8 @@ class LandingCycleTest(unittest.TestCase):
             self.check_rates(report)
         if param("compare_runner", False):
             self.compare_runner(report)
+        if param("bag", ""):
+            self.check_bag(report, param("bag", ""))
 
     def case_go_around_then_land(self):
         t_go, reason = self.wait_phase("GO_AROUND")
@@ -109,7 +120,11 @@ class LandingCycleTest(unittest.TestCase):
         # No contact of any kind until the time limit: no touchdown in a no-landing zone.
         self.assertEqual(report.outcome_name, "timeout", self.watch.describe())
         self.assertGreater(self.height_above_deck(), 1.0, self.watch.describe())
-        print(f"[abort] {reason}; no contact; {self.height_above_deck():.2f} m above the deck")
+        if param("deck_levels", False):
+            pitch = math.degrees(self.deck.msg.pitch)
+            self.assertLess(abs(pitch), 0.5, f"deck at {pitch:.2f} deg; {self.watch.describe()}")
+        print(f"[abort] {reason}; no contact; {self.height_above_deck():.2f} m above the deck; "
+              f"deck pitch {math.degrees(self.deck.msg.pitch):.2f} deg")
 
     def case_failsafe(self):
         flight = self.flight
@@ -153,6 +168,61 @@ class LandingCycleTest(unittest.TestCase):
         self.assertGreaterEqual(camera, 29.5)
         self.assertGreaterEqual(w.rtf, 0.9)
         self.assertLess(rss, 1536.0)
+
+    def check_bag(self, report, bag):
+        """The recorded bag: evaluate reproduces the figures; replay.launch plans again."""
+        killed, _ = rosnode.kill_nodes(["/record"])
+        self.assertEqual(killed, ["/record"])
+        wait_for(lambda: os.path.exists(bag) and not os.path.exists(bag + ".active"),
+                 lambda: f"{bag} exists: {os.path.exists(bag)}", 30.0, "the bag closed")
+        cli = os.path.join(rospkg.RosPack().get_path("coop_landing"), "scripts", "coop-landing")
+        done = subprocess.run([sys.executable, cli, "evaluate", bag, "--json", "-"],
+                              capture_output=True, text=True, timeout=120,
+                              stdin=subprocess.DEVNULL)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        ev = json.loads(done.stdout)["evaluated"]
+        print(f"[evaluate] {ev}")
+        self.assertAlmostEqual(ev["landing_time_s"], report.landing_time, delta=0.02)
+        self.assertAlmostEqual(ev["pitch_error_deg"], math.degrees(report.pitch_error),
+                               delta=0.3)
+        self.assertAlmostEqual(ev["touchdown_normal_speed_mps"], report.normal_speed,
+                               delta=0.08)
+        self.assertAlmostEqual(ev["touchdown_offset_m"], report.offset, delta=0.01)
+        self.check_replay(bag)
+
+    def check_replay(self, bag):
+        """replay.launch on its own master: the re-run estimator and planner must plan the
+        recorded landing again (the last plan's deck target within 1.5 deg of the one
+        flown)."""
+        import rosbag
+
+        flown = [m.phi_opt for _, m, _ in rosbag.Bag(bag).read_messages(
+            topics=["/drone/landing_plan"]) if m.status == 0]
+        env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{REPLAY_PORT}")
+        launch = subprocess.Popen(["roslaunch", "-p", str(REPLAY_PORT), "coop_landing",
+                                   "replay.launch", f"bag:={bag}", "delay:=8"], env=env,
+                                  stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)
+        wait_for(lambda: subprocess.run(["rosparam", "get", "/use_sim_time"], env=env,
+                                        capture_output=True).returncode == 0,
+                 lambda: "no master yet", 30.0, f"the replay master on port {REPLAY_PORT}")
+        out = subprocess.Popen(["rostopic", "echo", "-p", "/replay/landing_plan/phi_opt"],
+                               env=env, stdout=subprocess.PIPE, text=True,
+                               stdin=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            launch.wait(timeout=90)          # rosbag play (required) ends with the bag
+        finally:
+            out.terminate()
+            text = out.communicate(timeout=10)[0]
+            if launch.poll() is None:
+                launch.terminate()
+                launch.wait(timeout=30)
+        replayed = [float(line.split(",")[1]) for line in text.splitlines()[1:] if "," in line]
+        print(f"[replay] {len(replayed)} plans replayed ({len(flown)} flown); last deck target "
+              f"{math.degrees(replayed[-1]) if replayed else float('nan'):.2f} deg vs "
+              f"{math.degrees(flown[-1]):.2f} deg")
+        self.assertGreater(len(replayed), len(flown) // 2)
+        self.assertAlmostEqual(math.degrees(replayed[-1]), math.degrees(flown[-1]), delta=1.5)
 
     def compare_runner(self, report):
         from coop_landing.config import load_config, load_sim_config

@@ -130,8 +130,9 @@ class PlannerNode:
         if od is None or est is None or plan is None:
             return
         platform = est.platform_at(t)
-        target, T = go_around_goal(od.p, platform)
-        hold = self.planner().go_around(t, DroneState(od.p, od.v, plan.sample(t)[2]), target,
+        p_now = od.p + od.v * max(t - od.t, 0.0)      # the odometry carried to now
+        target, T = go_around_goal(p_now, platform)
+        hold = self.planner().go_around(t, DroneState(p_now, od.v, plan.sample(t)[2]), target,
                                         platform.v_world, T, f"go-around: {status.reason}")
         # The deck keeps its target meanwhile (the next plan will most likely want it).
         self.plan = dataclasses.replace(hold, deck_target_rad=0.0 if status.level_fallback
