@@ -48,7 +48,7 @@ ON_DECK_HEIGHT_M = 0.06       # gear within this of the deck
 ON_DECK_SPEED_M_S = 0.3       # and moving with it within this
 DONE = (Phase.LANDED, Phase.ABORT)
 STATUS_RATE_HZ = 50.0
-PLANNER_SILENT_S = 0.5        # no planner tick for this long before the commit: abort
+PLANNER_SILENT_S = 1.0        # no planner tick for this long before the commit: abort
 PLANNER_NEEDED = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH)
 
 
