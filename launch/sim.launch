@@ -5,7 +5,7 @@
        roslaunch coop_landing sim.launch platform_speed:=1.3 start:="-5, 0, 5" record:=true -->
   <arg name="platform_speed" default="1.0"/>       <!-- [m/s] -->
   <arg name="start" default="-5.0, 0.0, 5.0"/>     <!-- [m] drone relative to the deck centre -->
-  <arg name="method" default="proposed"/>          <!-- the graph flies the proposed method -->
+  <arg name="method" default="proposed"/>          <!-- only proposed in the graph (baselines: coop-landing simulate) -->
   <arg name="camera" default="fast"/>              <!-- fast | render -->
   <arg name="gui" default="false"/>
   <arg name="seed" default="0"/>

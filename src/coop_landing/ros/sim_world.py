@@ -125,6 +125,9 @@ class SimWorldNode:
         port = node.param("mavlink_port", 14580, int, lambda v: 1024 <= v <= 65535,
                           "a UDP port in 1024..65535")
         gui = node.param("gui", False, bool)
+        node.param("method", "proposed", str, lambda v: v == "proposed",
+                   "proposed: the graph flies the cooperative method; the baselines run in "
+                   "process (coop-landing simulate --method falanga|hover_descend|ibvs)")
         cfg = self.cfg
         self.world = World(self.sim.sim, cfg.platform, gui=gui, seed=seed,
                            deck_tag_id=cfg.platform.tag_id, drone_tag_id=cfg.camera.drone_tag_id)
