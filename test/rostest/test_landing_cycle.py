@@ -2,7 +2,7 @@
 """rostest: one landing cycle through the whole graph (sim.launch), asserting the outcome
 the test file asks for (private parameters):
 
-~expect           land | go_around_then_land | abort | failsafe | planner_killed
+~expect           land | go_around_then_land | abort | failsafe | planner_killed | recorded
 ~reason           text the deciding supervisor transition must contain (go-around, abort)
 ~platform_speed, ~start, ~faults   the scenario, as given to sim.launch
 ~compare_runner   also run the in-process runner on the same scenario: same outcome,
@@ -103,6 +103,13 @@ class LandingCycleTest(unittest.TestCase):
         if param("bag", ""):
             self.check_bag(report, param("bag", ""))
 
+    def case_recorded(self):
+        """Any touchdown (landed or not): the bag must reproduce what the world measured."""
+        report = self.wait_report()
+        self.assertGreater(report.landing_time, 0.0, self.watch.describe())   # a contact
+        print(f"[recorded] {report.outcome_name} at {report.landing_time:.3f} s")
+        self.check_bag(report, param("bag", ""))
+
     def case_go_around_then_land(self):
         t_go, reason = self.wait_phase("GO_AROUND")
         self.assertIn(self.reason, reason, self.watch.describe())
@@ -182,7 +189,8 @@ class LandingCycleTest(unittest.TestCase):
         self.assertEqual(done.returncode, 0, done.stderr)
         ev = json.loads(done.stdout)["evaluated"]
         print(f"[evaluate] {ev}")
-        self.assertAlmostEqual(ev["landing_time_s"], report.landing_time, delta=0.02)
+        lo, hi = ev["contact_window_s"]     # the bag's samples around the contact
+        self.assertTrue(lo - 0.005 <= report.landing_time <= hi + 0.005, (lo, hi))
         self.assertAlmostEqual(ev["pitch_error_deg"], math.degrees(report.pitch_error),
                                delta=0.3)
         self.assertAlmostEqual(ev["touchdown_normal_speed_mps"], report.normal_speed,

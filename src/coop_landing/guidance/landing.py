@@ -19,13 +19,25 @@ SETTLED_WINDOW_S = 0.3    # before the planned touchdown or after it, and no lon
 SETTLED_SPEED_M_S = 0.05  # on it faster than this: the gear is on the deck
 
 
+IMPACT_HEIGHT_M = 0.10    # within this of the deck (estimate), in the same window, a drop of
+IMPACT_SPEED_M_S = 0.12   # the closing speed by this between two odometry samples: contact
+
+
 def motors_to_idle(est_height_m: float, closing_speed_m_s: float, t: float,
-                   touchdown_time: float | None) -> bool:
+                   touchdown_time: float | None, closing_drop_m_s: float | None = None
+                   ) -> bool:
     """The touchdown decision: the gear within CUT_HEIGHT_M of the deck (estimate), or, from
     SETTLED_WINDOW_S before the planned touchdown on (the plan closes at >= its touchdown
     speed there), within SETTLED_HEIGHT_M and no longer closing: the deck has stopped the
-    drone (a land detector, for an estimate a few cm off the deck)."""
+    drone (a land detector, for an estimate a few cm off the deck). closing_drop_m_s (the
+    closing speed's drop since the previous odometry sample; the ROS supervisor gives it,
+    the in-process runner, whose batch figures predate it, does not): in that window and
+    within IMPACT_HEIGHT_M, a drop beyond IMPACT_SPEED_M_S is the gear's impact."""
     if est_height_m < CUT_HEIGHT_M:
         return True
-    return (touchdown_time is not None and t > touchdown_time - SETTLED_WINDOW_S
-            and est_height_m < SETTLED_HEIGHT_M and closing_speed_m_s < SETTLED_SPEED_M_S)
+    if touchdown_time is None or t <= touchdown_time - SETTLED_WINDOW_S:
+        return False
+    if closing_drop_m_s is not None and est_height_m < IMPACT_HEIGHT_M and \
+            closing_drop_m_s > IMPACT_SPEED_M_S:
+        return True
+    return est_height_m < SETTLED_HEIGHT_M and closing_speed_m_s < SETTLED_SPEED_M_S

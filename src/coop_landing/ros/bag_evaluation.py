@@ -102,6 +102,8 @@ def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None
     if touching.size == 0:
         return None
     i = max(int(touching[0]) - 1, 0)
+    # The recorder drops samples under load: the contact lies between these two.
+    window = [float(rec.t[i] - rec.command_t), float(rec.t[touching[0]] - rec.command_t)]
     n = normals[i]
     v_rel = rec.v[i] - rec.deck_v[i]
     v_n = float(v_rel @ n)
@@ -109,6 +111,7 @@ def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None
     quad_pitch = plane_pitch(rec.R[i][:, 2], float(rec.deck_heading[i]))
     deck_pitch = plane_pitch(n, float(rec.deck_heading[i]))
     return {"landing_time_s": float(rec.t[touching[0]] - rec.command_t),
+            "contact_window_s": window,
             "quad_pitch_deg": math.degrees(quad_pitch),
             "deck_pitch_deg": math.degrees(deck_pitch),
             "pitch_error_deg": math.degrees(abs(quad_pitch - deck_pitch)),

@@ -73,6 +73,7 @@ class SupervisorNode:
         self.planner_tick: float | None = None
         self.flight = None
         self.t_go_around = -math.inf
+        self.closing_prev: float | None = None   # [m/s] at the previous odometry sample
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("supervisor/status", SupervisorStatus, queue_size=5,
                                    tcp_nodelay=True, latch=True)
@@ -196,7 +197,9 @@ class SupervisorNode:
         closing = -float((od.v - platform.v_world) @ normal)
         planned = plan.touchdown_time if plan is not None and \
             plan.kind is not PlanKind.HOLD else None
-        if not self.cut and motors_to_idle(est_height, closing, t, planned):
+        drop = (self.closing_prev - closing) if self.closing_prev is not None else None
+        self.closing_prev = closing
+        if not self.cut and motors_to_idle(est_height, closing, t, planned, drop):
             self.cut = True
             self.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the deck, closing at "
                     f"{closing:.2f} m/s: motors to idle")
