@@ -6,7 +6,8 @@ in: `mavros/odometry`, `platform_estimate`, `supervisor/status`,
 `mavros/setpoint_raw/rates_thrust` (the controller's feedback bias);
 out: `landing_plan` (LandingPlan; STATUS_WINDOW_MISSED with the reason when the landing
 window closes), `markers` (plan, predicted touchdown point, landing window), `planner/tick`
-(every replan period once the landing began: the supervisor's liveness check).
+(every replan period once the landing began, from its own thread: the supervisor's
+liveness check).
 It stops replanning once the touchdown is COMMIT_S away, as the in-process runner does.
 """
 from __future__ import annotations
@@ -68,6 +69,13 @@ class PlannerNode:
                 ("mavros/setpoint_raw/rates_thrust", RatesThrust, self.on_setpoint)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), **node.FAST)
         self.warm_up()
+        # Liveness for the supervisor from its own thread: a slow solve (an infeasible
+        # window problem runs to IPOPT's iteration limit) is not a dead planner.
+        rospy.Timer(rospy.Duration(self.cfg.planner.replan_period_s), self.on_tick)
+
+    def on_tick(self, _event) -> None:
+        if self.next_plan is not None:
+            self.pub_tick.publish(Header(stamp=rospy.Time.now()))
 
     def warm_up(self) -> None:
         """One plan of each planner before the landing: the solver's first call costs far
@@ -89,14 +97,11 @@ class PlannerNode:
         self.estimate = estimate_from_msg(msg)
         t = node.now()
         if self.estimate is None:
-            if self.next_plan is not None:     # liveness while waiting for the estimate
-                self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
             return
         if self.next_plan is None or t + 1e-9 < self.next_plan:
             return
         self.next_plan = max(self.next_plan + self.cfg.planner.replan_period_s, t)
         with self.lock:
-            self.pub_tick.publish(Header(stamp=rospy.Time.from_sec(t)))
             self.replan(t)
 
     def on_setpoint(self, msg) -> None:

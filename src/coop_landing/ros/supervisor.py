@@ -48,6 +48,7 @@ ON_DECK_HEIGHT_M = 0.06       # gear within this of the deck
 ON_DECK_SPEED_M_S = 0.3       # and moving with it within this
 DONE = (Phase.LANDED, Phase.ABORT)
 STATUS_RATE_HZ = 50.0
+COMMAND_WAIT_S = 1.0          # a landing command waits this long for the FC's OFFBOARD
 PLANNER_SILENT_S = 1.0        # no planner tick for this long before the commit: abort
 PLANNER_NEEDED = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH)
 
@@ -72,6 +73,7 @@ class SupervisorNode:
         self.next_publish = 0.0
         self.planner_tick: float | None = None
         self.flight = None
+        self.pending_command: float | None = None
         self.t_go_around = -math.inf
         self.closing_prev: float | None = None   # [m/s] at the previous odometry sample
         self.guard = node.InputGuard()
@@ -92,17 +94,28 @@ class SupervisorNode:
     # -- inputs ------------------------------------------------------------------------------
     def on_command(self, msg) -> None:
         with self.lock:
-            if self.sup.phase is not Phase.IDLE:
-                return
-            if not (self.flight is not None and self.flight.offboard):
-                rospy.logwarn("supervisor: landing command ignored: the FC is not in OFFBOARD")
-                return
-            t = node.now()
-            self.t_command = t
-            self.to(t, Phase.ACQUIRE, "landing command")
+            self.pending_command = msg.stamp.to_sec()
+            self.start_if_ready()
 
     def on_flight(self, msg) -> None:
-        self.flight = msg
+        with self.lock:
+            self.flight = msg
+            self.start_if_ready()
+
+    def start_if_ready(self) -> None:
+        """The landing begins at the command once the FC reports OFFBOARD (the command may
+        arrive a status message before the OFFBOARD it followed); a command the FC does not
+        confirm within COMMAND_WAIT_S is dropped with a warning."""
+        if self.sup.phase is not Phase.IDLE or self.pending_command is None:
+            return
+        t = node.now()
+        if self.flight is not None and self.flight.offboard:
+            self.t_command = self.pending_command
+            self.pending_command = None
+            self.to(t, Phase.ACQUIRE, "landing command")
+        elif t - self.pending_command > COMMAND_WAIT_S:
+            rospy.logwarn("supervisor: landing command dropped: the FC is not in OFFBOARD")
+            self.pending_command = None
 
     def on_planner_tick(self, msg) -> None:
         self.planner_tick = node.now()
