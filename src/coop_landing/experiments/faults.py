@@ -159,3 +159,19 @@ def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Conf
                            radio_latency_s=faults.get("radio_latency"),
                            camera_noise=faults.get("camera_noise"),
                            gust_std_m_s=faults.get("gust"))
+
+
+class ActuationHold:
+    """deck_delay=S: the platform holds its actuation back for the first S s after it
+    first wanted to move (paper Experiment 3). delay_s None: no hold."""
+
+    def __init__(self, delay_s: float | None) -> None:
+        self.delay_s = delay_s
+        self.wanted_since: float | None = None
+
+    def accepts(self, t: float) -> bool:
+        if self.delay_s is None:
+            return True
+        if self.wanted_since is None:
+            self.wanted_since = t
+        return t - self.wanted_since >= self.delay_s

@@ -25,7 +25,7 @@ from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_be
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
-from coop_landing.experiments.faults import FaultSet, apply_faults
+from coop_landing.experiments.faults import ActuationHold, FaultSet, apply_faults
 from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
@@ -133,7 +133,7 @@ class LandingRun:
         self._level_planner: CooperativePlanner | None = None
         self.platform_last: PlatformState | None = None
         self._last_jump_s = -math.inf
-        self._deck_wanted_since: float | None = None
+        self.deck_hold = ActuationHold(self.faults.get("deck_delay"))
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(
@@ -595,20 +595,10 @@ class LandingRun:
         target = plan["phi_opt"] if mode is DeckMode.TRACK else (
             0.0 if mode is DeckMode.LEVEL and self.deck_target is not None else None)
         if target is not None and (self.deck_target is None or abs(
-                self.deck_target - target) > math.radians(0.5)) and self.deck_accepts(t):
+                self.deck_target - target) > math.radians(0.5)) and self.deck_hold.accepts(t):
             self.deck_target = target
             if not self.faults.get("deck_stuck"):      # a stuck actuator takes no command
                 world.deck.command(t, self.deck_target, 0.0)
-
-    def deck_accepts(self, t: float) -> bool:
-        """deck_delay=S: the platform holds its actuation back for the first S s after it
-        first wanted to move (paper Experiment 3)."""
-        delay = self.faults.get("deck_delay")
-        if delay is None:
-            return True
-        if self._deck_wanted_since is None:
-            self._deck_wanted_since = t
-        return t - self._deck_wanted_since >= delay
 
     def update_platform_accel(self, t: float, deck) -> None:
         """|a_p| of the deck (what an IMU on it would give; terrain jolts show up here),

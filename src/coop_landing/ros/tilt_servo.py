@@ -16,7 +16,7 @@ import math
 import rospy
 
 from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
-from coop_landing.experiments.faults import FaultError, FaultSet
+from coop_landing.experiments.faults import ActuationHold, FaultError, FaultSet
 from coop_landing.msg import DeckCommand, DeckState
 from coop_landing.ros import node
 from coop_landing.ros.convert import deck_command_from_msg, deck_command_to_msg, deck_state_from_msg
@@ -35,7 +35,7 @@ class TiltServoNode:
         self.plan: dict | None = None
         self.plan_t = -math.inf
         self.target: float | None = None
-        self.wanted_since: float | None = None
+        self.hold = ActuationHold(self.faults.get("deck_delay"))
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("deck/command", DeckCommand, queue_size=5, tcp_nodelay=True)
         rospy.Subscriber("radio/plan_summary", DeckCommand,
@@ -53,14 +53,6 @@ class TiltServoNode:
         self.plan = command
         self.plan_t = node.now()
 
-    def accepts(self, t: float) -> bool:
-        delay = self.faults.get("deck_delay")
-        if delay is None:
-            return True
-        if self.wanted_since is None:
-            self.wanted_since = t
-        return t - self.wanted_since >= delay
-
     def on_state(self, msg) -> None:
         deck = deck_state_from_msg(msg)
         t = node.now()
@@ -72,7 +64,7 @@ class TiltServoNode:
         target = plan["pitch_target"] if mode is DeckMode.TRACK else (
             0.0 if mode is DeckMode.LEVEL and self.target is not None else None)
         if target is not None and (self.target is None or abs(self.target - target)
-                                   > RETARGET_RAD) and self.accepts(t):
+                                   > RETARGET_RAD) and self.hold.accepts(t):
             self.target = target
             self.pub.publish(deck_command_to_msg(t, DeckMode.TRACK if mode is DeckMode.TRACK
                                                  else DeckMode.LEVEL, target,
