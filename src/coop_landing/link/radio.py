@@ -33,6 +33,8 @@ HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, len
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
 MAX_PAYLOAD = 96
+# PLATFORM_STATE.lane_remaining_m when the platform knows no landing lane (fields are finite).
+LANE_UNKNOWN_M = 1e8
 # Sequence numbers within this distance ahead of the last one count as newer.
 SEQUENCE_WINDOW = 1 << 15
 

@@ -37,8 +37,6 @@ from coop_landing.ros.convert import (
     tag_detections_from_msg,
 )
 
-LANE_UNKNOWN_M = 1e8       # radio frames carry this for "no lane known"
-
 
 def largest_sigma(P: np.ndarray) -> float:
     return math.sqrt(max(float(np.max(np.linalg.eigvalsh(0.5 * (P + P.T)))), 0.0))
@@ -141,9 +139,9 @@ class EkfNode:
             msg.report_stamp = rospy.Time.from_sec(view["t"])
             msg.deck_pitch, msg.deck_pitch_rate = view["pitch"], view["pitch_rate"]
             msg.deck_pitch_target = view["pitch_target"]
-            lane = view["lane_remaining_m"]
-            msg.lane_known = lane is not None and lane < LANE_UNKNOWN_M
-            msg.lane_remaining = lane if msg.lane_known else 0.0
+            lane = view["lane_remaining_m"]      # None: radio_link decoded "no lane known"
+            msg.lane_known = lane is not None
+            msg.lane_remaining = lane if lane is not None else 0.0
         c = ekf.counters
         self.guard.values.update(fused=str(c.fused), fused_late=str(c.fused_late),
                                  rejected_gate=str(c.rejected_gate),

@@ -28,6 +28,7 @@ from coop_landing.control.deck import DeckMode
 from coop_landing.experiments.faults import FaultError, FaultSet
 from coop_landing.experiments.scenario import with_conditions
 from coop_landing.link.radio import (
+    LANE_UNKNOWN_M,
     FrameDecoder,
     MessageType,
     Sender,
@@ -50,7 +51,6 @@ from coop_landing.ros.convert import (
     relative_observation_from_msg,
 )
 
-LANE_UNKNOWN_M = 1e8
 VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its state now
 TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
 
