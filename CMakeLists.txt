@@ -27,6 +27,9 @@ catkin_install_python(PROGRAMS ${COOP_NODES} scripts/coop-landing
 
 install(DIRECTORY launch config urdf rviz msg
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# launch/drone.launch finds it as $(find coop_landing)/scripts/control_priority
+install(PROGRAMS scripts/control_priority
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

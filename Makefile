@@ -12,7 +12,7 @@ MSGS := $(wildcard $(ROOT)/msg/*.msg)
 ROSTESTS := $(wildcard $(ROOT)/test/rostest/*.test)
 PKG_ENTRIES := package.xml CMakeLists.txt setup.py src nodes msg launch urdf config rviz scripts test
 
-.PHONY: setup test demo lint pytest rostest clean help
+.PHONY: setup path test demo lint pytest rostest clean help
 .DEFAULT_GOAL := help
 
 help:
@@ -22,7 +22,17 @@ help:
 	@echo "make lint    ruff over the Python sources"
 	@echo "make clean   remove the build folder (.build/)"
 
-setup: $(BUILD)/apt.stamp $(VENV)/.stamp $(WS)/.stamp
+setup: $(BUILD)/apt.stamp $(VENV)/.stamp $(WS)/.stamp path
+
+# `coop-landing` on the PATH: a link in /usr/local/bin when that is writable and holds no
+# other coop-landing; otherwise it says how to run it.
+path:
+	@link=/usr/local/bin/coop-landing; target=$(ROOT)/scripts/coop-landing; \
+	if [ "$$(readlink $$link 2>/dev/null)" = "$$target" ]; then :; \
+	elif [ -w /usr/local/bin ] && [ ! -e $$link ] && [ ! -L $$link ]; then \
+	  ln -s $$target $$link && echo "coop-landing: linked $$link -> $$target"; \
+	else echo "coop-landing: not linked into /usr/local/bin (not writable, or another one is" \
+	  "there): run $$target"; fi
 
 $(BUILD)/apt.stamp: $(ROOT)/setup/apt-install.sh $(ROOT)/setup/apt-debian12.txt $(ROOT)/setup/apt-noetic.txt
 	@mkdir -p $(BUILD)

@@ -3,7 +3,7 @@ rate_kp_1_s: [40.0, 40.0, 8.0]        # [1/s] body-rate P gain (angular accel pe
 rate_ki_1_s2: [20.0, 20.0, 5.0]       # [1/s^2] body-rate I gain
 rate_kd: [0.05, 0.05, 0.0]            # [-] body-rate D gain (on the measured rate)
 rate_integral_max_rad_s2: 5.0         # [rad/s^2] integrator clamp
-offboard_timeout_s: 0.5               # [s] setpoints older than this: offboard lost (PX4 COM_OF_LOSS_T)
+offboard_timeout_s: 0.2               # [s] setpoints older than this: offboard lost (PX4 COM_OF_LOSS_T)
 hold_before_land_s: 3.0               # [s] hold position this long after offboard loss, then land
 land_speed_m_s: 0.7                   # [m/s] descent speed in LAND (PX4 MPC_LAND_SPEED)
 hold_kp_1_s2: [2.0, 2.0, 4.0]         # [1/s^2] position gains in HOLD/LAND (x, y, z)

@@ -12,9 +12,10 @@
   <arg name="thrust_to_weight" default="2.33"/>
   <arg name="image_topic" default="camera/image_raw"/>
   <arg name="camera_info_topic" default="camera/camera_info"/>
-  <!-- The control path (bridge, controller) runs ahead of the rest; GNU nice only warns
-       and runs the node at the normal priority when it may not raise it. -->
-  <arg name="control_prefix" default="nice -n -5"/>
+  <!-- The control path (bridge, controller) runs at real-time priority ahead of the rest
+       (scripts/control_priority; normal priority, with a warning, where that is not
+       allowed). On 2 cores at nice -5 its setpoints reached the FC up to 0.2 s late. -->
+  <arg name="control_prefix" default="$(find coop_landing)/scripts/control_priority"/>
 
   <!-- No drone node is `required`: one that dies must not take the controller and the
        bridge down with it (the supervisor aborts on a silent planner or stale inputs). -->

@@ -1,7 +1,8 @@
 <launch>
   <!-- The drone side in the field (the Jetson, its own ROS master): PX4 over MAVLink, the
        RealSense driver's images, the LoRa radio on a serial port.
-       roslaunch coop_landing field.launch fcu_url:=/dev/ttyACM0,921600 -->
+       roslaunch coop_landing field.launch fcu_url:=/dev/ttyACM0,921600
+       PX4 must have COM_OF_LOSS_T = 0.2 s (docs/FAULTS.md, mavlink_stall). -->
   <arg name="fcu_url" default="/dev/ttyACM0,921600"/>   <!-- any pymavlink connection string -->
   <arg name="image_topic" default="/camera/infra1/image_rect_raw"/>
   <arg name="camera_info_topic" default="/camera/infra1/camera_info"/>

@@ -25,7 +25,12 @@
     <include file="$(find coop_landing)/launch/config.launch">
       <arg name="config_dir" value="$(arg config_dir)"/>
     </include>
-    <node pkg="coop_landing" type="sim_world" name="sim_world" output="screen" required="true">
+    <!-- The simulated hardware and the clock run at nice -10 (GNU nice only warns where
+         that is not allowed): it keeps real time on 2 busy cores. Not at real-time
+         priority: behind the wall clock it runs flat out, and at SCHED_RR that starved the
+         nodes beside it (a 1 s radio gap, tag detections missing). -->
+    <node pkg="coop_landing" type="sim_world" name="sim_world" output="screen" required="true"
+          launch-prefix="nice -n -10">
       <param name="config_dir" value="$(arg config_dir)"/>
       <param name="platform_speed" value="$(arg platform_speed)" type="double"/>
       <param name="start" value="[$(arg start)]" type="yaml"/>

@@ -19,3 +19,4 @@ float64 time_to_touchdown  # [s] negative when not planned
 uint32 go_arounds
 bool level_fallback         # a deck that never moved: plans for a level touchdown
 time landing_command        # when the landing began (ACQUIRE), zero before
+bool ready                  # the planner is warm and ticking: a landing command is taken now

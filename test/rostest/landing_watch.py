@@ -4,6 +4,7 @@ the real-time factor the world reports, and the resident memory of every node.""
 from __future__ import annotations
 
 import os
+import time
 import xmlrpc.client
 
 import rosgraph
@@ -40,7 +41,8 @@ class LandingWatch:
         self.report: TouchdownReport | None = None
         self.command: float | None = None
         self.stamps: dict[str, list[float]] = {"setpoints": [], "images": [], "detections": []}
-        self.rtf: float | None = None
+        self.rtf: float | None = None        # sim_world's, since its start
+        self._wall: dict[str, tuple[float, float]] = {}   # event -> (sim, wall) on arrival
         self.memory_peak = (0.0, 0.0)
         self.status: SupervisorStatus | None = None
         self.forwarded: list[tuple[float, int]] = []
@@ -77,10 +79,20 @@ class LandingWatch:
         return (nb - na) / (tb - ta)
 
     def _report(self, msg) -> None:
+        self._wall.setdefault("report", (msg.header.stamp.to_sec(), time.monotonic()))
         self.report = msg
 
     def _command(self, msg) -> None:
+        self._wall.setdefault("command", (msg.stamp.to_sec(), time.monotonic()))
         self.command = msg.stamp.to_sec()
+
+    def landing_rtf(self) -> float | None:
+        """Real-time factor from the landing command to the touchdown report: sim seconds
+        over wall seconds between their arrivals here (the start-up is not in it)."""
+        if "command" not in self._wall or "report" not in self._wall:
+            return None
+        (s0, w0), (s1, w1) = self._wall["command"], self._wall["report"]
+        return (s1 - s0) / max(w1 - w0, 1e-9)
 
     def _diag(self, msg) -> None:
         for kv in msg.status[0].values:

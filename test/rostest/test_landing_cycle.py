@@ -141,9 +141,13 @@ class LandingCycleTest(unittest.TestCase):
                  lambda: f"{flight.msg.mode}; {self.watch.describe()}", 30.0,
                  "the FC's offboard failsafe (HOLD or LAND)")
         self.assertIsNone(self.watch.report, self.watch.describe())
+        mode = flight.msg.mode
+        # The failsafe must keep it flying: no contact of any kind until the time limit.
+        report = self.wait_report()
+        self.assertEqual(report.outcome_name, "timeout", self.watch.describe())
         self.assertGreater(self.height_above_deck(), 0.5, self.watch.describe())
-        print(f"[failsafe] FC in {flight.msg.mode}; {self.height_above_deck():.2f} m above "
-              "the deck, no contact")
+        print(f"[failsafe] FC in {mode}, then {flight.msg.mode}; {self.height_above_deck():.2f}"
+              " m above the deck at the time limit, no contact")
 
     def case_planner_killed(self):
         t_approach, _ = self.wait_phase("APPROACH")
@@ -166,14 +170,17 @@ class LandingCycleTest(unittest.TestCase):
         controller, camera = w.forwarded_rate(t0, t1), w.rate("images", t0, t1)
         detections = w.rate("detections", t0, t1)
         pss, rss = w.memory_peak
+        rtf = w.landing_rtf()
+        self.assertIsNotNone(rtf, w.describe())
         print(f"[rates] controller {controller:.1f} Hz (setpoints forwarded to the FC; "
               f"{w.rate('setpoints', t0, t1):.1f} Hz seen by the test), camera {camera:.1f} Hz, "
               f"detections "
-              f"{detections:.1f} Hz over {t1 - t0:.2f} s; real-time factor {w.rtf}; graph "
+              f"{detections:.1f} Hz over {t1 - t0:.2f} s; real-time factor {rtf:.3f} over "
+              f"the landing ({w.rtf} since the start); graph "
               f"memory peak {rss:.0f} MB RSS ({pss:.0f} MB PSS)")
         self.assertGreaterEqual(controller, 99.0)
         self.assertGreaterEqual(camera, 29.5)
-        self.assertGreaterEqual(w.rtf, 0.9)
+        self.assertGreaterEqual(rtf, 0.9)
         self.assertLess(rss, 1536.0)
 
     def check_bag(self, report, bag):

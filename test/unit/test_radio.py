@@ -9,6 +9,7 @@ from coop_landing.link.radio import (
     crc16,
     crc16_ccitt,
     encode,
+    unwrap_stamp,
 )
 from coop_landing.link.radio_transport import EmulatedLink, LinkModel
 
@@ -39,6 +40,30 @@ def test_round_trip_in_any_chunking():
     assert out[0].fields["deck_pitch"] == pytest.approx(-0.3, rel=1e-6)
     assert out[-1].stamp_s == pytest.approx(0.55)
     assert decoder.counts["accepted"] == 6 and decoder.counts["skipped_bytes"] == 4
+
+
+PLAN = {"plan_sequence": 3, "phi_opt": -0.3, "t_f": 2.7, "touchdown_point": [1, 2, 3]}
+FIELD_NOW_S = 1_797_085_465.3238      # ROS wall time on a field machine (epoch seconds)
+
+
+def test_times_survive_field_ros_time():
+    """On epoch time a float32 is 128 s coarse and the ms stamp wraps 32 bits: the
+    frame's stamp comes back to the millisecond, its time fields to microseconds."""
+    t = FIELD_NOW_S
+    frame = encode(MessageType.PLAN_SUMMARY, 1, t, {**PLAN, "touchdown_time": t + 2.9041})
+    (m,) = FrameDecoder().feed(frame, now_s=t + 0.08)        # 80 ms over the radio
+    assert m.stamp_s == pytest.approx(t, abs=5e-4)
+    assert m.fields["touchdown_time"] == pytest.approx(t + 2.9041, abs=1e-5)
+
+
+@pytest.mark.parametrize("lead_s", [-0.3, 0.0, 0.25])
+def test_stamp_unwraps_across_the_32_bit_boundary(lead_s):
+    """Sender clock just past a multiple of 2**32 ms, receiver before it (or after):
+    the nearest value to the receiver's clock is the sender's stamp."""
+    wrap_s = (1 << 32) / 1000.0 * 419        # epoch 1.8e9 s is about 419 wraps
+    stamp = wrap_s + 0.004
+    got = unwrap_stamp(round(stamp * 1000) % (1 << 32), stamp - lead_s)
+    assert got == pytest.approx(stamp, abs=1e-3)
 
 
 def test_replayed_and_out_of_order_frames_are_dropped():

@@ -84,6 +84,9 @@ from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
 
 HANDSHAKE_LIMIT_S = 5.0
+# [s] watched after the FC leaves OFFBOARD on mavlink_stall: its failsafe must keep the
+# vehicle off the ground and the deck this long
+FAILSAFE_WATCH_S = 2.0
 
 
 
@@ -370,22 +373,29 @@ class LandingRun:
     # -- faults and their detection ---------------------------------------------------------
     def stalled(self, t, monitor, finish) -> Result:
         """mavlink_stall: nothing reaches the FC any more. Its offboard failsafe must take
-        over (PX4: hold, then land); the run ends once the FC reports leaving OFFBOARD,
-        or with a contact if one comes first."""
+        over (PX4: hold, then land). Once the FC reports leaving OFFBOARD the vehicle is
+        watched for FAILSAFE_WATCH_S more: safe only if it makes no contact meanwhile."""
         limit = t + self.sim.flight_controller.offboard_timeout_s + 2.0
-        while self.vehicle.t < limit and not monitor.contact_seen:
+        left: float | None = None
+        while not monitor.contact_seen:
             self.platform_side(self.vehicle.t)
             self.client.poll(self.vehicle.t)          # telemetry still arrives
-            if not self.client.status.offboard:
+            if left is None and not self.client.status.offboard:
+                left = self.vehicle.t
+                mode = "LAND" if self.client.status.landing else "HOLD"
+            if left is not None and self.vehicle.t - left >= FAILSAFE_WATCH_S:
+                height = self.world.quad_state().p[2] - self.world.deck_truth().centre[2]
                 return finish(Outcome.ABORTED, f"setpoints stopped at {t - self.t_command:.2f}"
-                              f" s: FC offboard failsafe ("
-                              f"{'LAND' if self.client.status.landing else 'HOLD'})")
+                              f" s: FC offboard failsafe ({mode}), {height:.1f} m above the "
+                              f"deck {FAILSAFE_WATCH_S:.0f} s later")
+            if left is None and self.vehicle.t >= limit:
+                return finish(Outcome.CRASHED, "setpoints stopped and the FC stayed in "
+                              "OFFBOARD")
             self.ticks += 1
             self.vehicle.advance_until(self.ticks * self.dt)
-        if monitor.contact_seen:
-            return finish(monitor.outcome if monitor.done else Outcome.CRASHED,
-                          "setpoints stopped; contact before the FC failsafe")
-        return finish(Outcome.CRASHED, "setpoints stopped and the FC stayed in OFFBOARD")
+        return finish(monitor.outcome if monitor.done else Outcome.CRASHED,
+                      "setpoints stopped; contact before the FC failsafe caught the vehicle"
+                      if left is None else "setpoints stopped; contact in the FC failsafe")
 
     def commit_blocker(self, t: float, plan: Plan) -> str | None:
         sigma = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
@@ -467,7 +477,7 @@ class LandingRun:
         incoming = self.downlink.receive(t)
         if not self.radio_alive(t):
             incoming = b""
-        for message in self.drone_rx.feed(incoming):
+        for message in self.drone_rx.feed(incoming, t):
             self.drone_message(message)
         if self.truth:
             d = self.world.deck_truth()
@@ -568,7 +578,7 @@ class LandingRun:
         incoming = self.uplink.receive(t)
         if not self.radio_alive(t):
             incoming = b""
-        for message in self.platform_rx.feed(incoming):
+        for message in self.platform_rx.feed(incoming, t):
             if message.kind is MessageType.PLAN_SUMMARY:
                 self.platform_plan = message.fields
                 self.platform_plan_t = t

@@ -6,9 +6,13 @@ Frame (little-endian):
     version   1 byte    FRAME_VERSION
     type      1 byte    MessageType
     sequence  2 bytes   per sender and type, wraps at 2**16
-    stamp     4 bytes   sender clock [ms] when the data was measured (not when sent)
+    stamp     4 bytes   sender clock [ms] when the data was measured (not when sent),
+                        modulo 2**32: the receiver unwraps it against its own clock
+                        (the two clocks agree to well within the 24.8-day half range)
     length    1 byte    payload length
-    payload   length bytes, fixed layout per type (float32 fields, SI units)
+    payload   length bytes, fixed layout per type (float32 fields, SI units); the
+              time fields (TIME_FIELDS) are seconds after the frame's stamp, so that
+              float32 keeps them to microseconds on any clock (ROS wall time included)
     crc       2 bytes   CRC-16/CCITT-FALSE over version .. payload
 
 The decoder takes bytes in any chunking (a serial port delivers them so), resynchronises
@@ -28,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SYNC = b"\xa5\x5a"
-FRAME_VERSION = 1
+FRAME_VERSION = 2        # 2: time fields relative to the stamp, stamp unwrapped
 HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, length
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
@@ -61,6 +65,9 @@ LAYOUTS = {
         ("plan_sequence", 1), ("phi_opt", 1), ("t_f", 1), ("touchdown_time", 1),
         ("touchdown_point", 3)),
 }
+# Absolute times [s] on the sender's clock, sent relative to the frame's stamp.
+TIME_FIELDS = frozenset({"needed_by", "touchdown_time"})
+STAMP_MODULUS_MS = 1 << 32
 STRUCTS = {kind: struct.Struct("<" + "f" * sum(n for _, n in layout))
            for kind, layout in LAYOUTS.items()}
 
@@ -100,6 +107,9 @@ class Message:
 def encode(kind: MessageType, sequence: int, stamp_s: float, fields: dict) -> bytes:
     """One frame. Raises ValueError naming the field when a value is missing, of the wrong
     size or not finite (nothing malformed leaves this end)."""
+    if not math.isfinite(stamp_s) or stamp_s < 0:
+        raise ValueError(f"{kind.name}: stamp {stamp_s} must be finite and >= 0")
+    stamp_ms = int(round(stamp_s * 1000))
     values = []
     for name, size in LAYOUTS[kind]:
         if name not in fields:
@@ -109,22 +119,36 @@ def encode(kind: MessageType, sequence: int, stamp_s: float, fields: dict) -> by
             raise ValueError(f"{kind.name}: field {name!r} has {v.size} values, expected {size}")
         if not np.all(np.isfinite(v)):
             raise ValueError(f"{kind.name}: field {name!r} is not finite: {v.tolist()}")
+        if name in TIME_FIELDS:
+            v = v - stamp_ms / 1000.0
         values.extend(v.tolist())
-    if not math.isfinite(stamp_s) or stamp_s < 0:
-        raise ValueError(f"{kind.name}: stamp {stamp_s} must be finite and >= 0")
     payload = STRUCTS[kind].pack(*values)
     body = HEADER.pack(FRAME_VERSION, int(kind), sequence & 0xFFFF,
-                       int(round(stamp_s * 1000)) & 0xFFFFFFFF, len(payload)) + payload
+                       stamp_ms % STAMP_MODULUS_MS, len(payload)) + payload
     return SYNC + body + struct.pack("<H", crc16(body))
 
 
-def _decode_fields(kind: MessageType, payload: bytes) -> dict | None:
+def unwrap_stamp(stamp_ms: int, now_s: float | None) -> float:
+    """The sender's stamp [s] from its 32-bit millisecond count: the value nearest the
+    receiver's clock `now_s` (None: taken as it is, a clock that started near zero)."""
+    if now_s is None or not math.isfinite(now_s):
+        return stamp_ms / 1000.0
+    now_ms = int(round(now_s * 1000))
+    behind = (now_ms - stamp_ms) % STAMP_MODULUS_MS
+    if behind >= STAMP_MODULUS_MS // 2:
+        behind -= STAMP_MODULUS_MS                # the sender's clock is ahead of ours
+    return (now_ms - behind) / 1000.0
+
+
+def _decode_fields(kind: MessageType, payload: bytes, stamp_s: float) -> dict | None:
     values = STRUCTS[kind].unpack(payload)
     if not all(math.isfinite(v) for v in values):
         return None
     out, i = {}, 0
     for name, size in LAYOUTS[kind]:
         out[name] = values[i] if size == 1 else np.array(values[i:i + size])
+        if name in TIME_FIELDS:
+            out[name] += stamp_s
         i += size
     return out
 
@@ -135,10 +159,13 @@ class FrameDecoder:
     def __init__(self) -> None:
         self._buffer = bytearray()
         self._last_sequence: dict[MessageType, int] = {}
+        self._now_s: float | None = None
         self.counts: Counter = Counter()
 
-    def feed(self, data: bytes) -> list[Message]:
-        """Add received bytes; returns the frames completed and accepted."""
+    def feed(self, data: bytes, now_s: float | None = None) -> list[Message]:
+        """Add received bytes; returns the frames completed and accepted. `now_s`, the
+        receiver's clock [s], unwraps the 32-bit millisecond stamps (see unwrap_stamp)."""
+        self._now_s = now_s
         self._buffer.extend(data)
         out = []
         while True:
@@ -190,7 +217,8 @@ class FrameDecoder:
         if len(payload) != STRUCTS[kind].size:
             self.counts["bad_payload_size"] += 1
             return None
-        fields = _decode_fields(kind, payload)
+        stamp_s = unwrap_stamp(stamp, self._now_s)
+        fields = _decode_fields(kind, payload, stamp_s)
         if fields is None:
             self.counts["non_finite"] += 1
             return None
@@ -205,7 +233,7 @@ class FrameDecoder:
                 return None
         self._last_sequence[kind] = sequence
         self.counts["accepted"] += 1
-        return Message(kind, sequence, stamp / 1000.0, fields, frame)
+        return Message(kind, sequence, stamp_s, fields, frame)
 
 
 def pack_covariance(C: np.ndarray) -> list[float]:

@@ -63,7 +63,7 @@ class MavlinkBridgeNode:
         rospy.Subscriber("mavros/setpoint_raw/rates_thrust", RatesThrust,
                          self.guard.wrap("mavros/setpoint_raw/rates_thrust", self.on_setpoint),
                          queue_size=10, tcp_nodelay=True)
-        rospy.Timer(rospy.Duration(1.0 / STATUS_RATE_HZ), lambda _: self.publish_state())
+        node.timer(1.0 / STATUS_RATE_HZ, lambda _: self.publish_state())
 
     def on_setpoint(self, msg) -> None:
         rates = np.array([msg.body_rate.x, msg.body_rate.y, msg.body_rate.z])
@@ -135,4 +135,4 @@ class MavlinkBridgeNode:
 
 
 def main() -> None:
-    MavlinkBridgeNode().run()
+    node.quiet_at_shutdown(lambda: MavlinkBridgeNode().run())()

@@ -24,6 +24,27 @@ def now() -> float:
     return rospy.Time.now().to_sec()
 
 
+def shutting_down() -> bool:
+    return rospy.is_shutdown() or rospy.core.is_shutdown_requested()
+
+
+def quiet_at_shutdown(callback: Callable) -> Callable:
+    """The callback, except that a publish to a topic rospy has already closed during the
+    node's shutdown ends it silently instead of with a traceback."""
+    def call(*args):
+        try:
+            callback(*args)
+        except rospy.ROSException:
+            if not shutting_down():
+                raise
+    return call
+
+
+def timer(period_s: float, callback: Callable) -> rospy.Timer:
+    """rospy.Timer calling `callback(event)`, quiet at shutdown."""
+    return rospy.Timer(rospy.Duration(period_s), quiet_at_shutdown(callback))
+
+
 def fail_start(message: str) -> None:
     """A node that cannot start: log why (naming the parameter) and exit 1."""
     rospy.logfatal(f"{rospy.get_name()}: {message}")
@@ -65,7 +86,7 @@ class InputGuard:
         self.level = DiagnosticStatus.OK
         self.message = "running"
         self._status = rospy.Publisher("~diagnostics", DiagnosticArray, queue_size=1, latch=True)
-        rospy.Timer(rospy.Duration(1.0), lambda _: self.publish())
+        timer(1.0, lambda _: self.publish())
 
     def wrap(self, topic: str, callback: Callable) -> Callable:
         def guarded(msg):
@@ -73,7 +94,7 @@ class InputGuard:
                 callback(msg)
             except MessageError as exc:
                 self.reject(topic, str(exc))
-        return guarded
+        return quiet_at_shutdown(guarded)
 
     def reject(self, topic: str, reason: str) -> None:
         self.dropped[topic] += 1

@@ -71,11 +71,11 @@ class PlannerNode:
         self.warm_up()
         # Liveness for the supervisor from its own thread: a slow solve (an infeasible
         # window problem runs to IPOPT's iteration limit) is not a dead planner.
-        rospy.Timer(rospy.Duration(self.cfg.planner.replan_period_s), self.on_tick)
+        node.timer(self.cfg.planner.replan_period_s, self.on_tick)
 
     def on_tick(self, _event) -> None:
-        if self.next_plan is not None:
-            self.pub_tick.publish(Header(stamp=rospy.Time.now()))
+        """Ticks from the end of the warm-up on: the supervisor reports the drone ready."""
+        self.pub_tick.publish(Header(stamp=rospy.Time.now()))
 
     def warm_up(self) -> None:
         """One plan of each planner before the landing: the solver's first call costs far

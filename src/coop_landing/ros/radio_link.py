@@ -149,8 +149,8 @@ class RadioLinkNode:
         for topic, kind, callback in subs:
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
                              tcp_nodelay=True)
-        rospy.Timer(rospy.Duration(TICK_S), self.on_tick)
-        rospy.Timer(rospy.Duration(1.0), lambda _: self.report())
+        node.timer(TICK_S, self.on_tick)
+        node.timer(1.0, lambda _: self.report())
 
     def dead(self, t: float) -> bool:
         dead = self.faults.get("radio_dead")
@@ -207,7 +207,7 @@ class RadioLinkNode:
             data = self.transport.receive(t)
         if self.dead(t):
             return
-        for message in self.decoder.feed(data):
+        for message in self.decoder.feed(data, t):
             self.deliver(message)
 
     def deliver(self, message) -> None:

@@ -14,7 +14,8 @@ publishes `/clock`. What each side's hardware would give goes into that side's n
   `/sim/deck/state`, TF, and `/sim/touchdown` (TouchdownReport from physics contacts).
 
 The operator's landing command is given once the drone reports OFFBOARD (`/drone/mavros/
-state`, as a ground station shows it): the
+state`) and its supervisor reports ready (planner warm, `/drone/supervisor/status`), as a
+ground station shows them: the
 platform is set at speed then (as the in-process runner does) and `/drone/landing_command`
 (std_msgs/Header) tells the drone's supervisor; landing times run from its stamp.
 """
@@ -37,7 +38,7 @@ from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
 from coop_landing.control.deck import DeckMode
 from coop_landing.experiments.faults import FaultError, FaultSet, apply_faults
 from coop_landing.link.frames import rot_to_quat
-from coop_landing.msg import DeckCommand, FlightStatus, TouchdownReport
+from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
 from coop_landing.sim.camera_mode import CameraMode
@@ -51,6 +52,12 @@ OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is no
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
 CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
+# [s] how far the simulation may fall behind the wall clock and still catch up. Beyond it
+# the lag is forgiven (sim time slips) instead of running steps back to back: a burst of
+# catch-up steps advances sim time while the drone's nodes get no wall time to answer, and
+# the simulated FC then sees its setpoints age past the offboard timeout (a real FC runs
+# on its own hardware in real time).
+MAX_CATCH_UP_S = 0.01
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo); tag_flip and tag_jump exist in the in-process runner only.
 GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "radio_loss",
@@ -178,6 +185,9 @@ class SimWorldNode:
         # The operator gives the landing command once the ground station shows OFFBOARD.
         self.drone_offboard = False
         rospy.Subscriber("/drone/mavros/state", FlightStatus, self.on_flight, queue_size=1)
+        self.drone_ready = False
+        rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self.on_supervisor,
+                         queue_size=1)
         self.vehicle.step_hooks.append(self.contact_hook)
         self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
 
@@ -200,6 +210,7 @@ class SimWorldNode:
     def run(self) -> None:
         world, vehicle = self.world, self.vehicle
         wall0, t0 = time.perf_counter(), world.t
+        wall_start = wall0
         lag_steps, steps = 0, 0
         self.publish_clock()
         while not rospy.is_shutdown():
@@ -215,10 +226,11 @@ class SimWorldNode:
             ahead = (t - t0) / self.rtf - (time.perf_counter() - wall0)
             if ahead > 0:
                 time.sleep(ahead)
-            elif ahead < -0.05:
+            elif ahead < -MAX_CATCH_UP_S:
                 lag_steps += 1
+                wall0 -= ahead + MAX_CATCH_UP_S      # forgive the lag beyond the bound
             if steps % 240 == 0:
-                wall = time.perf_counter() - wall0
+                wall = time.perf_counter() - wall_start
                 self.guard.values["real_time_factor"] = f"{(t - t0) / max(wall, 1e-9):.3f}"
                 self.guard.values["sim_time_s"] = f"{t:.2f}"
                 self.guard.values["steps_behind_wall_clock"] = str(lag_steps)
@@ -242,8 +254,11 @@ class SimWorldNode:
     def on_flight(self, msg) -> None:
         self.drone_offboard = bool(msg.offboard)
 
+    def on_supervisor(self, msg) -> None:
+        self.drone_ready = self.drone_ready or bool(msg.ready)
+
     def landing_command(self, t: float) -> None:
-        if self.t_command is None and self.drone_offboard and \
+        if self.t_command is None and self.drone_offboard and self.drone_ready and \
                 self.vehicle.fc.mode is FCMode.OFFBOARD:
             self.t_command = t
             self.world.set_platform_speed(self.speed)
@@ -253,8 +268,8 @@ class SimWorldNode:
                                          + 0.5 * self.cfg.platform.deck_size_m
                                          + self.speed * window)
             self.pub["command"].publish(Header(stamp=stamp(t), frame_id="world"))
-            rospy.loginfo(f"sim_world: landing command at {t:.3f} s (drone in OFFBOARD), "
-                          f"platform at {self.speed} m/s")
+            rospy.loginfo(f"sim_world: landing command at {t:.3f} s (drone in OFFBOARD, "
+                          f"planner ready), platform at {self.speed} m/s")
         jump = self.faults.get("odom_jump")
         if jump is not None and self.t_command is not None and t - self.t_command >= 1.5 \
                 and not self.vehicle.fc.position_offset.any():
@@ -349,8 +364,11 @@ class SimWorldNode:
                              else self.deck_target)
         self.pub["touchdown"].publish(msg)
         self._report_sent = True
-        rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason})")
+        fc = self.vehicle.fc
+        rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason}); oldest "
+                      f"setpoint the FC flew in OFFBOARD: {fc.max_setpoint_age_s:.3f} s "
+                      f"(at {fc.max_setpoint_age_at_s - self.t_command:.2f} s)")
 
 
 def main() -> None:
-    SimWorldNode().run()
+    node.quiet_at_shutdown(lambda: SimWorldNode().run())()

@@ -166,6 +166,8 @@ class SupervisorNode:
     def step(self, t: float, od) -> None:
         sup, cfg, est, plan = self.sup, self.cfg, self.estimate, self.plan
         if sup.phase is Phase.IDLE or sup.phase in DONE:
+            if t >= self.next_publish:
+                self.publish(t)            # readiness (and the last phase) stay visible
             return
         if est is not None and est.lane_remaining_m is not None and est.lane_remaining_m <= 0.0 \
                 and not self.cut:
@@ -236,7 +238,9 @@ class SupervisorNode:
                                reason=sup.history[-1].reason if sup.history else "",
                                replans=self.replans, deck_pitch_error=self.deck_error,
                                time_to_touchdown=(plan.touchdown_time - t) if plan else -1.0,
-                               go_arounds=sup.go_arounds, level_fallback=sup.level_fallback)
+                               go_arounds=sup.go_arounds, level_fallback=sup.level_fallback,
+                               ready=self.planner_tick is not None
+                               and t - self.planner_tick <= PLANNER_SILENT_S)
         if self.t_command is not None:
             msg.landing_command = rospy.Time.from_sec(self.t_command)
         self.pub.publish(msg)

@@ -112,4 +112,4 @@ class TagDetectorNode:
 
 
 def main() -> None:
-    TagDetectorNode().run()
+    node.quiet_at_shutdown(lambda: TagDetectorNode().run())()

@@ -141,6 +141,10 @@ class SimFlightController:
         self.setpoint_time = -math.inf
         self.setpoint_rates = np.zeros(3)
         self.setpoint_thrust = 0.0
+        # [s] the oldest setpoint flown in OFFBOARD so far (how close the stream came to
+        # the offboard timeout)
+        self.max_setpoint_age_s = 0.0
+        self.max_setpoint_age_at_s = 0.0
         self._hold_since = 0.0
         self._hold_point = np.zeros(3)
         self._hold_yaw = 0.0
@@ -263,6 +267,8 @@ class SimFlightController:
         BodyState (ENU/FLU), as PX4's own estimator would give it."""
         self.t = t
         self._state = state
+        if self.mode is FCMode.OFFBOARD and t - self.setpoint_time > self.max_setpoint_age_s:
+            self.max_setpoint_age_s, self.max_setpoint_age_at_s = t - self.setpoint_time, t
         if (self.mode is FCMode.OFFBOARD
                 and t - self.setpoint_time > self.cfg.offboard_timeout_s):
             self._enter(FCMode.HOLD, "offboard lost")
