@@ -137,9 +137,12 @@ class LandingCycleTest(unittest.TestCase):
         flight = self.flight
         wait_for(lambda: flight.msg is not None and flight.msg.offboard, self.watch.describe,
                  WALL_TIMEOUT_S, "the FC in OFFBOARD")
+        self.wait_phase("APPROACH")          # the stall must hit a landing under way
         wait_for(lambda: flight.msg.holding or flight.msg.landing,
                  lambda: f"{flight.msg.mode}; {self.watch.describe()}", 30.0,
                  "the FC's offboard failsafe (HOLD or LAND)")
+        self.assertNotIn("TOUCHDOWN", [p for _, p, _ in self.watch.phases],
+                         self.watch.describe())
         self.assertIsNone(self.watch.report, self.watch.describe())
         mode = flight.msg.mode
         # The failsafe must keep it flying: no contact of any kind until the time limit.

@@ -7,7 +7,8 @@ does it. Everything on the ROS side is ENU/FLU; NED/FRD stays on the wire.
 With `~auto_offboard` (simulation) it arms and switches to OFFBOARD once setpoints
 stream; in the field the pilot does that. Non-finite setpoints are dropped and counted;
 so are MAVLink messages from another system id (the client's count, on ~diagnostics).
-Fault `mavlink_stall=T0`: setpoints stop reaching the FC T0 s after it enters OFFBOARD.
+Fault `mavlink_stall=T0`: setpoints stop reaching the FC T0 s after the landing command
+(`landing_command`), as in the in-process runner.
 """
 from __future__ import annotations
 
@@ -54,7 +55,7 @@ class MavlinkBridgeNode:
         self.guard = node.InputGuard()
         self.handshake: OffboardHandshake | None = None
         self.setpoints = 0
-        self.t_offboard: float | None = None
+        self.t_command: float | None = None
         self.client.odometry_listeners.append(self.publish_odometry)
         self.pub_odom = rospy.Publisher("mavros/odometry", Odometry, queue_size=10,
                                         tcp_nodelay=True)
@@ -63,7 +64,13 @@ class MavlinkBridgeNode:
         rospy.Subscriber("mavros/setpoint_raw/rates_thrust", RatesThrust,
                          self.guard.wrap("mavros/setpoint_raw/rates_thrust", self.on_setpoint),
                          queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("landing_command", Header,
+                         self.guard.wrap("landing_command", self.on_command), queue_size=1)
         node.timer(1.0 / STATUS_RATE_HZ, lambda _: self.publish_state())
+
+    def on_command(self, msg) -> None:
+        if self.t_command is None:
+            self.t_command = msg.stamp.to_sec()
 
     def on_setpoint(self, msg) -> None:
         rates = np.array([msg.body_rate.x, msg.body_rate.y, msg.body_rate.z])
@@ -74,7 +81,7 @@ class MavlinkBridgeNode:
                                f"{np.abs(rates).max():.1f} rad/s out of range")
         t = node.now()
         stall = self.faults.get("mavlink_stall")
-        if stall is not None and self.t_offboard is not None and t - self.t_offboard >= stall:
+        if stall is not None and self.t_command is not None and t - self.t_command >= stall:
             return                       # fault: nothing reaches the FC any more
         with self.lock:
             self.client.send_rates_thrust(t, rates, float(msg.thrust))
@@ -129,8 +136,6 @@ class MavlinkBridgeNode:
                         rospy.logerr(f"mavlink_bridge: offboard handshake failed: "
                                      f"{self.handshake.reason}")
                         self.handshake = OffboardHandshake(self.client, t)
-            if self.client.status.offboard and self.t_offboard is None:
-                self.t_offboard = t
         self.client.close()
 
 
