@@ -159,13 +159,11 @@ class FrameDecoder:
     def __init__(self) -> None:
         self._buffer = bytearray()
         self._last_sequence: dict[MessageType, int] = {}
-        self._now_s: float | None = None
         self.counts: Counter = Counter()
 
     def feed(self, data: bytes, now_s: float | None = None) -> list[Message]:
         """Add received bytes; returns the frames completed and accepted. `now_s`, the
         receiver's clock [s], unwraps the 32-bit millisecond stamps (see unwrap_stamp)."""
-        self._now_s = now_s
         self._buffer.extend(data)
         out = []
         while True:
@@ -196,7 +194,8 @@ class FrameDecoder:
                 self._drop("bad_crc")
                 continue
             del self._buffer[:total]
-            message = self._check(version, kind, sequence, stamp, body[HEADER.size:], frame)
+            message = self._check(version, kind, sequence, unwrap_stamp(stamp, now_s),
+                                  body[HEADER.size:], frame)
             if message is not None:
                 out.append(message)
 
@@ -205,7 +204,7 @@ class FrameDecoder:
         self.counts[reason] += 1
         del self._buffer[:len(SYNC)]
 
-    def _check(self, version, kind, sequence, stamp, payload, frame) -> Message | None:
+    def _check(self, version, kind, sequence, stamp_s, payload, frame) -> Message | None:
         if version != FRAME_VERSION:
             self.counts["bad_version"] += 1
             return None
@@ -217,7 +216,6 @@ class FrameDecoder:
         if len(payload) != STRUCTS[kind].size:
             self.counts["bad_payload_size"] += 1
             return None
-        stamp_s = unwrap_stamp(stamp, self._now_s)
         fields = _decode_fields(kind, payload, stamp_s)
         if fields is None:
             self.counts["non_finite"] += 1
