@@ -2,6 +2,11 @@
   <!-- The drone's nodes in /drone (its own ROS master in the field): MAVLink bridge, tag
        detector, EKF, planner, controller, supervisor, radio link. Included by sim.launch
        and field.launch. -->
+  <!-- numpy's OpenBLAS: one thread. Its worker threads spin while they wait, and for
+       the 3x3 and 9x9 matrices here they only cost: the ekf node took 78 % of a core
+       with them, 10 % without (docs/RESULTS.md). -->
+  <env name="OPENBLAS_NUM_THREADS" value="1"/>
+  <env name="OMP_NUM_THREADS" value="1"/>
   <arg name="config_dir" default="$(find coop_landing)/config"/>
   <arg name="fcu_url"/>
   <arg name="simulation" default="false"/>

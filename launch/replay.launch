@@ -4,6 +4,11 @@
        of config_dir, publishing in their own namespace (/replay by default) beside the
        recorded /drone topics:
        roslaunch coop_landing replay.launch bag:=landing.bag config_dir:=my_config -->
+  <!-- numpy's OpenBLAS: one thread. Its worker threads spin while they wait, and for
+       the 3x3 and 9x9 matrices here they only cost: the ekf node took 78 % of a core
+       with them, 10 % without (docs/RESULTS.md). -->
+  <env name="OPENBLAS_NUM_THREADS" value="1"/>
+  <env name="OMP_NUM_THREADS" value="1"/>
   <arg name="bag"/>
   <arg name="config_dir" default="$(find coop_landing)/config"/>
   <arg name="rate" default="1.0"/>

@@ -3,6 +3,11 @@
        (/drone) and the platform (/platform) each load their own copy of config/ and share
        nothing but the emulated radio (two radio_link nodes over UDP); /sim is the world.
        roslaunch coop_landing sim.launch platform_speed:=1.3 start:="-5, 0, 5" record:=true -->
+  <!-- numpy's OpenBLAS: one thread. Its worker threads spin while they wait, and for
+       the 3x3 and 9x9 matrices here they only cost: the ekf node took 78 % of a core
+       with them, 10 % without (docs/RESULTS.md). -->
+  <env name="OPENBLAS_NUM_THREADS" value="1"/>
+  <env name="OMP_NUM_THREADS" value="1"/>
   <arg name="platform_speed" default="1.0"/>       <!-- [m/s] -->
   <arg name="start" default="-5.0, 0.0, 5.0"/>     <!-- [m] drone relative to the deck centre -->
   <arg name="method" default="proposed"/>          <!-- only proposed in the graph (baselines: coop-landing simulate) -->
