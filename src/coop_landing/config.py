@@ -191,6 +191,7 @@ class PlannerConfig:
     n_intervals: int = spec("", 4, 400)
     terminal_hold_s: float = spec("s", 0.0, 5.0)
     touchdown_speed_m_s: float = spec("m/s", 0.0, 3.0)
+    touchdown_brake_max_m_s2: float = spec("m/s^2", 0.05, 100.0)
     gravity_m_s2: float = spec("m/s^2", 9.0, 10.0)
     t_f_min_s: float = spec("s", 0.05, 60.0)
     t_f_max_s: float = spec("s", 0.1, 120.0)

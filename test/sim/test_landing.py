@@ -20,7 +20,9 @@ def test_cooperative_landing_on_the_tilted_deck(speed):
     assert result.outcome is Outcome.LANDED, result.reason
     # Braking at touchdown: nose up, the deck tilted back towards the drone to match.
     assert -30.0 < result.desired_pitch_deg < -15.0
-    assert result.deck_pitch_deg == pytest.approx(result.desired_pitch_deg, abs=1.0)
+    # The deck's target is phi_opt plus the measured drag and feedback effort (~1 deg
+    # here); the drone flies that attitude too (pitch_error, below, is the real check).
+    assert result.deck_pitch_deg == pytest.approx(result.desired_pitch_deg, abs=1.5)
     assert result.pitch_error_deg < 3.0
     assert result.touchdown_normal_speed_mps < 0.5      # issue 7's touchdown limit
     assert result.touchdown_tangential_speed_mps < 0.4

@@ -8,7 +8,9 @@ import pytest
 from coop_landing.config import load_config
 from coop_landing.guidance.supervisor import (
     COMMIT_SIGMA_M,
+    DECISION_HEIGHT_M,
     DECK_MISMATCH_RAD,
+    GO_AROUND_MIN_HEIGHT_M,
     DeckReport,
     OdometryJumpDetector,
     Phase,
@@ -55,6 +57,22 @@ def test_uncertain_relative_position_blocks_the_commit():
     s = supervisor_with(DeckReport(10.0, TARGET, 0.0, TARGET))
     assert s.commit_blocker(11.0, TARGET, COMMIT_SIGMA_M * 0.5) is None
     assert "too uncertain" in s.commit_blocker(11.0, TARGET, COMMIT_SIGMA_M * 2)
+
+
+def test_below_the_decision_height_the_estimate_is_checked_before_the_commit():
+    # Checked: committed (above the go-around floor), or below the decision height.
+    assert Supervisor.check_due(True, 2.0)
+    assert not Supervisor.check_due(False, DECISION_HEIGHT_M + 0.01)
+    assert Supervisor.check_due(False, DECISION_HEIGHT_M - 0.01)
+    assert not Supervisor.check_due(True, GO_AROUND_MIN_HEIGHT_M - 0.01)
+    assert not Supervisor.check_due(False, GO_AROUND_MIN_HEIGHT_M - 0.01)
+    # Before the commit only the estimate counts: a deck that cannot make it yet is the
+    # commit's business (it may still be given time by a replan).
+    s = supervisor_with(DeckReport(10.0, 0.0, 0.0, 0.0))
+    assert s.commit_blocker(10.3, TARGET, 0.01, committed=True) is not None
+    assert s.commit_blocker(10.3, TARGET, 0.01, committed=False) is None
+    assert "too uncertain" in s.commit_blocker(10.3, TARGET, COMMIT_SIGMA_M * 2,
+                                               committed=False)
 
 
 def test_second_go_around_with_an_unmoved_level_deck_falls_back_to_level():

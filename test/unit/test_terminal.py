@@ -58,6 +58,8 @@ def assert_eq2_holds(sol, problem, planner=CONFIG.planner, platform=CONFIG.platf
     assert abs(phi - problem.deck_pitch_rad) / platform.tilt_rate_max_rad_s \
         + platform.actuation_delay_s - TOL <= T                                          # (2i)
     assert problem.window_s + TOL >= T
+    brake = (X[-1, 4:6] - problem.target_a) @ normal                  # touchdown brake
+    assert abs(brake) <= planner.touchdown_brake_max_m_s2 + TOL
     assert min(sol.margins.values()) >= -TOL, sol.margins
 
 
@@ -93,6 +95,28 @@ def test_actuation_time_bound_binds_for_a_slow_deck():
     assert_eq2_holds(sol, problem, platform=platform)
     # Binding: equality within tolerance, and much later than with the default deck.
     assert sol.t_f == pytest.approx(abs(sol.phi_opt) / 0.05 + 0.5, abs=1e-4)
+
+
+def test_touchdown_brake_bound_binds_and_a_loose_one_is_eq2():
+    """The default time-optimal landing brakes into the deck at its bound; with the
+    bound out of reach the solution brakes harder along the normal (Eq. 2 alone) and
+    lands sooner."""
+    problem = scenario(1.0, (-5.0, 5.0))
+    tight = TerminalStateSolver(CONFIG.planner, CONFIG.platform, time_optimal=True)
+    sol = tight.solve(problem, warm_start=False)
+    assert sol.ok, sol.reason
+    assert_eq2_holds(sol, problem)
+    normal = np.array([math.sin(sol.phi_opt), math.cos(sol.phi_opt)])
+    limit = CONFIG.planner.touchdown_brake_max_m_s2
+    assert sol.states[-1, 4:6] @ normal == pytest.approx(limit, abs=1e-6)
+    loose = dataclasses.replace(CONFIG.planner, touchdown_brake_max_m_s2=100.0)
+    free = TerminalStateSolver(loose, CONFIG.platform, time_optimal=True).solve(
+        problem, warm_start=False)
+    assert free.ok, free.reason
+    assert_eq2_holds(free, problem, planner=loose)
+    free_normal = np.array([math.sin(free.phi_opt), math.cos(free.phi_opt)])
+    assert free.states[-1, 4:6] @ free_normal > limit + 0.5
+    assert free.t_f < sol.t_f - 0.05
 
 
 def test_tilt_limit_binds_for_a_stiff_deck():

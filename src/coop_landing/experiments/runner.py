@@ -50,7 +50,6 @@ from coop_landing.guidance.reference import (
 )
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
-    GO_AROUND_MIN_HEIGHT_M,
     DeckReport,
     Phase,
     Supervisor,
@@ -312,9 +311,9 @@ class LandingRun:
                 cooperative = plan is not None and plan.kind is not PlanKind.HOLD
                 committed = cooperative and plan.touchdown_time - t < COMMIT_S
                 height = float((self.client.odometry.p - platform.p_deck_world)[2]) - self.gear
-                if committed and not cut and self.bidirectional and not self.truth and \
-                        height > GO_AROUND_MIN_HEIGHT_M:
-                    mismatch = self.commit_blocker(t, plan)
+                if cooperative and not cut and self.bidirectional and not self.truth and \
+                        self.supervisor.check_due(committed, height):
+                    mismatch = self.commit_blocker(t, plan, committed)
                     if mismatch is not None:
                         plan = self.go_around(t, plan, mismatch)
                         committed = False
@@ -397,10 +396,10 @@ class LandingRun:
                       "setpoints stopped; contact before the FC failsafe caught the vehicle"
                       if left is None else "setpoints stopped; contact in the FC failsafe")
 
-    def commit_blocker(self, t: float, plan: Plan) -> str | None:
+    def commit_blocker(self, t: float, plan: Plan, committed: bool) -> str | None:
         sigma = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
         return self.supervisor.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
-                                              sigma)
+                                              sigma, committed)
 
     def go_around(self, t: float, plan: Plan, reason: str) -> Plan:
         """Climb away moving with the platform, then replan; a deck that did not move at

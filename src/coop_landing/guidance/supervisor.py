@@ -9,8 +9,11 @@ tick while the gear is above GO_AROUND_MIN_HEIGHT_M, the relative position must 
 be able to be at its target by the touchdown: moving, at the rate it reports; still, at
 its rate limit after its actuation delay - unless the platform took a target more than
 delay + DECK_START_TOLERANCE_S ago and the deck has not moved ("deck not moving").
-Otherwise: go around. After a second go-around with a deck that has not moved at all, the
-next plans are for a level touchdown.
+Otherwise: go around. The estimate is also checked on the way down, from the moment the
+gear is below DECISION_HEIGHT_M (a decision height, as in aviation): the touchdown-brake
+bound of stage one makes the last metre a slow glide along the deck normal, so a go-around
+decided only COMMIT_S out would start a few cm above the deck. After a second go-around
+with a deck that has not moved at all, the next plans are for a level touchdown.
 """
 from __future__ import annotations
 
@@ -29,6 +32,7 @@ DECK_LEVEL_RAD = math.radians(0.5)     # a deck target or motion below this is n
 DECK_START_TOLERANCE_S = 0.15          # a taken target must show motion this soon after
 DECK_MOVING_RAD_S = 0.05               # reported rate above which the deck is moving
 GO_AROUND_MIN_HEIGHT_M = 0.12          # below this (gear above the deck) no go-around
+DECISION_HEIGHT_M = 0.8                # gear height (estimate) from which sigma is checked
 ODOM_JUMP_M = 0.3                      # odometry off its own velocity by this: a jump
 
 
@@ -160,12 +164,20 @@ class Supervisor:
             self.history.append(Transition(t, phase, reason))
 
     def commit_blocker(self, touchdown_time: float, deck_target: float,
-                       relative_sigma_m: float) -> str | None:
-        """Checked every tick of the committed phase: a reason to go around, or None."""
+                       relative_sigma_m: float, committed: bool = True) -> str | None:
+        """Checked every tick below the decision height or in the committed phase (see
+        check_due): a reason to go around, or None. The deck is judged from the commit."""
         if relative_sigma_m > COMMIT_SIGMA_M:
             return (f"relative position too uncertain to commit: sigma "
                     f"{relative_sigma_m:.3f} m > {COMMIT_SIGMA_M} m (tag detections missing)")
-        return self.deck.mismatch(touchdown_time, deck_target)
+        return self.deck.mismatch(touchdown_time, deck_target) if committed else None
+
+    @staticmethod
+    def check_due(committed: bool, gear_height_m: float) -> bool:
+        """Whether commit_blocker runs this tick of a cooperative approach: committed or
+        below the decision height, and still high enough for a go-around."""
+        return gear_height_m > GO_AROUND_MIN_HEIGHT_M and \
+            (committed or gear_height_m < DECISION_HEIGHT_M)
 
     def going_around(self, t: float, reason: str) -> None:
         """Book a go-around; the second one with a deck that never moved switches the

@@ -13,11 +13,20 @@ integrator). The problem is
     |a_x(T_f) / (a_z(T_f) + g)| <= tan(phi_max)                                      (2h)
     T_f >= |phi_opt - phi_deck| / omega_plat + tau_delay                             (2i)
     T_f <= T_window                            (optional landing window, not in the paper)
+    |(a(T_f) - a_platform) . n(phi_opt)| <= b_max   (touchdown brake, not in the paper)
 
 with phi_opt = atan2(a_x(T_f), a_z(T_f) + g), the pitch (FLU, positive = nose down, i.e.
 thrust tilted forward) the quadrotor has at touchdown and the deck tilts to; the deck normal
 at that tilt is n = (sin phi, cos phi). With phi_deck = 0 (level deck at the start), (2i) is
 the paper's constraint; replanning passes the deck's current pitch.
+
+The touchdown brake bound (`planner.touchdown_brake_max_m_s2`) limits the relative
+acceleration along the deck normal at touchdown. Without it the minimum-time solution lands
+while braking at a_max along the normal (|a| = a_max, mostly upward), closing at ~0.6 m/s
+0.1 s before its 0.15 m/s touchdown: gear contact a few cm early (estimate error, the aim
+below the deck) then meets the deck at 0.4-0.6 m/s. With the bound the closing speed near
+the deck stays close to the planned touchdown speed; the drone still decelerates along the
+deck, which is what tilts it (phi_opt is set by the tangential acceleration).
 
 Transcription: N intervals of length T_f / N, piecewise-constant jerk, the triple integrator
 integrated exactly over each interval (multiple shooting). The acceleration is linear on
@@ -200,6 +209,7 @@ class TerminalStateSolver:
         g_act = ca.vertcat(T - (phi - deck_pitch) / omega - tau,
                            T - (deck_pitch - phi) / omega - tau)
         g_win = window - T
+        brake = ca.dot(xf[4:6] - ta, normal)
 
         self._groups = {}   # name -> (start, stop) in the constraint vector
         parts, lbg, ubg = [], [], []
@@ -219,6 +229,8 @@ class TerminalStateSolver:
         add("tilt", g_tilt, 0.0, ca.inf)
         add("actuation_time", g_act, 0.0, ca.inf)
         add("window", g_win, 0.0, ca.inf)
+        add("touchdown_brake", brake, -cfg.touchdown_brake_max_m_s2,
+            cfg.touchdown_brake_max_m_s2)
 
         w = ca.vertcat(T, ca.vec(X), ca.vec(U))
         self._nw = int(w.numel())
@@ -437,5 +449,7 @@ class TerminalStateSolver:
             "tilt": float(self.platform.tilt_max_rad - abs(phi)) if az + g > 0 else -1.0,
             "actuation_time": float(T - actuation),
             "window": float(window - T) if math.isfinite(window) else 1e9,
+            "touchdown_brake": float(cfg.touchdown_brake_max_m_s2
+                                     - abs(float((states[-1, 4:6] - ta) @ normal))),
             "t_f_bounds": float(min(T - cfg.t_f_min_s, cfg.t_f_max_s - T)),
         }

@@ -21,7 +21,6 @@ from std_msgs.msg import Header
 from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, motors_to_idle
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
-    GO_AROUND_MIN_HEIGHT_M,
     DeckReport,
     Phase,
     Supervisor,
@@ -190,12 +189,12 @@ class SupervisorNode:
             return
         platform = est.platform_at(t)
         normal = deck_normal(est.deck_pitch, est.heading)
-        committed = plan is not None and plan.kind is not PlanKind.HOLD and \
-            plan.touchdown_time - t < COMMIT_S
+        cooperative = plan is not None and plan.kind is not PlanKind.HOLD
+        committed = cooperative and plan.touchdown_time - t < COMMIT_S
         height = float((od.p - platform.p_deck_world)[2]) - self.gear
-        if committed and not self.cut and height > GO_AROUND_MIN_HEIGHT_M:
+        if cooperative and not self.cut and sup.check_due(committed, height):
             blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
-                                         est.sigma_relative)
+                                         est.sigma_relative, committed)
             if blocker is not None:
                 sup.going_around(t, blocker)
                 self.t_go_around = t
