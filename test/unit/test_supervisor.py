@@ -8,8 +8,9 @@ import pytest
 from coop_landing.config import load_config
 from coop_landing.guidance.supervisor import (
     COMMIT_SIGMA_M,
-    DECISION_HEIGHT_M,
     DECK_MISMATCH_RAD,
+    GO_AROUND_BRAKE_M_S2,
+    GO_AROUND_LAG_S,
     GO_AROUND_MIN_HEIGHT_M,
     DeckReport,
     OdometryJumpDetector,
@@ -60,12 +61,18 @@ def test_uncertain_relative_position_blocks_the_commit():
 
 
 def test_below_the_decision_height_the_estimate_is_checked_before_the_commit():
+    # The decision height: floor + lag + stopping distance, in closed form.
+    c = 2.0
+    dh = GO_AROUND_MIN_HEIGHT_M + c * GO_AROUND_LAG_S + c**2 / (2 * GO_AROUND_BRAKE_M_S2)
+    assert Supervisor.decision_height(c) == pytest.approx(dh, abs=1e-12)
+    assert Supervisor.decision_height(-1.0) == GO_AROUND_MIN_HEIGHT_M    # climbing
     # Checked: committed (above the go-around floor), or below the decision height.
-    assert Supervisor.check_due(True, 2.0)
-    assert not Supervisor.check_due(False, DECISION_HEIGHT_M + 0.01)
-    assert Supervisor.check_due(False, DECISION_HEIGHT_M - 0.01)
-    assert not Supervisor.check_due(True, GO_AROUND_MIN_HEIGHT_M - 0.01)
-    assert not Supervisor.check_due(False, GO_AROUND_MIN_HEIGHT_M - 0.01)
+    assert Supervisor.check_due(True, 2.0, c)
+    assert not Supervisor.check_due(False, dh + 0.01, c)
+    assert Supervisor.check_due(False, dh - 0.01, c)
+    assert not Supervisor.check_due(False, dh - 0.01, 0.5)       # slow: lower height
+    assert not Supervisor.check_due(True, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
+    assert not Supervisor.check_due(False, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
     # Before the commit only the estimate counts: a deck that cannot make it yet is the
     # commit's business (it may still be given time by a replan).
     s = supervisor_with(DeckReport(10.0, 0.0, 0.0, 0.0))

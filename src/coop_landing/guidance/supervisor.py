@@ -9,10 +9,14 @@ tick while the gear is above GO_AROUND_MIN_HEIGHT_M, the relative position must 
 be able to be at its target by the touchdown: moving, at the rate it reports; still, at
 its rate limit after its actuation delay - unless the platform took a target more than
 delay + DECK_START_TOLERANCE_S ago and the deck has not moved ("deck not moving").
-Otherwise: go around. The estimate is also checked on the way down, from the moment the
-gear is below DECISION_HEIGHT_M (a decision height, as in aviation): the touchdown-brake
-bound of stage one makes the last metre a slow glide along the deck normal, so a go-around
-decided only COMMIT_S out would start a few cm above the deck. After a second go-around
+Otherwise: go around. The estimate is also checked on the way down, from the decision
+height on: the lowest gear height from which a go-around still stops the descent above
+the deck (GO_AROUND_MIN_HEIGHT_M plus the stopping distance at GO_AROUND_BRAKE_M_S2 after
+GO_AROUND_LAG_S, at the current closing speed). The touchdown-brake bound of stage one
+makes the end of the approach a slow glide along the deck normal, so a go-around decided
+only COMMIT_S out could start a few cm above the deck; a slow, low approach (2.0 m/s from
+16 m) gets a low decision height and waits for the platform camera until the commit.
+After a second go-around
 with a deck that has not moved at all, the next plans are for a level touchdown.
 """
 from __future__ import annotations
@@ -32,7 +36,8 @@ DECK_LEVEL_RAD = math.radians(0.5)     # a deck target or motion below this is n
 DECK_START_TOLERANCE_S = 0.15          # a taken target must show motion this soon after
 DECK_MOVING_RAD_S = 0.05               # reported rate above which the deck is moving
 GO_AROUND_MIN_HEIGHT_M = 0.12          # below this (gear above the deck) no go-around
-DECISION_HEIGHT_M = 0.8                # gear height (estimate) from which sigma is checked
+GO_AROUND_BRAKE_M_S2 = 4.0             # decision height: braking a go-around can count on
+GO_AROUND_LAG_S = 0.1                  # and the time before it starts (a tick, the FC's lag)
 ODOM_JUMP_M = 0.3                      # odometry off its own velocity by this: a jump
 
 
@@ -173,11 +178,19 @@ class Supervisor:
         return self.deck.mismatch(touchdown_time, deck_target) if committed else None
 
     @staticmethod
-    def check_due(committed: bool, gear_height_m: float) -> bool:
+    def decision_height(closing_speed_m_s: float) -> float:
+        """Gear height [m] below which a go-around must be decided, at this closing speed
+        on the deck [m/s, positive descending]."""
+        c = max(closing_speed_m_s, 0.0)
+        return GO_AROUND_MIN_HEIGHT_M + c * GO_AROUND_LAG_S + c * c / (2 * GO_AROUND_BRAKE_M_S2)
+
+    @classmethod
+    def check_due(cls, committed: bool, gear_height_m: float,
+                  closing_speed_m_s: float) -> bool:
         """Whether commit_blocker runs this tick of a cooperative approach: committed or
         below the decision height, and still high enough for a go-around."""
         return gear_height_m > GO_AROUND_MIN_HEIGHT_M and \
-            (committed or gear_height_m < DECISION_HEIGHT_M)
+            (committed or gear_height_m < cls.decision_height(closing_speed_m_s))
 
     def going_around(self, t: float, reason: str) -> None:
         """Book a go-around; the second one with a deck that never moved switches the

@@ -192,7 +192,8 @@ class SupervisorNode:
         cooperative = plan is not None and plan.kind is not PlanKind.HOLD
         committed = cooperative and plan.touchdown_time - t < COMMIT_S
         height = float((od.p - platform.p_deck_world)[2]) - self.gear
-        if cooperative and not self.cut and sup.check_due(committed, height):
+        sinking = float(platform.v_world[2] - od.v[2])
+        if cooperative and not self.cut and sup.check_due(committed, height, sinking):
             blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
                                          est.sigma_relative, committed)
             if blocker is not None:
