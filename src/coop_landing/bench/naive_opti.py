@@ -1,7 +1,8 @@
 """The baseline the planner's solve times are compared with: Eq. 2 written the way a first
 CasADi user would, with `casadi.Opti` (MX), built anew for every solve, IPOPT's default
-options, a straight-line initial guess and no warm start. Same constraints, same
-transcription (N intervals, exact triple-integrator steps), so the same optimum.
+options, a straight-line initial guess and no warm start. Same constraints (the
+touchdown brake bound included), same transcription (N intervals, exact triple-integrator
+steps), so the same optimum.
 """
 from __future__ import annotations
 
@@ -55,6 +56,9 @@ def solve_naive(problem: TerminalProblem, planner: PlannerConfig,
     opti.subject_to(opti.bounded(planner.t_f_min_s, T, planner.t_f_max_s))
     if math.isfinite(problem.window_s):
         opti.subject_to(problem.window_s >= T)
+    brake = ca.dot(X[4:6, n] - ta, normal)
+    opti.subject_to(opti.bounded(-planner.touchdown_brake_max_m_s2, brake,
+                                 planner.touchdown_brake_max_m_s2))
     opti.minimize(cost)
     dist = float(np.linalg.norm(tp - np.asarray(problem.x0[:2], float)))
     T0 = max(dist / max(planner.v_max_m_s - abs(float(tv[0])), 0.5), planner.t_f_min_s)
