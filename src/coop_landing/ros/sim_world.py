@@ -189,10 +189,7 @@ class SimWorldNode:
         rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self.on_supervisor,
                          queue_size=1)
         self.vehicle.step_hooks.append(self.contact_hook)
-        # The platform camera half a frame after the drone's: two captures and two image
-        # messages in one physics step outlast the catch-up bound and cost real time.
-        self._next = {"drone_cam": 0.0, "platform_cam": 0.5 / self.cfg.camera.platform.rate_hz,
-                      "state": 0.0, "tf": 0.0}
+        self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
 
     # -- inputs (subscriber threads: stored, applied in the physics loop) ---------------------
     def on_deck_command(self, msg) -> None:
