@@ -38,6 +38,7 @@
     </node>
     <node pkg="coop_landing" type="tag_detector" name="tag_detector" output="screen">
       <param name="target" value="deck"/>
+      <param name="faults" value="$(arg faults)" type="str"/>
       <remap from="camera/image_raw" to="$(arg image_topic)"/>
       <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
     </node>

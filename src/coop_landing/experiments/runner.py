@@ -25,7 +25,12 @@ from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_be
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
-from coop_landing.experiments.faults import ActuationHold, FaultSet, apply_faults
+from coop_landing.experiments.faults import (
+    ActuationHold,
+    DetectionFaults,
+    FaultSet,
+    apply_faults,
+)
 from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
@@ -134,7 +139,7 @@ class LandingRun:
         self.supervisor = Supervisor(config.platform, config.deck_control.track_margin_s)
         self._level_planner: CooperativePlanner | None = None
         self.platform_last: PlatformState | None = None
-        self._last_jump_s = -math.inf
+        self.detection_faults = DetectionFaults(self.faults)
         self.deck_hold = ActuationHold(self.faults.get("deck_delay"))
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
@@ -552,7 +557,7 @@ class LandingRun:
         seen = self.sighting(t, "drone", self.deck_detector)
         if seen is None:
             return
-        frame, obs = seen[0], self.drone_camera_faults(t, seen[1])
+        frame, obs = seen[0], self.detection_faults.apply(t, seen[1])
         self.detections += 1
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
@@ -617,22 +622,6 @@ class LandingRun:
             self.platform_accel = float(np.linalg.norm(deck.velocity - self._deck_v_prev[1])
                                         / (t - self._deck_v_prev[0]))
         self._deck_v_prev = (t, deck.velocity.copy())
-
-    def drone_camera_faults(self, t: float, obs):
-        """tag_flip: every other detection takes the other pose of the planar ambiguity
-        (the tag normal mirrored about the line of sight; the position is the same, so
-        only consumers of the rotation could be misled - the EKF uses the position).
-        tag_jump=M: one detection a second displaced M metres sideways in the image."""
-        if self.faults.get("tag_flip") and self.detections % 2:
-            sight = obs.p_cam_tag / np.linalg.norm(obs.p_cam_tag)
-            mirror = 2.0 * np.outer(sight, sight) - np.eye(3)
-            obs = dataclasses.replace(obs, R_cam_tag=mirror @ obs.R_cam_tag @ np.diag(
-                [1.0, -1.0, -1.0]))
-        jump = self.faults.get("tag_jump")
-        if jump is not None and math.floor(t) > self._last_jump_s:
-            self._last_jump_s = math.floor(t)
-            obs = dataclasses.replace(obs, p_cam_tag=obs.p_cam_tag + np.array([jump, 0, 0]))
-        return obs
 
     def platform_camera(self, t: float, deck) -> None:
         seen = self.sighting(t, "platform", self.drone_detector)

@@ -59,10 +59,10 @@ CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen n
 # on its own hardware in real time).
 MAX_CATCH_UP_S = 0.01
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
-# mavlink_bridge, tilt_servo); tag_flip and tag_jump exist in the in-process runner only.
-GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "radio_loss",
-                "radio_latency", "radio_dead", "mavlink_stall", "odom_jump", "gust",
-                "mass_error", "camera_noise", "window")
+# mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
+GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "tag_flip",
+                "tag_jump", "radio_loss", "radio_latency", "radio_dead", "mavlink_stall",
+                "odom_jump", "gust", "mass_error", "camera_noise", "window")
 
 
 def stamp(t: float) -> rospy.Time:

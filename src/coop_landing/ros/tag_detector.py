@@ -4,6 +4,8 @@ platform for the drone's tag (`~target: drone`).
 
 in: `camera/image_raw` (mono8), `camera/camera_info`; out: `tag_detections`
 (TagDetectionArray, header copied from the image: stamp = capture time).
+`~faults` (simulation): tag_flip and tag_jump act on the deck tag's detections here,
+where a detector's pose ambiguity or a false corner would (experiments/faults.py).
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import numpy as np
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
 
+from coop_landing.experiments.faults import DetectionFaults, FaultError, FaultSet
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
 from coop_landing.perception.tags import TagDetector
@@ -63,6 +66,11 @@ class TagDetectorNode:
         tags = ({cfg.platform.tag_id: cfg.platform.tag_size_m} if target == "deck" else
                 {cfg.camera.drone_tag_id: cfg.camera.drone_tag_size_m})
         self.detector = TagDetector(cfg.perception, cfg.estimator, tags)
+        try:
+            faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
+        except FaultError as exc:
+            node.fail_start(f"parameter ~faults: {exc}")
+        self.faults = DetectionFaults(faults if target == "deck" else FaultSet())
         self.K: np.ndarray | None = None
         self.guard = node.InputGuard()
         self.images = 0
@@ -101,6 +109,7 @@ class TagDetectorNode:
             return
         image = image_array(msg)
         found, rejected = self.detector.detect(image, self.K)
+        found = [self.faults.apply(msg.header.stamp.to_sec(), o) for o in found]
         out = TagDetectionArray(header=msg.header, detections=[detection_msg(o) for o in found],
                                 rejected=len(rejected),
                                 reject_reason=rejected[-1].reason if rejected else "")
