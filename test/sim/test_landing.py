@@ -23,7 +23,7 @@ def test_cooperative_landing_on_the_tilted_deck(speed):
     # The deck's target is phi_opt plus the measured drag and feedback effort (~1 deg
     # here); the drone flies that attitude too (pitch_error, below, is the real check).
     assert result.deck_pitch_deg == pytest.approx(result.desired_pitch_deg, abs=1.5)
-    assert result.pitch_error_deg < 3.0
+    assert result.pitch_error_deg < 1.0
     assert result.touchdown_normal_speed_mps < 0.5      # issue 7's touchdown limit
     assert result.touchdown_tangential_speed_mps < 0.4
     assert result.touchdown_offset_m < 0.1

@@ -316,9 +316,9 @@ class LandingRun:
                 cooperative = plan is not None and plan.kind is not PlanKind.HOLD
                 committed = cooperative and plan.touchdown_time - t < COMMIT_S
                 height = float((self.client.odometry.p - platform.p_deck_world)[2]) - self.gear
+                sinking = float(platform.v_world[2] - self.client.odometry.v[2])
                 if cooperative and not cut and self.bidirectional and not self.truth and \
-                        self.supervisor.check_due(committed, height, float(
-                            np.asarray(platform.v_world, float)[2] - self.client.odometry.v[2])):
+                        self.supervisor.check_due(committed, height, sinking):
                     mismatch = self.commit_blocker(t, plan, committed)
                     if mismatch is not None:
                         plan = self.go_around(t, plan, mismatch)

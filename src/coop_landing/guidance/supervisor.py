@@ -16,8 +16,8 @@ GO_AROUND_LAG_S, at the current closing speed). The touchdown-brake bound of sta
 makes the end of the approach a slow glide along the deck normal, so a go-around decided
 only COMMIT_S out could start a few cm above the deck; a slow, low approach (2.0 m/s from
 16 m) gets a low decision height and waits for the platform camera until the commit.
-After a second go-around
-with a deck that has not moved at all, the next plans are for a level touchdown.
+After a second go-around with a deck that has not moved at all, the next plans are for a
+level touchdown.
 """
 from __future__ import annotations
 
