@@ -21,7 +21,6 @@ import rospy
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
-from coop_landing.experiments.faults import FaultError, FaultSet
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient, OffboardHandshake
 from coop_landing.msg import FlightStatus, RatesThrust
@@ -42,10 +41,7 @@ class MavlinkBridgeNode:
         self.auto_offboard = node.param("auto_offboard", False, bool)
         sim_clock = node.param("vehicle_clock_is_ros_time", False, bool)
         system_id = node.param("system_id", 1, int, lambda v: 1 <= v <= 255, "in 1..255")
-        try:
-            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
-        except FaultError as exc:
-            node.fail_start(f"parameter ~faults: {exc}")
+        self.faults = node.faults_param()
         try:
             self.client = MavlinkClient(url, twr * 9.81, vehicle_system_id=system_id,
                                         vehicle_clock_offset_s=0.0 if sim_clock else None)

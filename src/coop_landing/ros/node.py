@@ -45,6 +45,17 @@ def timer(period_s: float, callback: Callable) -> rospy.Timer:
     return rospy.Timer(rospy.Duration(period_s), quiet_at_shutdown(callback))
 
 
+def faults_param():
+    """The node's `~faults` parameter ("deck_delay=1.5 radio_loss=0.2", simulation only) as
+    an experiments.faults.FaultSet; a malformed one ends the start naming it."""
+    from coop_landing.experiments.faults import FaultError, FaultSet
+    try:
+        return FaultSet.parse(tuple(param("faults", "", str).split()))
+    except FaultError as exc:
+        fail_start(f"parameter ~faults: {exc}")
+        raise  # unreachable: fail_start exits
+
+
 def fail_start(message: str) -> None:
     """A node that cannot start: log why (naming the parameter) and exit 1."""
     rospy.logfatal(f"{rospy.get_name()}: {message}")

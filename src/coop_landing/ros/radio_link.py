@@ -25,7 +25,6 @@ import rospy
 from std_msgs.msg import Header
 
 from coop_landing.control.deck import DeckMode
-from coop_landing.experiments.faults import FaultError, FaultSet
 from coop_landing.experiments.scenario import with_conditions
 from coop_landing.link.radio import (
     LANE_UNKNOWN_M,
@@ -104,10 +103,7 @@ class RadioLinkNode:
                                "drone or platform")
         transport = node.param("transport", "emulated", str,
                                lambda v: v in ("emulated", "serial"), "emulated or serial")
-        try:
-            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
-        except FaultError as exc:
-            node.fail_start(f"parameter ~faults: {exc}")
+        self.faults = node.faults_param()
         cfg, _ = with_conditions(cfg, None, radio_loss=self.faults.get("radio_loss"),
                                  radio_latency_s=self.faults.get("radio_latency"))
         self.cfg = cfg

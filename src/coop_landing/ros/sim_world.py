@@ -36,7 +36,7 @@ from tf2_msgs.msg import TFMessage
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
 from coop_landing.control.deck import DeckMode
-from coop_landing.experiments.faults import FaultError, FaultSet, apply_faults
+from coop_landing.experiments.faults import apply_faults
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
 from coop_landing.ros import node
@@ -108,9 +108,9 @@ class SimWorldNode:
         config_dir = node.param("config_dir", str(CONFIG_DIR), str)
         try:
             sim = load_sim_config(Path(config_dir))
-            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
-        except (ConfigError, FaultError, OSError) as exc:
+        except (ConfigError, OSError) as exc:
             node.fail_start(str(exc))
+        self.faults = node.faults_param()
         unsupported = [f.name for f in self.faults.faults if f.name not in GRAPH_FAULTS]
         if unsupported:
             node.fail_start(f"parameter ~faults: {', '.join(unsupported)} not injected in the "

@@ -15,7 +15,7 @@ import numpy as np
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
 
-from coop_landing.experiments.faults import DetectionFaults, FaultError, FaultSet
+from coop_landing.experiments.faults import DetectionFaults, FaultSet
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
 from coop_landing.perception.tags import TagDetector
@@ -66,11 +66,7 @@ class TagDetectorNode:
         tags = ({cfg.platform.tag_id: cfg.platform.tag_size_m} if target == "deck" else
                 {cfg.camera.drone_tag_id: cfg.camera.drone_tag_size_m})
         self.detector = TagDetector(cfg.perception, cfg.estimator, tags)
-        try:
-            faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
-        except FaultError as exc:
-            node.fail_start(f"parameter ~faults: {exc}")
-        self.faults = DetectionFaults(faults if target == "deck" else FaultSet())
+        self.faults = DetectionFaults(node.faults_param() if target == "deck" else FaultSet())
         self.K: np.ndarray | None = None
         self.guard = node.InputGuard()
         self.images = 0

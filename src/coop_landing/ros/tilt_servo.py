@@ -16,7 +16,7 @@ import math
 import rospy
 
 from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
-from coop_landing.experiments.faults import ActuationHold, FaultError, FaultSet
+from coop_landing.experiments.faults import ActuationHold
 from coop_landing.msg import DeckCommand, DeckState
 from coop_landing.ros import node
 from coop_landing.ros.convert import deck_command_from_msg, deck_command_to_msg, deck_state_from_msg
@@ -27,10 +27,7 @@ RETARGET_RAD = math.radians(0.5)    # a new target only when it differs by more 
 class TiltServoNode:
     def __init__(self) -> None:
         self.cfg = node.start("tilt_servo")
-        try:
-            self.faults = FaultSet.parse(tuple(node.param("faults", "", str).split()))
-        except FaultError as exc:
-            node.fail_start(f"parameter ~faults: {exc}")
+        self.faults = node.faults_param()
         self.ctrl = DeckTiltController(self.cfg.deck_control, self.cfg.platform)
         self.plan: dict | None = None
         self.plan_t = -math.inf
