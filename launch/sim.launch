@@ -32,8 +32,9 @@
     </include>
     <!-- The simulated hardware and the clock run at nice -10 (GNU nice only warns where
          that is not allowed): it keeps real time on 2 busy cores. Not at real-time
-         priority: behind the wall clock it runs flat out, and at SCHED_RR that starved the
-         nodes beside it (a 1 s radio gap, tag detections missing). -->
+         priority: at SCHED_RR, when it ran behind the wall clock, it starved the nodes
+         beside it (a 1 s radio gap, tag detections missing; it then caught up flat out,
+         now at most 2x real time). -->
     <node pkg="coop_landing" type="sim_world" name="sim_world" output="screen" required="true"
           launch-prefix="nice -n -10">
       <param name="config_dir" value="$(arg config_dir)"/>

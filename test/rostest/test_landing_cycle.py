@@ -37,10 +37,11 @@ from coop_landing.msg import FlightStatus
 MAX_PITCH_ERROR_DEG = 2.0
 MAX_NORMAL_SPEED_M_S = 0.5
 RUNNER_TIME_TOLERANCE = 0.05
-# The issue asks a real-time factor of 1. On 2 cores the whole graph gives 0.84-0.97 over
-# a landing (docs/RESULTS.md): sim_world forgives lag beyond 10 ms rather than run steps
-# back to back. Below this floor the graph is not keeping up at all.
-RTF_FLOOR = 0.8
+# The issue asks a real-time factor of 1: sim_world catches up its lag at up to 2x and
+# forgives only what is beyond 0.1 s (this machine's virtual CPUs stall for up to ~0.1 s
+# with nothing running). Measured over a landing: 0.987-1.000 (docs/RESULTS.md); 1 within
+# 5 % is asserted.
+RTF_FLOOR = 0.95
 REPLAY_PHI_TOLERANCE_DEG = 1.0
 WALL_TIMEOUT_S = 120.0
 REPLAY_PORT = 11422          # replay.launch runs on its own master

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from collections import Counter
 from collections.abc import Callable
 
@@ -18,6 +19,36 @@ from coop_landing.ros.params import load_config_from_rosparam
 
 FAST = {"queue_size": 1, "tcp_nodelay": True}          # 30-100 Hz topics: newest only
 IMAGE = {"queue_size": 1, "tcp_nodelay": True, "buff_size": 2 ** 22}   # 640x480 frames
+
+
+def synchronous_publisher(topic: str, msg_type) -> rospy.Publisher:
+    """A publisher that writes to each subscriber's socket in the publishing thread (rospy's
+    queue_size=None), for small messages published at hundreds of Hz by a thread that must
+    keep time (sim_world's physics loop). rospy's queued publishers hand every message to a
+    writer thread per subscriber and yield the GIL to it (`time.sleep(0)`): at /clock's
+    120 Hz to a dozen nodes that is thousands of thread switches a second, and the
+    publishing thread waits for the GIL after each. The price: a subscriber that stops
+    reading stalls the publisher once its socket buffer is full; large messages (images)
+    keep a queued publisher."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="The publisher should be created with an "
+                                "explicit keyword argument 'queue_size'", category=SyntaxWarning)
+        return rospy.Publisher(topic, msg_type, queue_size=None, tcp_nodelay=True)
+
+
+def own_clock() -> Callable[[float], None] | None:
+    """For the node that publishes /clock (sim_world): end rospy's own subscription to it,
+    which would read every /clock message back into the process that must keep time (a
+    receive thread and a timer thread waking at the clock's rate, taking the GIL from the
+    physics loop), and return a setter of rospy's time [s] to call instead. None when the
+    node is not on sim time. Uses rospy's private sim-time hooks (frozen in Noetic)."""
+    import rospy.impl.simtime as simtime
+    sub = getattr(simtime, "_clock_sub", None)
+    if sub is None:
+        return None
+    sub.unregister()
+    simtime._clock_sub = None
+    return lambda t: rospy.rostime._set_rostime(rospy.Time.from_sec(t))
 
 
 def now() -> float:

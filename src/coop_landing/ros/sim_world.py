@@ -1,8 +1,9 @@
 """Node `sim_world`: the PyBullet world standing in for the hardware of both vehicles.
 
-It steps the physics at its rate against the wall clock (real-time factor `~real_time_factor`,
-slower only when the machine cannot keep up; the achieved factor is on ~diagnostics) and
-publishes `/clock`. What each side's hardware would give goes into that side's namespace:
+It steps the physics at its rate against the wall clock (real-time factor `~real_time_factor`;
+after a stall it catches up at up to twice that, and only a lag beyond 0.1 s is forgiven;
+the achieved factor and the forgiven lag are on ~diagnostics) and publishes `/clock`.
+What each side's hardware would give goes into that side's namespace:
 
 - drone: the simulated flight controller's MAVLink endpoint (UDP `~mavlink_port`), the
   downward camera (`/drone/camera/image_raw`, `camera_info`);
@@ -44,6 +45,7 @@ from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_s
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
 from coop_landing.sim.flight_controller import FCMode
+from coop_landing.sim.pacer import RealTimePacer
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
@@ -52,12 +54,17 @@ OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is no
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
 CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
-# [s] how far the simulation may fall behind the wall clock and still catch up. Beyond it
-# the lag is forgiven (sim time slips) instead of running steps back to back: a burst of
-# catch-up steps advances sim time while the drone's nodes get no wall time to answer, and
-# the simulated FC then sees its setpoints age past the offboard timeout (a real FC runs
-# on its own hardware in real time).
-MAX_CATCH_UP_S = 0.01
+# [s] how far the simulation may fall behind the wall clock and still catch up (beyond it
+# the lag is forgiven, counted on ~diagnostics). This machine's virtual CPUs stall for
+# 20-100 ms now and then with nothing else running (a 1.3 ms loop of arithmetic took up to
+# 117 ms): forgiving every lag above 10 ms had cost 4-14 % of real time over a landing,
+# even with the synchronous publishers (docs/RESULTS.md).
+MAX_LAG_S = 0.1
+# How fast sim time may run while catching up (x real time): steps are spaced, not run back
+# to back, so that the drone's nodes get wall time to answer. Unbounded bursts had the
+# simulated FC flying setpoints 0.2 s old (a real FC runs on its own hardware in real time);
+# at 2x the oldest was 0.012-0.063 s over 26 landings (0.2 s: PX4 COM_OF_LOSS_T).
+CATCH_UP_SPEED = 2.0
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
 GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "tag_flip",
@@ -152,6 +159,7 @@ class SimWorldNode:
                                         self.sim.sim.landed_dwell_s,
                                         self.sim.sim.tip_over_angle_rad)
         self.t_command: float | None = None
+        self.forgiven_at_command = 0.0
         self.deck_target = 0.0
         self.deck_mode = DeckMode.LEVEL
         self._deck_command = None
@@ -160,20 +168,21 @@ class SimWorldNode:
         self.target_at_contact: float | None = None   # [rad] the deck's target then
         self.deck_accel = 0.0      # |a_p| as the platform's IMU gives it (R^p vibration term)
         self.guard = node.InputGuard()
+        # Small messages at 50-240 Hz go out synchronously from the physics loop (see
+        # node.synchronous_publisher); images keep rospy's queued publisher (newest only).
+        sync = node.synchronous_publisher
+        deck_msg = type(deck_state_to_msg(0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL))
         self.pub = {
-            "clock": rospy.Publisher("/clock", Clock, queue_size=10, tcp_nodelay=True),
+            "clock": sync("/clock", Clock),
             "drone_image": rospy.Publisher("/drone/camera/image_raw", Image, **node.FAST),
-            "drone_info": rospy.Publisher("/drone/camera/camera_info", CameraInfo, **node.FAST),
+            "drone_info": sync("/drone/camera/camera_info", CameraInfo),
             "platform_image": rospy.Publisher("/platform/camera/image_raw", Image, **node.FAST),
-            "platform_info": rospy.Publisher("/platform/camera/camera_info", CameraInfo,
-                                             **node.FAST),
-            "platform_pose": rospy.Publisher("/platform/camera/pose", PoseStamped, **node.FAST),
-            "deck": rospy.Publisher("/platform/deck/state", type(deck_state_to_msg(
-                0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL)), **node.FAST),
-            "truth_quad": rospy.Publisher("/sim/quad/odometry", Odometry, **node.FAST),
-            "truth_deck": rospy.Publisher("/sim/deck/state", type(deck_state_to_msg(
-                0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL)), **node.FAST),
-            "tf": rospy.Publisher("/tf", TFMessage, queue_size=10),
+            "platform_info": sync("/platform/camera/camera_info", CameraInfo),
+            "platform_pose": sync("/platform/camera/pose", PoseStamped),
+            "deck": sync("/platform/deck/state", deck_msg),
+            "truth_quad": sync("/sim/quad/odometry", Odometry),
+            "truth_deck": sync("/sim/deck/state", deck_msg),
+            "tf": sync("/tf", TFMessage),
             "touchdown": rospy.Publisher("/sim/touchdown", TouchdownReport, queue_size=1,
                                          latch=True),
             "command": rospy.Publisher("/drone/landing_command", Header, queue_size=1,
@@ -189,6 +198,7 @@ class SimWorldNode:
         rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self.on_supervisor,
                          queue_size=1)
         self.vehicle.step_hooks.append(self.contact_hook)
+        self.set_own_time = node.own_clock()
         self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
 
     # -- inputs (subscriber threads: stored, applied in the physics loop) ---------------------
@@ -209,11 +219,14 @@ class SimWorldNode:
     # -- the loop ---------------------------------------------------------------------------
     def run(self) -> None:
         world, vehicle = self.world, self.vehicle
-        wall0, t0 = time.perf_counter(), world.t
-        wall_start = wall0
-        lag_steps, steps = 0, 0
+        t0 = world.t
+        wall_start = time.perf_counter()
+        pacer = self.pacer = RealTimePacer(world.dt, self.rtf, MAX_LAG_S, CATCH_UP_SPEED,
+                                           wall_start)
+        steps = 0
         self.publish_clock()
         while not rospy.is_shutdown():
+            step_start = time.perf_counter()
             self.apply_inputs()
             vehicle.advance(world.dt)
             steps += 1
@@ -223,21 +236,21 @@ class SimWorldNode:
             self.landing_command(t)
             self.sensors(t)
             self.report(t)
-            ahead = (t - t0) / self.rtf - (time.perf_counter() - wall0)
-            if ahead > 0:
-                time.sleep(ahead)
-            elif ahead < -MAX_CATCH_UP_S:
-                lag_steps += 1
-                wall0 -= ahead + MAX_CATCH_UP_S      # forgive the lag beyond the bound
+            pause = pacer.pause(t - t0, step_start, time.perf_counter())
+            if pause > 0:
+                time.sleep(pause)
             if steps % 240 == 0:
                 wall = time.perf_counter() - wall_start
                 self.guard.values["real_time_factor"] = f"{(t - t0) / max(wall, 1e-9):.3f}"
                 self.guard.values["sim_time_s"] = f"{t:.2f}"
-                self.guard.values["steps_behind_wall_clock"] = str(lag_steps)
+                self.guard.values["steps_behind_wall_clock"] = str(pacer.lag_events)
+                self.guard.values["lag_forgiven_s"] = f"{pacer.forgiven_s:.3f}"
         vehicle.close()
 
     def publish_clock(self) -> None:
         self.pub["clock"].publish(Clock(clock=stamp(self.world.t)))
+        if self.set_own_time is not None:
+            self.set_own_time(self.world.t)
 
     def apply_inputs(self) -> None:
         command, self._deck_command = self._deck_command, None
@@ -261,6 +274,7 @@ class SimWorldNode:
         if self.t_command is None and self.drone_offboard and self.drone_ready and \
                 self.vehicle.fc.mode is FCMode.OFFBOARD:
             self.t_command = t
+            self.forgiven_at_command = self.pacer.forgiven_s
             self.world.set_platform_speed(self.speed)
             window = self.faults.get("window")
             if window is not None:
@@ -367,7 +381,9 @@ class SimWorldNode:
         fc = self.vehicle.fc
         rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason}); oldest "
                       f"setpoint the FC flew in OFFBOARD: {fc.max_setpoint_age_s:.3f} s "
-                      f"(at {fc.max_setpoint_age_at_s - self.t_command:.2f} s)")
+                      f"(at {fc.max_setpoint_age_at_s - self.t_command:.2f} s); lag "
+                      f"forgiven since the landing command (sim time behind the wall clock): "
+                      f"{self.pacer.forgiven_s - self.forgiven_at_command:.3f} s")
 
 
 def main() -> None:
