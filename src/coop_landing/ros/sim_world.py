@@ -63,7 +63,7 @@ MAX_LAG_S = 0.1
 # How fast sim time may run while catching up (x real time): steps are spaced, not run back
 # to back, so that the drone's nodes get wall time to answer. Unbounded bursts had the
 # simulated FC flying setpoints 0.2 s old (a real FC runs on its own hardware in real time);
-# at 2x the oldest was 0.012-0.063 s over 26 landings (0.2 s: PX4 COM_OF_LOSS_T).
+# at 2x the oldest was 0.012-0.063 s over 35 landings (0.2 s: PX4 COM_OF_LOSS_T).
 CATCH_UP_SPEED = 2.0
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
