@@ -16,6 +16,7 @@ catkin_python_setup()
 
 file(GLOB COOP_MSGS RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
 add_message_files(FILES ${COOP_MSGS})
+add_service_files(FILES Land.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs
@@ -25,7 +26,7 @@ file(GLOB COOP_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
 catkin_install_python(PROGRAMS ${COOP_NODES} scripts/coop-landing
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY launch config urdf rviz msg
+install(DIRECTORY launch config urdf rviz msg srv
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch/drone.launch finds it as $(find coop_landing)/scripts/control_priority
 install(PROGRAMS scripts/control_priority

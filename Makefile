@@ -8,9 +8,9 @@ VENV := $(BUILD)/venv
 PY := $(VENV)/bin/python
 WS := $(BUILD)/ws
 ENV := set +u; source $(ROOT)/setup/env.sh
-MSGS := $(wildcard $(ROOT)/msg/*.msg)
+MSGS := $(wildcard $(ROOT)/msg/*.msg) $(wildcard $(ROOT)/srv/*.srv)
 ROSTESTS := $(wildcard $(ROOT)/test/rostest/*.test)
-PKG_ENTRIES := package.xml CMakeLists.txt setup.py src nodes msg launch urdf config rviz scripts test
+PKG_ENTRIES := package.xml CMakeLists.txt setup.py src nodes msg srv launch urdf config rviz scripts test
 
 .PHONY: setup path test demo lint pytest rostest clean help
 .DEFAULT_GOAL := help

@@ -27,3 +27,10 @@ gust_std_m_s: 0.0                 # [m/s] wind gust standard deviation (0: calm)
 gust_time_constant_s: 1.5         # [s] gust correlation time
 landed_dwell_s: 1.0               # [s] on the deck this long after touchdown = landed
 tip_over_angle_rad: 0.9           # [rad] body-to-deck angle beyond which it has tipped
+# Lockstep (the ROS graph in tests, sim/lockstep.py): the world steps on only once the
+# control path has answered. An answer is due this long after its input in sim time
+# (rounded to whole physics steps: the FC applies a setpoint exactly then; one odometry
+# period at 120 Hz, a companion computer's control latency) ...
+lockstep_latency_s: 0.008         # [s] sim time from an input to its answer taking effect
+# ... and a participant silent this long in wall time (a killed node) is left behind.
+lockstep_grace_s: 2.0             # [s] wall time the world waits for one answer

@@ -10,6 +10,8 @@
   <arg name="config_dir" default="$(find coop_landing)/config"/>
   <arg name="fcu_url"/>
   <arg name="simulation" default="false"/>
+  <!-- the bridge arms and enters OFFBOARD itself (simulation); in the field the pilot does -->
+  <arg name="auto_offboard" default="$(arg simulation)"/>
   <arg name="faults" default=""/>
   <arg name="seed" default="0"/>
   <arg name="radio_transport" default="serial"/>
@@ -32,7 +34,7 @@
           launch-prefix="$(arg control_prefix)">
       <param name="fcu_url" value="$(arg fcu_url)"/>
       <param name="thrust_to_weight" value="$(arg thrust_to_weight)" type="double"/>
-      <param name="auto_offboard" value="$(arg simulation)"/>
+      <param name="auto_offboard" value="$(arg auto_offboard)"/>
       <param name="vehicle_clock_is_ros_time" value="$(arg simulation)"/>
       <param name="faults" value="$(arg faults)" type="str"/>
     </node>

@@ -15,7 +15,14 @@
   <arg name="gui" default="false"/>
   <arg name="seed" default="0"/>
   <arg name="faults" default=""/>                  <!-- "deck_delay=1.5 radio_loss=0.2" -->
+  <!-- lockstep: the world steps on only once the control path has answered (tests: the same
+       run on any machine; real_time_factor is then a ceiling). false: paced against the
+       wall clock (the demo, a rehearsal of the field's timing). -->
+  <arg name="lockstep" default="true"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="start_yaw" default="0.0"/>            <!-- [rad] the drone's heading at the start -->
+  <arg name="auto_offboard" default="true"/>       <!-- false: OFFBOARD by the pilot's switch, /sim/pilot/mode -->
+  <arg name="landing_command" default="true"/>     <!-- false: no landing command is given -->
   <arg name="time_limit" default="20.0"/>          <!-- [s] from the landing command -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"/>
@@ -25,6 +32,7 @@
   <arg name="radio_port" default="14600"/>         <!-- platform end; the drone end is +1 -->
 
   <param name="/use_sim_time" value="true"/>
+  <param name="/lockstep" value="$(arg lockstep)" type="bool"/>
 
   <group ns="sim">
     <include file="$(find coop_landing)/launch/config.launch">
@@ -45,6 +53,8 @@
       <param name="seed" value="$(arg seed)"/>
       <param name="faults" value="$(arg faults)" type="str"/>
       <param name="real_time_factor" value="$(arg real_time_factor)" type="double"/>
+      <param name="start_yaw" value="$(arg start_yaw)" type="double"/>
+      <param name="landing_command" value="$(arg landing_command)"/>
       <param name="time_limit" value="$(arg time_limit)" type="double"/>
       <param name="mavlink_port" value="$(arg mavlink_port)"/>
       <param name="method" value="$(arg method)"/>
@@ -55,6 +65,7 @@
     <arg name="config_dir" value="$(arg config_dir)"/>
     <arg name="fcu_url" value="udpout:127.0.0.1:$(arg mavlink_port)"/>
     <arg name="simulation" value="true"/>
+    <arg name="auto_offboard" value="$(arg auto_offboard)"/>
     <arg name="faults" value="$(arg faults)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="radio_transport" value="emulated"/>

@@ -15,7 +15,8 @@ echo "== pytest (test/unit, test/sim)"
 # Exit code 5 means no test was collected: that is a failure here, never a pass.
 tiers=()
 for tier in unit sim; do [ -d "$root/test/$tier" ] && tiers+=("$root/test/$tier"); done
-python -m pytest -q -p no:cacheprovider "${tiers[@]}" --junitxml="$results/pytest.xml" \
+python -m pytest -q -p no:cacheprovider -n "${PYTEST_JOBS:-2}" "${tiers[@]}" \
+  --junitxml="$results/pytest.xml" \
   || status=1
 
 for t in "$root"/test/rostest/*.test; do

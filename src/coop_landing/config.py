@@ -461,6 +461,8 @@ class WorldConfig:
     gust_time_constant_s: float = spec("s", 0.05, 60.0)
     landed_dwell_s: float = spec("s", 0.1, 10.0)
     tip_over_angle_rad: float = spec("rad", 0.2, 1.6)
+    lockstep_latency_s: float = spec("s", 0.001, 0.1)
+    lockstep_grace_s: float = spec("s", 0.1, 60.0)
 
     def validate(self) -> None:
         if self.airframe not in AIRFRAMES:
@@ -486,6 +488,7 @@ class FlightControllerConfig:
     hold_kv_1_s: tuple[float, ...] = spec("1/s", 0.0, 20.0, length=3)
     hold_attitude_gain_1_s: float = spec("1/s", 0.5, 50.0)
     telemetry_rate_hz: float = spec("Hz", 10.0, 1000.0)
+    attitude_rate_hz: float = spec("Hz", 1.0, 1000.0)
     heartbeat_rate_hz: float = spec("Hz", 0.2, 50.0)
     system_id: int = spec("", 1, 255)
     component_id: int = spec("", 1, 255)

@@ -8,7 +8,9 @@ the test file asks for (private parameters):
 ~compare_runner   also run the in-process runner on the same scenario: same outcome,
                   landing times within 5 %
 ~check_rates      controller >= 100 Hz and camera >= 30 Hz over the landing (sim time),
-                  real-time factor >= RTF_FLOOR, whole graph below 1.5 GB resident
+                  whole graph below 1.5 GB resident (the real-time factor is printed, never
+                  asserted: the graph runs in lockstep, `coop-landing bench --only graph`
+                  measures its speed)
 ~bag              the landing is recorded there: `coop-landing evaluate` must reproduce the
                   published figures and replay.launch must plan again from it
 ~deck_levels      (abort) the deck must be level again at the end
@@ -37,11 +39,6 @@ from coop_landing.msg import FlightStatus
 MAX_PITCH_ERROR_DEG = 2.0
 MAX_NORMAL_SPEED_M_S = 0.5
 RUNNER_TIME_TOLERANCE = 0.05
-# The issue asks a real-time factor of 1: sim_world catches up its lag at up to 2x and
-# forgives only what is beyond 0.1 s (this machine's virtual CPUs stall for up to ~0.1 s
-# with nothing running). Measured over a landing: 0.987-1.000 (docs/RESULTS.md); 1 within
-# 5 % is asserted.
-RTF_FLOOR = 0.95
 REPLAY_PHI_TOLERANCE_DEG = 1.0
 WALL_TIMEOUT_S = 120.0
 REPLAY_PORT = 11422          # replay.launch runs on its own master
@@ -207,7 +204,6 @@ class LandingCycleTest(unittest.TestCase):
               f"memory peak {rss:.0f} MB RSS ({pss:.0f} MB PSS)")
         self.assertGreaterEqual(controller, 99.0)
         self.assertGreaterEqual(camera, 29.5)
-        self.assertGreaterEqual(rtf, RTF_FLOOR)
         self.assertLess(rss, 1536.0)
 
     def check_bag(self, report, bag):

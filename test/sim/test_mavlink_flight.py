@@ -68,3 +68,38 @@ def test_offboard_loss_holds_then_lands(flight_at):
     assert status.landed_state == 1       # MAV_LANDED_STATE_ON_GROUND
     assert f.vehicle.fc.mode is FCMode.IDLE
     assert f.client.odometry.p[2] < 0.2
+
+
+def test_lockstep_setpoint_takes_effect_exactly_its_latency_after_its_stamp(flight_at):
+    """sim/lockstep.py: the FC applies a setpoint at stamp + latency in sim time, whenever
+    it arrives, and tells who listens which stamp came in."""
+    f = flight_at(START)
+    fc, dt = f.vehicle.fc, f.world.dt
+    latency = 1.5 * dt
+    fc.setpoint_latency_s = latency
+    heard = []
+    fc.setpoint_listeners.append(heard.append)
+    f.vehicle.advance(dt)
+    stamp = f.vehicle.t
+    f.client.send_rates_thrust(stamp, np.array([0.0, 0.3, 0.0]), 9.0)
+    f.vehicle.advance(2 * dt)               # arrived; steps at stamp, stamp + dt: not due
+    assert heard and abs(heard[0] - stamp) <= 1e-3
+    assert fc.setpoint_rates[1] == 0.0
+    f.vehicle.advance(dt)                   # the step at stamp + 2 dt >= stamp + latency
+    assert fc.setpoint_rates[1] == pytest.approx(0.3, abs=1e-6)
+    assert fc.setpoint_time == pytest.approx(stamp + 2 * dt, abs=1e-9)
+    assert fc.odometry_sent_t is not None and fc.odometry_sent_t <= f.vehicle.t
+
+
+def test_the_pilots_switch_to_offboard_needs_the_setpoint_stream(flight_at):
+    """PX4 refuses OFFBOARD from the RC switch while no setpoints stream; with them it
+    enters."""
+    f = flight_at(START)
+    fc = f.vehicle.fc
+    f.vehicle.advance(0.5)
+    assert fc.mode is FCMode.HOLD
+    assert not fc.pilot_switch(FCMode.OFFBOARD)
+    assert fc.mode is FCMode.HOLD
+    f.fly(0.3, lambda t: Reference.hold(START))      # the stream, no handshake
+    assert fc.pilot_switch(FCMode.OFFBOARD)
+    assert fc.mode is FCMode.OFFBOARD

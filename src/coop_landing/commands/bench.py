@@ -9,7 +9,7 @@ import time
 from coop_landing.cli import write_json
 from coop_landing.config import load_config, load_sim_config
 
-SECTIONS = ("planner", "world", "perception", "estimator")
+SECTIONS = ("planner", "world", "perception", "estimator", "graph")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,6 +44,10 @@ def run(args: argparse.Namespace) -> int:
         results["estimator"] = {f"latency_{lat:.2f}_s": estimator_bench.evaluate(config, lat,
                                                                                  runs)
                                 for lat in (0.05, 0.2)}
+    if args.only in (None, "graph"):
+        from coop_landing.bench import graph as graph_bench
+
+        results["graph"] = graph_bench.run()
     results["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor(),
                           "python": platform.python_version(),
                           "date": time.strftime("%Y-%m-%d", time.gmtime(started))}
@@ -63,7 +67,26 @@ def format_table(results: dict) -> str:
         rows += _perception_rows(results["perception"])
     if "estimator" in results:
         rows += _estimator_rows(results["estimator"])
+    if "graph" in results:
+        rows += _graph_rows(results["graph"])
     return "\n".join(rows)
+
+
+def _graph_rows(g: dict) -> list[str]:
+    rows = [f"ROS graph, one landing at {g['platform_speed_mps']} m/s (landing command to "
+            "touchdown report):"]
+    for mode, what in (("real_time", "real-time factor kept"),
+                       ("lockstep", "sim s per wall s, ceiling lifted")):
+        r = g[mode]
+        if "error" in r:
+            rows.append(f"  {mode:9s} {r['error']}")
+            continue
+        waited = (f", waited {r['waited_for_answers_s']:.2f} s for answers"
+                  if "waited_for_answers_s" in r else "")
+        rows.append(f"  {mode:9s} {what:32s} {r['sim_seconds_per_wall_second']:6.3f}  "
+                    f"({r['sim_seconds']:.2f} s sim in {r['wall_seconds']:.2f} s wall{waited}; "
+                    f"{r['outcome']})")
+    return rows
 
 
 def _perception_rows(p: dict) -> list[str]:

@@ -62,11 +62,15 @@ class OffboardLoop:
         return self.handshake is not None and self.handshake.phase is HandshakePhase.DONE \
             and self.client.status.offboard
 
-    def tick(self, t: float, reference: Reference, thrust_override_m_s2: float | None = None
-             ) -> ControlOutput | None:
+    def reset_integral(self) -> None:
+        self.integral = np.zeros(3)
+
+    def tick(self, t: float, reference: Reference, thrust_override_m_s2: float | None = None,
+             integrate: bool = True) -> ControlOutput | None:
         """Poll, control, send. Without fresh odometry nothing is sent (PX4's own
         offboard failsafe then takes over): the controller never sees stale or NaN state.
-        thrust_override_m_s2: send this thrust with zero rates instead (motor cut)."""
+        thrust_override_m_s2: send this thrust with zero rates instead (motor cut).
+        integrate=False freezes the integral (the FC is not flying these setpoints)."""
         client = self.client
         client.heartbeat(t)
         client.poll(t)
@@ -93,14 +97,15 @@ class OffboardLoop:
             self.handshake.tick(t)
         if out is not None:
             self.last_output = out
-            self._update_bias(t, out.a_feedback)
+            self._update_bias(t, out.a_feedback, integrate)
         return out
 
-    def _update_bias(self, t: float, a_feedback: np.ndarray) -> None:
+    def _update_bias(self, t: float, a_feedback: np.ndarray, integrate: bool = True) -> None:
         if self._bias_t is not None and t > self._bias_t:
             dt = t - self._bias_t
             k = 1.0 - math.exp(-dt / self.bias_time_constant_s)
-            self.integral = self.integral + self.k_integral * a_feedback * dt
+            if integrate:
+                self.integral = self.integral + self.k_integral * a_feedback * dt
             n = float(np.linalg.norm(self.integral))
             if n > self.integral_max:
                 self.integral *= self.integral_max / n

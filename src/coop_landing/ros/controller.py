@@ -2,7 +2,10 @@
 (the FC streams it at 100 Hz, `controller/rate_hz`), carried forward to now -> collective
 thrust + body rates to the MAVLink bridge.
 
-What it flies follows the supervisor's phase: before a plan, hold where the landing began;
+What it flies follows the supervisor's phase: before a plan, hold where the FC entered
+OFFBOARD, at the yaw it had then (before OFFBOARD the setpoints follow the drone; the
+integral runs only while the FC is armed and in OFFBOARD, from zero at each entry:
+control/offboard_entry.py);
 the latest plan (plan_reference: the plan's point, then onto the deck along its normal);
 TOUCHDOWN and LANDED: motors to idle; ABORT: climb CLIMB_M above where it was and hold
 (the supervisor aborts when the planner falls silent). Stale odometry sends nothing (the
@@ -17,10 +20,17 @@ from std_msgs.msg import Header
 
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
+from coop_landing.control.offboard_entry import OffboardEntry, yaw_of
 from coop_landing.guidance.landing import CLIMB_M
 from coop_landing.guidance.reference import plan_reference
 from coop_landing.link.mavlink import VehicleStatus
-from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus
+from coop_landing.msg import (
+    FlightStatus,
+    LandingPlan,
+    PlatformEstimate,
+    RatesThrust,
+    SupervisorStatus,
+)
 from coop_landing.ros import node
 from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_from_msg
 from coop_landing.ros.supervisor import deck_normal
@@ -68,8 +78,9 @@ class ControllerNode:
                                  k_integral_1_s=c.k_integral_1_s,
                                  integral_max_m_s2=c.integral_max_m_s2)
         self.gear = self.cfg.quadrotor.gear_height_m
-        self.hover: np.ndarray | None = None
-        self.climb_to: np.ndarray | None = None
+        self.entry = OffboardEntry()
+        self.fc_active = False          # the FC armed and in OFFBOARD (mavros/state)
+        self.climb_to: Reference | None = None
         self.plan = None
         self.estimate = None
         self.phase = SupervisorStatus.IDLE
@@ -77,7 +88,8 @@ class ControllerNode:
         for topic, kind, callback in (
                 ("supervisor/status", SupervisorStatus, self.on_status),
                 ("platform_estimate", PlatformEstimate, self.on_estimate),
-                ("landing_plan", LandingPlan, self.on_plan)):
+                ("landing_plan", LandingPlan, self.on_plan),
+                ("mavros/state", FlightStatus, self.on_flight)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
                              tcp_nodelay=True)
         rospy.Subscriber("mavros/odometry", Odometry,
@@ -86,6 +98,9 @@ class ControllerNode:
 
     def on_status(self, msg) -> None:
         self.phase = msg.phase
+
+    def on_flight(self, msg) -> None:
+        self.fc_active = bool(msg.offboard and msg.armed)
 
     def on_estimate(self, msg) -> None:
         self.estimate = estimate_from_msg(msg)
@@ -96,17 +111,16 @@ class ControllerNode:
 
     def reference(self, t: float, od) -> tuple[Reference, bool]:
         """(reference, motors cut)."""
-        if self.hover is None:
-            self.hover = od.p.copy()
         if self.phase in CUT_PHASES:
-            return Reference.hold(od.p), True
+            return Reference.hold(od.p, yaw_of(od.R)), True
         if self.phase == SupervisorStatus.ABORT:
             if self.climb_to is None:
-                self.climb_to = od.p + np.array([0.0, 0.0, CLIMB_M])
-            return Reference.hold(self.climb_to), False
+                self.climb_to = Reference.hold(od.p + np.array([0.0, 0.0, CLIMB_M]),
+                                               yaw_of(od.R))
+            return self.climb_to, False
         plan, est = self.plan, self.estimate
         if self.phase == SupervisorStatus.IDLE or plan is None or est is None:
-            return Reference.hold(self.hover), False
+            return self.entry.reference(od.p, od.R), False
         platform = est.platform_at(t)
         normal = deck_normal(est.deck_pitch, est.heading)
         c = self.cfg
@@ -116,11 +130,18 @@ class ControllerNode:
     def on_odometry(self, msg) -> None:
         od = odometry_from_msg(msg)
         self.client.odometry = od
-        t = max(node.now(), od.t)      # the odometry is the freshest clock there is
+        t = node.control_time(od.t)    # the odometry is the freshest clock there is
+        if self.entry.update(self.fc_active, od.p, od.R):
+            self.loop.reset_integral()
+            rospy.loginfo(f"controller: OFFBOARD entered: holding {np.round(od.p, 2).tolist()}"
+                          f" m at yaw {np.degrees(self.entry.hold_yaw):.1f} deg, integral reset")
         reference, cut = self.reference(t, od)
         self.client.bias = self.loop.feedback_bias
         thrust = self.cfg.controller.thrust_min_m_s2 if cut else None
-        self.loop.tick(t, reference, thrust_override_m_s2=thrust)
+        self.loop.tick(t, reference, thrust_override_m_s2=thrust,
+                       integrate=self.entry.integrating and not cut)
+        self.guard.values.update(integral_m_s2=f"{np.linalg.norm(self.loop.integral):.4f}",
+                                 offboard_entries=str(self.entry.entries))
 
 
 def main() -> None:

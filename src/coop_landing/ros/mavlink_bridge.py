@@ -80,7 +80,9 @@ class MavlinkBridgeNode:
         if stall is not None and self.t_command is not None and t - self.t_command >= stall:
             return                       # fault: nothing reaches the FC any more
         with self.lock:
-            self.client.send_rates_thrust(t, rates, float(msg.thrust))
+            # Stamped with the odometry it answers (SET_ATTITUDE_TARGET.time_boot_ms): the
+            # lockstep world waits for that answer (sim/lockstep.py); PX4 ignores the field.
+            self.client.send_rates_thrust(msg.header.stamp.to_sec(), rates, float(msg.thrust))
             self.setpoints += 1
             if self.auto_offboard and self.handshake is None:
                 self.handshake = OffboardHandshake(self.client, t)

@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from std_msgs.msg import Header
 
 from coop_landing.config import Config, ConfigError
 from coop_landing.ros.convert import MessageError
@@ -55,6 +56,38 @@ def now() -> float:
     return rospy.Time.now().to_sec()
 
 
+def lockstep() -> bool:
+    """The graph runs in lockstep with the simulated world (`/lockstep`, set by sim.launch):
+    the world advances only once the control path has answered (sim/lockstep.py)."""
+    return _lockstep
+
+
+def control_time(stamp: float) -> float:
+    """[s] the time a node computes for when it answers an input stamped `stamp`. In
+    lockstep it is the stamp itself: the world waits for the answer, so how far the clock
+    got meanwhile says only how fast this machine is. In real time (the field) the later of
+    the ROS clock and the stamp: the input is a few ms old by the time it is handled."""
+    return stamp if _lockstep else max(now(), stamp)
+
+
+class LockstepAnswer:
+    """What a node on the control path tells the lockstep world: it has handled its inputs
+    up to a stamp (`/lockstep/answers`, std_msgs/Header: frame_id the participant, stamp
+    the newest input handled). Publishes nothing out of lockstep."""
+
+    TOPIC = "/lockstep/answers"
+
+    def __init__(self, participant: str) -> None:
+        self.participant = participant
+        self.pub = (rospy.Publisher(self.TOPIC, Header, queue_size=10, tcp_nodelay=True)
+                    if _lockstep else None)
+
+    def answered(self, stamp: float) -> None:
+        if self.pub is not None:
+            self.pub.publish(Header(stamp=rospy.Time.from_sec(stamp),
+                                    frame_id=self.participant))
+
+
 def shutting_down() -> bool:
     return rospy.is_shutdown() or rospy.core.is_shutdown_requested()
 
@@ -64,10 +97,11 @@ def quiet_at_shutdown(callback: Callable) -> Callable:
     node's shutdown ends it silently instead of with a traceback."""
     def call(*args):
         try:
-            callback(*args)
+            return callback(*args)
         except rospy.ROSException:
             if not shutting_down():
                 raise
+            return None
     return call
 
 
@@ -93,9 +127,18 @@ def fail_start(message: str) -> None:
     sys.exit(1)
 
 
+_lockstep = False
+
+
 def start(name: str) -> Config:
-    """init_node + the configuration, or exit 1 naming the bad key."""
+    """init_node + the configuration (and the graph's `/lockstep` flag), or exit 1 naming
+    the bad key."""
+    global _lockstep
     rospy.init_node(name)
+    flag = rospy.get_param("/lockstep", False)
+    if not isinstance(flag, bool):
+        fail_start(f"parameter /lockstep: expected true or false, got {flag!r}")
+    _lockstep = flag
     try:
         return load_config_from_rosparam()
     except ConfigError as exc:

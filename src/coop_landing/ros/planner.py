@@ -58,6 +58,7 @@ class PlannerNode:
         self.next_plan: float | None = None       # set by the landing command
         self.solve_ms: list[float] = []
         self.guard = node.InputGuard()
+        self.answer: node.LockstepAnswer | None = None     # lockstep answers once warm
         self.pub = rospy.Publisher("landing_plan", LandingPlan, queue_size=5, tcp_nodelay=True,
                                    latch=True)
         self.pub_markers = rospy.Publisher("markers", MarkerArray, queue_size=2)
@@ -69,6 +70,7 @@ class PlannerNode:
                 ("mavros/setpoint_raw/rates_thrust", RatesThrust, self.on_setpoint)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), **node.FAST)
         self.warm_up()
+        self.answer = node.LockstepAnswer("planner")
         # Liveness for the supervisor from its own thread: a slow solve (an infeasible
         # window problem runs to IPOPT's iteration limit) is not a dead planner.
         node.timer(self.cfg.planner.replan_period_s, self.on_tick)
@@ -94,15 +96,20 @@ class PlannerNode:
         """Replans are due every replan period from the landing command on, checked on each
         estimate (100 Hz), so the first plan follows the first estimate at once (as in the
         in-process runner)."""
-        self.estimate = estimate_from_msg(msg)
-        t = node.now()
-        if self.estimate is None:
-            return
-        if self.next_plan is None or t + 1e-9 < self.next_plan:
-            return
-        self.next_plan = max(self.next_plan + self.cfg.planner.replan_period_s, t)
-        with self.lock:
-            self.replan(t)
+        stamp = msg.header.stamp.to_sec()
+        try:
+            self.estimate = estimate_from_msg(msg)
+            t = node.control_time(stamp)
+            if self.estimate is None:
+                return
+            if self.next_plan is None or t + 1e-9 < self.next_plan:
+                return
+            self.next_plan = max(self.next_plan + self.cfg.planner.replan_period_s, t)
+            with self.lock:
+                self.replan(t)
+        finally:
+            if self.answer is not None:
+                self.answer.answered(stamp)
 
     def on_setpoint(self, msg) -> None:
         b = np.array([msg.feedback_bias.x, msg.feedback_bias.y, msg.feedback_bias.z])
@@ -115,7 +122,7 @@ class PlannerNode:
             self.next_plan = msg.landing_command.to_sec()
         if msg.phase == SupervisorStatus.GO_AROUND and msg.go_arounds > self.go_arounds_done:
             with self.lock:
-                self.go_around(node.now(), msg)
+                self.go_around(node.control_time(msg.header.stamp.to_sec()), msg)
 
     # -- planning ----------------------------------------------------------------------------
     def planner(self) -> CooperativePlanner:

@@ -1,8 +1,12 @@
 """Node `sim_world`: the PyBullet world standing in for the hardware of both vehicles.
 
-It steps the physics at its rate against the wall clock (real-time factor `~real_time_factor`;
-after a stall it catches up at up to twice that, and only a lag beyond 0.1 s is forgiven;
-the achieved factor and the forgiven lag are on ~diagnostics) and publishes `/clock`.
+It steps the physics at its rate and publishes `/clock`. In lockstep (`/lockstep`, the
+default of sim.launch and every rostest) it steps on only once the control path has
+answered (ros/lockstep_link.py), never faster than `~real_time_factor`: a run is the same
+on any machine, only slower on a slow one. In real time (`lockstep:=false`: the demo, the
+GUI) it keeps the wall clock at `~real_time_factor`; after a stall it catches up at up to
+twice that, and only a lag beyond 0.1 s is forgiven. The achieved factor, the forgiven lag
+and the lockstep's waits are on ~diagnostics and in the touchdown report's log line.
 What each side's hardware would give goes into that side's namespace:
 
 - drone: the simulated flight controller's MAVLink endpoint (UDP `~mavlink_port`), the
@@ -14,15 +18,17 @@ What each side's hardware would give goes into that side's namespace:
   physics step),
   `/sim/deck/state`, TF, and `/sim/touchdown` (TouchdownReport from physics contacts).
 
-The operator's landing command is given once the drone reports OFFBOARD (`/drone/mavros/
-state`) and its supervisor reports ready (planner warm, `/drone/supervisor/status`), as a
-ground station shows them: the
-platform is set at speed then (as the in-process runner does) and `/drone/landing_command`
-(std_msgs/Header) tells the drone's supervisor; landing times run from its stamp.
+The operator's landing command (`~landing_command`) is asked for once the drone reports
+OFFBOARD (`/drone/mavros/state`) and its supervisor reports ready (planner warm,
+`/drone/supervisor/status`), as a ground station shows them: the drone's `land` service
+(`/drone/land`) answers; refused (the reason is logged), it is asked again every
+LAND_RETRY_S; accepted, the platform is set at speed (as the in-process runner does) and
+landing times run from the command's stamp.
 """
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -32,7 +38,7 @@ from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
@@ -42,6 +48,7 @@ from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
+from coop_landing.ros.lockstep_link import LockstepLink
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
 from coop_landing.sim.flight_controller import FCMode
@@ -49,11 +56,14 @@ from coop_landing.sim.pacer import RealTimePacer
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
+from coop_landing.srv import Land
 
 OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is not Outcome.PENDING}
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
 CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
+SWITCH_INTERVAL_S = 2e-4     # [s] Python's GIL switch interval in sim_world (default 5 ms)
+LAND_RETRY_S = 0.5           # [s] sim time between two landing commands the drone refused
 # [s] how far the simulation may fall behind the wall clock and still catch up (beyond it
 # the lag is forgiven, counted on ~diagnostics). This machine's virtual CPUs stall for
 # 20-100 ms now and then with nothing else running (a 1.3 ms loop of arithmetic took up to
@@ -65,6 +75,9 @@ MAX_LAG_S = 0.1
 # simulated FC flying setpoints 0.2 s old (a real FC runs on its own hardware in real time);
 # at 2x the oldest was 0.012-0.063 s over 35 landings (0.2 s: PX4 COM_OF_LOSS_T).
 CATCH_UP_SPEED = 2.0
+# In lockstep nothing runs ahead of its answers, so a lag may be caught up at any speed the
+# answers allow (a bound is needed only for the arithmetic).
+LOCKSTEP_CATCH_UP_SPEED = 100.0
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
 GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "tag_flip",
@@ -133,6 +146,8 @@ class SimWorldNode:
         camera = node.param("camera", "fast", str, lambda v: v in ("fast", "render"),
                             "fast or render (the graph needs images)")
         seed = node.param("seed", 0, int, lambda v: v >= 0, "a non-negative integer")
+        yaw = node.param("start_yaw", 0.0, float, lambda v: abs(v) <= math.pi, "in [-pi, pi] rad")
+        self.auto_command = node.param("landing_command", True, bool)
         self.time_limit = node.param("time_limit", 20.0, float, lambda v: v > 0, "> 0 s")
         self.rtf = node.param("real_time_factor", 1.0, float, lambda v: 0.05 <= v <= 20.0,
                               "in [0.05, 20]")
@@ -154,12 +169,13 @@ class SimWorldNode:
         self.rig = CameraRig(self.world, cfg.camera, CameraMode(camera), cfg.platform.tag_id,
                              seed=seed)
         self.start = self.world.deck_truth().centre + np.asarray(start, float)
-        self.vehicle.spawn_hovering(self.start)
+        self.vehicle.spawn_hovering(self.start, yaw)
         self.monitor = TouchdownMonitor(cfg.platform.deck_size_m, cfg.quadrotor.gear_height_m,
                                         self.sim.sim.landed_dwell_s,
                                         self.sim.sim.tip_over_angle_rad)
         self.t_command: float | None = None
         self.forgiven_at_command = 0.0
+        self.wall_at_command = 0.0
         self.deck_target = 0.0
         self.deck_mode = DeckMode.LEVEL
         self._deck_command = None
@@ -185,8 +201,6 @@ class SimWorldNode:
             "tf": sync("/tf", TFMessage),
             "touchdown": rospy.Publisher("/sim/touchdown", TouchdownReport, queue_size=1,
                                          latch=True),
-            "command": rospy.Publisher("/drone/landing_command", Header, queue_size=1,
-                                       latch=True),
         }
         rospy.Subscriber("/platform/deck/command", DeckCommand,
                          self.guard.wrap("/platform/deck/command", self.on_deck_command),
@@ -195,9 +209,18 @@ class SimWorldNode:
         self.drone_offboard = False
         rospy.Subscriber("/drone/mavros/state", FlightStatus, self.on_flight, queue_size=1)
         self.drone_ready = False
+        self.land = rospy.ServiceProxy("/drone/land", Land)
+        self._next_land = 0.0
         rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self.on_supervisor,
                          queue_size=1)
+        # The pilot's RC mode switch (std_msgs/String: OFFBOARD, HOLD, LAND), as a pilot who
+        # took off in another mode flips to OFFBOARD (with sim.launch auto_offboard:=false).
+        self._pilot_mode: FCMode | None = None
+        rospy.Subscriber("/sim/pilot/mode", String,
+                         self.guard.wrap("/sim/pilot/mode", self.on_pilot_mode), queue_size=1)
         self.vehicle.step_hooks.append(self.contact_hook)
+        self.link = (LockstepLink(self.vehicle.fc, self.sim.sim, self.world.dt, self.guard)
+                     if node.lockstep() else None)
         self.set_own_time = node.own_clock()
         self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
 
@@ -208,6 +231,13 @@ class SimWorldNode:
             raise MessageError(f"DeckCommand.pitch_target: {command['pitch_target']:.3f} rad "
                                f"beyond the deck's {self.cfg.platform.tilt_max_rad} rad")
         self._deck_command = command
+
+    def on_pilot_mode(self, msg) -> None:
+        modes = {"OFFBOARD": FCMode.OFFBOARD, "HOLD": FCMode.HOLD, "LAND": FCMode.LAND}
+        if msg.data not in modes:
+            raise MessageError(f"String.data: {msg.data!r} is not a pilot mode "
+                               f"({', '.join(modes)})")
+        self._pilot_mode = modes[msg.data]
 
     def contact_hook(self, world) -> None:
         if self.t_command is not None:
@@ -221,14 +251,23 @@ class SimWorldNode:
         world, vehicle = self.world, self.vehicle
         t0 = world.t
         wall_start = time.perf_counter()
-        pacer = self.pacer = RealTimePacer(world.dt, self.rtf, MAX_LAG_S, CATCH_UP_SPEED,
-                                           wall_start)
+        # In lockstep the factor is a ceiling on the average only: waits for answers are
+        # caught up (up to MAX_LAG_S, as fast as the answers come), what is beyond forgiven.
+        pacer = self.pacer = (RealTimePacer(world.dt, self.rtf, MAX_LAG_S,
+                                            LOCKSTEP_CATCH_UP_SPEED, wall_start)
+                              if self.link else
+                              RealTimePacer(world.dt, self.rtf, MAX_LAG_S, CATCH_UP_SPEED,
+                                            wall_start))
         steps = 0
         self.publish_clock()
         while not rospy.is_shutdown():
+            if self.link:
+                self.link.before_step(world.t)
             step_start = time.perf_counter()
             self.apply_inputs()
             vehicle.advance(world.dt)
+            if self.link:
+                self.link.after_step()
             steps += 1
             t = world.t
             if steps % CLOCK_EVERY == 0:
@@ -245,6 +284,8 @@ class SimWorldNode:
                 self.guard.values["sim_time_s"] = f"{t:.2f}"
                 self.guard.values["steps_behind_wall_clock"] = str(pacer.lag_events)
                 self.guard.values["lag_forgiven_s"] = f"{pacer.forgiven_s:.3f}"
+                if self.link:
+                    self.guard.values["lockstep"] = self.link.lockstep.summary()
         vehicle.close()
 
     def publish_clock(self) -> None:
@@ -253,6 +294,11 @@ class SimWorldNode:
             self.set_own_time(self.world.t)
 
     def apply_inputs(self) -> None:
+        mode, self._pilot_mode = self._pilot_mode, None
+        if mode is not None:
+            taken = self.vehicle.fc.pilot_switch(mode)
+            rospy.loginfo(f"sim_world: pilot switch to {mode.name}: "
+                          f"{'taken' if taken else 'refused (no setpoint stream)'}")
         command, self._deck_command = self._deck_command, None
         if command is None:
             return
@@ -271,17 +317,27 @@ class SimWorldNode:
         self.drone_ready = self.drone_ready or bool(msg.ready)
 
     def landing_command(self, t: float) -> None:
-        if self.t_command is None and self.drone_offboard and self.drone_ready and \
-                self.vehicle.fc.mode is FCMode.OFFBOARD:
+        if self.auto_command and self.t_command is None and self.drone_offboard and \
+                self.drone_ready and self.vehicle.fc.mode is FCMode.OFFBOARD and \
+                t >= self._next_land:
+            self._next_land = t + LAND_RETRY_S
+            try:
+                answer = self.land(stamp=stamp(t))
+                accepted, reason = answer.accepted, answer.reason
+            except rospy.ServiceException as exc:
+                accepted, reason = False, f"no answer from /drone/land: {exc}"
+            if not accepted:
+                rospy.loginfo(f"sim_world: landing command refused: {reason}")
+                return
             self.t_command = t
             self.forgiven_at_command = self.pacer.forgiven_s
+            self.wall_at_command = time.perf_counter()
             self.world.set_platform_speed(self.speed)
             window = self.faults.get("window")
             if window is not None:
                 self.world.lane_end_m = (self.world.deck_truth().centre[0]
                                          + 0.5 * self.cfg.platform.deck_size_m
                                          + self.speed * window)
-            self.pub["command"].publish(Header(stamp=stamp(t), frame_id="world"))
             rospy.loginfo(f"sim_world: landing command at {t:.3f} s (drone in OFFBOARD, "
                           f"planner ready), platform at {self.speed} m/s")
         jump = self.faults.get("odom_jump")
@@ -307,6 +363,8 @@ class SimWorldNode:
         if self.due("drone_cam", t, 1.0 / cams.drone.rate_hz):
             frame = self.capture("drone", t)
             self.pub["drone_image"].publish(image_msg(frame, "drone/camera_optical"))
+            if self.link:
+                self.link.frame_sent("drone", frame.stamp)
             self.pub["drone_info"].publish(info_msg(frame, "drone/camera_optical"))
         if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
             frame = self.capture("platform", t)
@@ -314,6 +372,8 @@ class SimWorldNode:
             set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
             self.pub["platform_pose"].publish(pose)
             self.pub["platform_image"].publish(image_msg(frame, "platform/camera_optical"))
+            if self.link:
+                self.link.frame_sent("platform", frame.stamp)
             self.pub["platform_info"].publish(info_msg(frame, "platform/camera_optical"))
         if self.due("state", t, 1.0 / STATE_RATE_HZ):
             deck = self.world.deck_truth()
@@ -379,12 +439,19 @@ class SimWorldNode:
         self.pub["touchdown"].publish(msg)
         self._report_sent = True
         fc = self.vehicle.fc
+        wall = time.perf_counter() - self.wall_at_command
+        pacing = (f"lockstep: {self.link.lockstep.summary()}" if self.link else
+                  f"lag forgiven since the landing command (sim time behind the wall clock): "
+                  f"{self.pacer.forgiven_s - self.forgiven_at_command:.3f} s")
         rospy.loginfo(f"sim_world: touchdown report: {outcome.value} ({msg.reason}); oldest "
                       f"setpoint the FC flew in OFFBOARD: {fc.max_setpoint_age_s:.3f} s "
-                      f"(at {fc.max_setpoint_age_at_s - self.t_command:.2f} s); lag "
-                      f"forgiven since the landing command (sim time behind the wall clock): "
-                      f"{self.pacer.forgiven_s - self.forgiven_at_command:.3f} s")
+                      f"(at {fc.max_setpoint_age_at_s - self.t_command:.2f} s); "
+                      f"{t - self.t_command:.3f} s of sim time in {wall:.3f} s wall "
+                      f"(factor {(t - self.t_command) / max(wall, 1e-9):.3f}); {pacing}")
 
 
 def main() -> None:
+    # The physics loop gives up the GIL at every socket write; with rospy's receive threads
+    # beside it, getting it back took up to Python's 5 ms switch interval each time.
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     node.quiet_at_shutdown(lambda: SimWorldNode().run())()

@@ -1,6 +1,8 @@
 """Node `supervisor` (drone): the landing state machine of DESIGN.md, phases and reasons.
 
-IDLE -> ACQUIRE (`landing_command`, with the FC in OFFBOARD) -> APPROACH (a cooperative
+IDLE -> ACQUIRE (the operator's `land` service: accepted once the FC is armed in OFFBOARD,
+the platform's state comes over the radio and the planner is warm, else refused with the
+reason, guidance/readiness.py; accepted, `landing_command` is published) -> APPROACH (a cooperative
 plan) -> COMMIT (touchdown within COMMIT_S, deck within tolerance of phi_opt and the
 estimate certain enough; otherwise GO_AROUND, and the planner replans after it) ->
 TOUCHDOWN (gear at the deck: motors to idle) -> LANDED (on the deck, moving with it, for
@@ -19,6 +21,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
 from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, motors_to_idle
+from coop_landing.guidance.readiness import landing_refusal
 from coop_landing.guidance.supervisor import (
     COMMIT_S,
     DeckReport,
@@ -41,15 +44,18 @@ from coop_landing.ros.convert import (
     odometry_from_msg,
     plan_from_msg,
 )
+from coop_landing.srv import Land, LandResponse
 
 LANDED_DWELL_S = 1.0          # on the deck this long: landed
 ON_DECK_HEIGHT_M = 0.06       # gear within this of the deck
 ON_DECK_SPEED_M_S = 0.3       # and moving with it within this
 DONE = (Phase.LANDED, Phase.ABORT)
 STATUS_RATE_HZ = 50.0
-COMMAND_WAIT_S = 1.0          # a landing command waits this long for the FC's OFFBOARD
 PLANNER_SILENT_S = 1.0        # no planner tick for this long before the commit: abort
-PLANNER_NEEDED = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH)
+# The planner must stay alive through a go-around too: once the go-around's hold is flown
+# the controller follows the last plan onto the deck (a planner killed mid-approach had the
+# drone go around, then touch down on the hold's end with no plan, session 7).
+PLANNER_NEEDED = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
 
 
 def deck_normal(pitch: float, heading: float) -> np.ndarray:
@@ -72,49 +78,48 @@ class SupervisorNode:
         self.next_publish = 0.0
         self.planner_tick: float | None = None
         self.flight = None
-        self.pending_command: float | None = None
         self.t_go_around = -math.inf
         self.closing_prev: float | None = None   # [m/s] at the previous odometry sample
         self.guard = node.InputGuard()
+        self.answer = node.LockstepAnswer("supervisor")
         self.pub = rospy.Publisher("supervisor/status", SupervisorStatus, queue_size=5,
                                    tcp_nodelay=True, latch=True)
+        self.pub_command = rospy.Publisher("landing_command", Header, queue_size=1, latch=True)
         for topic, kind, callback in (
                 ("mavros/odometry", Odometry, self.on_odometry),
                 ("mavros/state", FlightStatus, self.on_flight),
-                ("landing_command", Header, self.on_command),
                 ("platform_estimate", PlatformEstimate, self.on_estimate),
                 ("radio/platform_state", DeckState, self.on_deck),
                 ("landing_plan", LandingPlan, self.on_plan),
                 ("planner/tick", Header, self.on_planner_tick)):
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
                              tcp_nodelay=True)
+        rospy.Service("land", Land, node.quiet_at_shutdown(self.on_land))
         self.publish(0.0)
 
     # -- inputs ------------------------------------------------------------------------------
-    def on_command(self, msg) -> None:
+    def on_land(self, request) -> LandResponse:
+        """The operator's landing command: accepted when the drone is ready, else refused
+        with the reason (nothing changes then)."""
         with self.lock:
-            self.pending_command = msg.stamp.to_sec()
-            self.start_if_ready()
+            t = request.stamp.to_sec() or node.now()
+            f, report = self.flight, self.sup.deck.report
+            refusal = landing_refusal(
+                self.sup.phase.name, f is not None and f.armed, f is not None and f.offboard,
+                None if report is None else t - report.t, self.cfg.radio.link_timeout_s,
+                None if self.planner_tick is None else t - self.planner_tick,
+                PLANNER_SILENT_S)
+            if refusal is not None:
+                rospy.loginfo(f"supervisor: landing command refused: {refusal}")
+                return LandResponse(accepted=False, reason=refusal)
+            self.t_command = t
+            stamp = rospy.Time.from_sec(t)
+            self.pub_command.publish(Header(stamp=stamp, frame_id="world"))
+            self.to(t, Phase.ACQUIRE, "landing command")
+            return LandResponse(accepted=True, reason="", stamp=stamp)
 
     def on_flight(self, msg) -> None:
-        with self.lock:
-            self.flight = msg
-            self.start_if_ready()
-
-    def start_if_ready(self) -> None:
-        """The landing begins at the command once the FC reports OFFBOARD (the command may
-        arrive a status message before the OFFBOARD it followed); a command the FC does not
-        confirm within COMMAND_WAIT_S is dropped with a warning."""
-        if self.sup.phase is not Phase.IDLE or self.pending_command is None:
-            return
-        t = node.now()
-        if self.flight is not None and self.flight.offboard:
-            self.t_command = self.pending_command
-            self.pending_command = None
-            self.to(t, Phase.ACQUIRE, "landing command")
-        elif t - self.pending_command > COMMAND_WAIT_S:
-            rospy.logwarn("supervisor: landing command dropped: the FC is not in OFFBOARD")
-            self.pending_command = None
+        self.flight = msg
 
     def on_planner_tick(self, msg) -> None:
         self.planner_tick = node.now()
@@ -147,8 +152,11 @@ class SupervisorNode:
 
     def on_odometry(self, msg) -> None:
         od = odometry_from_msg(msg)
-        with self.lock:
-            self.step(node.now(), od)
+        try:
+            with self.lock:
+                self.step(node.control_time(od.t), od)
+        finally:
+            self.answer.answered(od.t)
 
     # -- the checks ----------------------------------------------------------------------------
     def to(self, t: float, phase: Phase, reason: str) -> None:

@@ -11,8 +11,8 @@ disarms.
 
 MAVLink (common dialect, v2) on UDP: HEARTBEAT with PX4's custom_mode encoding,
 COMMAND_LONG (arm/disarm, DO_SET_MODE, NAV_LAND) with COMMAND_ACK, SET_ATTITUDE_TARGET in;
-ATTITUDE, ATTITUDE_QUATERNION, LOCAL_POSITION_NED, ODOMETRY, EXTENDED_SYS_STATE,
-STATUSTEXT out.
+ODOMETRY (`telemetry_rate_hz`), ATTITUDE, ATTITUDE_QUATERNION, LOCAL_POSITION_NED
+(`attitude_rate_hz`), EXTENDED_SYS_STATE, STATUSTEXT out.
 Messages addressed to another system are ignored and counted. Frames are converted only
 through coop_landing.link.frames.
 """
@@ -141,6 +141,12 @@ class SimFlightController:
         self.setpoint_time = -math.inf
         self.setpoint_rates = np.zeros(3)
         self.setpoint_thrust = 0.0
+        # [s] lockstep (sim/lockstep.py): a setpoint takes effect this long after the stamp
+        # it carries (the odometry it answers); None: on arrival, as a real FC does.
+        self.setpoint_latency_s: float | None = None
+        self._pending: list[tuple[float, np.ndarray, float]] = []
+        self.setpoint_listeners = []      # callables(stamp [s]) on every setpoint received
+        self.odometry_sent_t: float | None = None    # [s] the newest ODOMETRY's stamp
         # [s] the oldest setpoint flown in OFFBOARD so far (how close the stream came to
         # the offboard timeout)
         self.max_setpoint_age_s = 0.0
@@ -151,6 +157,7 @@ class SimFlightController:
         self._land_ref_z = 0.0
         self._land_still_since: float | None = None
         self._next_telemetry = 0.0
+        self._next_attitude = 0.0
         self._next_heartbeat = 0.0
         self._next_ext_state = 0.0
         self._state = None
@@ -191,11 +198,25 @@ class SimFlightController:
             if not (np.all(np.isfinite(rates)) and math.isfinite(msg.thrust)):
                 self.rejected_messages += 1
                 return
-            self.setpoint_rates = frames.frd_to_flu(rates)
-            self.setpoint_thrust = min(max(float(msg.thrust), 0.0), 1.0)
-            self.setpoint_time = self.t
+            rates, thrust = frames.frd_to_flu(rates), min(max(float(msg.thrust), 0.0), 1.0)
+            stamp = msg.time_boot_ms * 1e-3
+            if self.setpoint_latency_s is None:
+                self._apply_setpoint(rates, thrust)
+            else:
+                self._pending.append((stamp, rates, thrust))
+            for listener in self.setpoint_listeners:
+                listener(stamp)
         elif kind == "COMMAND_LONG":
             self._command(msg)
+
+    def _apply_setpoint(self, rates: np.ndarray, thrust: float) -> None:
+        self.setpoint_rates, self.setpoint_thrust, self.setpoint_time = rates, thrust, self.t
+
+    def _apply_due_setpoints(self, t: float) -> None:
+        """Lockstep: the setpoints whose stamp + latency has come, in order."""
+        while self._pending and self._pending[0][0] + self.setpoint_latency_s <= t + 1e-9:
+            _, rates, thrust = self._pending.pop(0)
+            self._apply_setpoint(rates, thrust)
 
     def _ack(self, command: int, result: int) -> None:
         self.conn.mav.command_ack_send(command, result)
@@ -252,6 +273,16 @@ class SimFlightController:
                                           f"Failsafe: {reason}"[:50].encode())
         self.mode = mode
 
+    def pilot_switch(self, mode: FCMode) -> bool:
+        """The pilot's RC mode switch (not MAVLink): as PX4, OFFBOARD is refused while no
+        setpoint stream is coming in (said in a STATUSTEXT). True if the mode was taken."""
+        if mode is FCMode.OFFBOARD and self.t - self.setpoint_time > self.cfg.offboard_timeout_s:
+            self.conn.mav.statustext_send(mav.MAV_SEVERITY_WARNING,
+                                          b"Switching to Offboard is currently not available")
+            return False
+        self._enter(mode)
+        return True
+
     def start_hovering(self, state) -> None:
         """Armed and holding position at `state` (BodyState): the sim's stand-in for a
         take-off flown by the pilot or PX4 before the companion computer takes over."""
@@ -267,6 +298,8 @@ class SimFlightController:
         BodyState (ENU/FLU), as PX4's own estimator would give it."""
         self.t = t
         self._state = state
+        if self._pending:
+            self._apply_due_setpoints(t)
         if self.mode is FCMode.OFFBOARD and t - self.setpoint_time > self.max_setpoint_age_s:
             self.max_setpoint_age_s, self.max_setpoint_age_at_s = t - self.setpoint_time, t
         if (self.mode is FCMode.OFFBOARD
@@ -359,13 +392,18 @@ class SimFlightController:
         v_ned = frames.enu_to_ned(state.v)
         v_frd = R_ned_frd.T @ v_ned
         roll, pitch, yaw = frames.euler_zyx(R_ned_frd)
-        self.conn.mav.attitude_send(boot_ms, roll, pitch, yaw, *w)
-        self.conn.mav.attitude_quaternion_send(boot_ms, qw, qx, qy, qz, *w)
-        self.conn.mav.local_position_ned_send(boot_ms, *p_ned, *v_ned)
+        if t >= self._next_attitude:
+            # For a ground station: no companion node reads them, and each datagram costs
+            # the world a socket write (10 % of sim_world's wall time at 120 Hz).
+            self._next_attitude = max(self._next_attitude + 1.0 / self.cfg.attitude_rate_hz, t)
+            self.conn.mav.attitude_send(boot_ms, roll, pitch, yaw, *w)
+            self.conn.mav.attitude_quaternion_send(boot_ms, qw, qx, qy, qz, *w)
+            self.conn.mav.local_position_ned_send(boot_ms, *p_ned, *v_ned)
         nan21 = [float("nan")] * 21
         self.conn.mav.odometry_send(int(t * 1e6), mav.MAV_FRAME_LOCAL_NED,
                                     mav.MAV_FRAME_BODY_FRD, *p_ned, [qw, qx, qy, qz],
                                     *v_frd, *w, nan21, nan21)
+        self.odometry_sent_t = int(t * 1e6) * 1e-6
 
     def close(self) -> None:
         self.conn.close()
