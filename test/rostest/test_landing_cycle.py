@@ -6,7 +6,7 @@ the test file asks for (private parameters):
 ~reason           text the deciding supervisor transition must contain (go-around, abort)
 ~platform_speed, ~start, ~faults   the scenario, as given to sim.launch
 ~compare_runner   also run the in-process runner on the same scenario: same outcome,
-                  landing times within 5 %
+                  landing times within RUNNER_TIME_TOLERANCE (2 %)
 ~check_rates      controller >= 100 Hz and camera >= 30 Hz over the landing (sim time),
                   whole graph below 1.5 GB resident (the real-time factor is printed, never
                   asserted: the graph runs in lockstep, `coop-landing bench --only graph`
@@ -38,9 +38,14 @@ from coop_landing.msg import FlightStatus
 
 MAX_PITCH_ERROR_DEG = 2.0
 MAX_NORMAL_SPEED_M_S = 0.5
-RUNNER_TIME_TOLERANCE = 0.05
+RUNNER_TIME_TOLERANCE = 0.02       # lockstep: +0.8 to +1.3 % measured (was 5 % in real time)
 REPLAY_PHI_TOLERANCE_DEG = 1.0
-WALL_TIMEOUT_S = 120.0
+# [s] wall-clock guards against a hang, not figures: in lockstep a slow machine only runs
+# slower (one core: about a third of the two-core speed).
+WALL_TIMEOUT_S = 400.0
+# The replay (rosbag play, paced against the wall clock: not in lockstep) at half speed, so
+# that the replayed planner keeps up on a slow machine too.
+REPLAY_RATE = 0.5
 REPLAY_PORT = 11422          # replay.launch runs on its own master
 
 
@@ -241,7 +246,8 @@ class LandingCycleTest(unittest.TestCase):
             bag).read_messages(topics=["/drone/landing_plan"]) if m.status == 0]
         env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{REPLAY_PORT}")
         launch = subprocess.Popen(["roslaunch", "-p", str(REPLAY_PORT), "coop_landing",
-                                   "replay.launch", f"bag:={bag}", "delay:=8"], env=env,
+                                   "replay.launch", f"bag:={bag}", "delay:=8",
+                                   f"rate:={REPLAY_RATE}"], env=env,
                                   stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL)
         wait_for(lambda: subprocess.run(["rosparam", "get", "/use_sim_time"], env=env,
@@ -251,7 +257,7 @@ class LandingCycleTest(unittest.TestCase):
                                env=env, stdout=subprocess.PIPE, text=True,
                                stdin=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            launch.wait(timeout=90)          # rosbag play (required) ends with the bag
+            launch.wait(timeout=300)         # rosbag play (required) ends with the bag
         finally:
             out.terminate()
             text = out.communicate(timeout=10)[0]

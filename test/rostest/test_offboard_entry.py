@@ -20,7 +20,7 @@ HOLD_S = 5.0
 MAX_OFFSET_M = 0.3
 MAX_YAW_DEG = 5.0
 MAX_INTEGRAL_M_S2 = 0.3      # what 5 s of hovering may integrate from zero
-WALL_TIMEOUT_S = 120.0
+WALL_TIMEOUT_S = 400.0      # [s] a hang guard (lockstep: a slow machine only runs slower)
 
 
 def yaw_of(q) -> float:
