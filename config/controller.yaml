@@ -1,5 +1,6 @@
 # Geometric tracking controller (Eq. 8-10): thrust + body rates to the flight controller.
-rate_hz: 100.0                    # [Hz] control loop rate
+rate_hz: 100.0                    # [Hz] control loop rate (at least this much odometry before a landing)
+odometry_rate_hz: 120.0           # [Hz] ODOMETRY rate asked of the FC (SET_MESSAGE_INTERVAL; PX4 sends 30 Hz unless asked)
 kp_pos_1_s2: [10.0, 10.0, 12.0]   # [1/s^2] position gain K_p per world axis (x, y, z)
 kv_vel_1_s: [6.0, 6.0, 7.0]        # [1/s] velocity gain K_v per world axis
 k_att_1_s: [12.0, 12.0, 4.0]      # [1/s] attitude gain K_R per body axis (roll, pitch, yaw)

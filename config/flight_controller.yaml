@@ -9,7 +9,7 @@ land_speed_m_s: 0.7                   # [m/s] descent speed in LAND (PX4 MPC_LAN
 hold_kp_1_s2: [2.0, 2.0, 4.0]         # [1/s^2] position gains in HOLD/LAND (x, y, z)
 hold_kv_1_s: [2.5, 2.5, 3.5]          # [1/s] velocity gains in HOLD/LAND
 hold_attitude_gain_1_s: 6.0           # [1/s] attitude gain in HOLD/LAND
-telemetry_rate_hz: 120.0              # [Hz] ODOMETRY (every 2nd step)
+telemetry_rate_hz: 30.0               # [Hz] ODOMETRY until a companion asks otherwise (PX4's Onboard link)
 attitude_rate_hz: 10.0                # [Hz] ATTITUDE, ATTITUDE_QUATERNION, LOCAL_POSITION_NED (ground station)
 heartbeat_rate_hz: 1.0                # [Hz] HEARTBEAT
 system_id: 1                          # [-] MAVLink system id of the vehicle

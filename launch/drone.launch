@@ -12,6 +12,8 @@
   <arg name="simulation" default="false"/>
   <!-- the bridge arms and enters OFFBOARD itself (simulation); in the field the pilot does -->
   <arg name="auto_offboard" default="$(arg simulation)"/>
+  <!-- ask the FC for ODOMETRY at controller/odometry_rate_hz (false: PX4's 30 Hz default) -->
+  <arg name="request_odometry_rate" default="true"/>
   <arg name="faults" default=""/>
   <arg name="seed" default="0"/>
   <arg name="radio_transport" default="serial"/>
@@ -35,6 +37,7 @@
       <param name="fcu_url" value="$(arg fcu_url)"/>
       <param name="thrust_to_weight" value="$(arg thrust_to_weight)" type="double"/>
       <param name="auto_offboard" value="$(arg auto_offboard)"/>
+      <param name="request_odometry_rate" value="$(arg request_odometry_rate)"/>
       <param name="vehicle_clock_is_ros_time" value="$(arg simulation)"/>
       <param name="faults" value="$(arg faults)" type="str"/>
     </node>

@@ -23,6 +23,7 @@
   <arg name="start_yaw" default="0.0"/>            <!-- [rad] the drone's heading at the start -->
   <arg name="auto_offboard" default="true"/>       <!-- false: OFFBOARD by the pilot's switch, /sim/pilot/mode -->
   <arg name="landing_command" default="true"/>     <!-- false: no landing command is given -->
+  <arg name="request_odometry_rate" default="true"/>  <!-- false: the FC's 30 Hz ODOMETRY -->
   <arg name="time_limit" default="20.0"/>          <!-- [s] from the landing command -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"/>
@@ -66,6 +67,7 @@
     <arg name="fcu_url" value="udpout:127.0.0.1:$(arg mavlink_port)"/>
     <arg name="simulation" value="true"/>
     <arg name="auto_offboard" value="$(arg auto_offboard)"/>
+    <arg name="request_odometry_rate" value="$(arg request_odometry_rate)"/>
     <arg name="faults" value="$(arg faults)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="radio_transport" value="emulated"/>

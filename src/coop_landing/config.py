@@ -212,6 +212,7 @@ class ControllerConfig:
     """Geometric tracking controller, Eq. 8-10 (config/controller.yaml)."""
 
     rate_hz: float = spec("Hz", 50.0, 1000.0)
+    odometry_rate_hz: float = spec("Hz", 10.0, 1000.0)
     kp_pos_1_s2: tuple[float, ...] = spec("1/s^2", 0.0, 100.0, length=3)
     kv_vel_1_s: tuple[float, ...] = spec("1/s", 0.0, 50.0, length=3)
     k_att_1_s: tuple[float, ...] = spec("1/s", 0.1, 100.0, length=3)

@@ -26,7 +26,8 @@ class Flight:
         # The companion knows the airframe's thrust-to-weight (quadrotor.yaml in the field).
         twr = world_cfg.selected_airframe.thrust_to_weight
         self.client = MavlinkClient(f"udpout:127.0.0.1:{self.vehicle.fc.port}", twr * 9.81)
-        self.loop = OffboardLoop(self.client, GeometricController(CONFIG.controller))
+        self.loop = OffboardLoop(self.client, GeometricController(CONFIG.controller),
+                                 odometry_rate_hz=CONFIG.controller.odometry_rate_hz)
         self.dt = 1.0 / CONFIG.controller.rate_hz
 
     def fly(self, duration_s, reference_at, send=True):

@@ -103,3 +103,35 @@ def test_the_pilots_switch_to_offboard_needs_the_setpoint_stream(flight_at):
     f.fly(0.3, lambda t: Reference.hold(START))      # the stream, no handshake
     assert fc.pilot_switch(FCMode.OFFBOARD)
     assert fc.mode is FCMode.OFFBOARD
+
+
+def test_odometry_streams_30_hz_until_the_companion_asks_for_more(flight_at):
+    """PX4's Onboard link: ODOMETRY at 30 Hz by default; SET_MESSAGE_INTERVAL sets it and is
+    acknowledged by name; other messages and 'off' are refused."""
+    from coop_landing.link.mavlink import RateRequest, mav, result_name
+
+    f = flight_at(START)
+    stamps = []
+    f.client.odometry_listeners.append(lambda od: stamps.append(od.t))
+
+    def rate_over(seconds):
+        del stamps[:]
+        f.fly(seconds, lambda t: Reference.hold(START), send=False)
+        return (len(stamps) - 1) / (stamps[-1] - stamps[0])
+
+    f.client.heartbeat(f.vehicle.t)                             # the FC hears the client
+    f.fly(0.2, lambda t: Reference.hold(START), send=False)
+    assert rate_over(1.0) == pytest.approx(30.0, abs=1.0)
+    request = RateRequest(f.client, 120.0)
+    request.tick(f.vehicle.t)
+    f.fly(0.1, lambda t: Reference.hold(START), send=False)
+    assert request.tick(f.vehicle.t) == "MAV_RESULT_ACCEPTED" and request.accepted
+    assert rate_over(1.0) == pytest.approx(120.0, abs=2.0)
+    f.client.set_message_interval(mav.MAVLINK_MSG_ID_ATTITUDE, 50.0)
+    f.fly(0.1, lambda t: Reference.hold(START), send=False)
+    assert result_name(f.client.acks[mav.MAV_CMD_SET_MESSAGE_INTERVAL]) == \
+        "MAV_RESULT_UNSUPPORTED"
+    f.client._command(mav.MAV_CMD_SET_MESSAGE_INTERVAL, float(mav.MAVLINK_MSG_ID_ODOMETRY), -1.0)
+    f.fly(0.1, lambda t: Reference.hold(START), send=False)
+    assert result_name(f.client.acks[mav.MAV_CMD_SET_MESSAGE_INTERVAL]) == "MAV_RESULT_DENIED"
+    assert rate_over(0.5) == pytest.approx(120.0, abs=3.0)          # unchanged

@@ -4,7 +4,8 @@ import pytest
 from coop_landing.guidance.readiness import landing_refusal
 
 READY = dict(phase_name="IDLE", armed=True, offboard=True, platform_report_age_s=0.05,
-             link_timeout_s=1.0, planner_tick_age_s=0.05, planner_silent_s=1.0)
+             link_timeout_s=1.0, planner_tick_age_s=0.05, planner_silent_s=1.0,
+             odometry_rate_hz=120.0, control_rate_hz=100.0)
 
 
 def test_ready_is_accepted():
@@ -15,6 +16,7 @@ def test_ready_is_accepted():
     ({"phase_name": "APPROACH"}, "a landing is under way (phase APPROACH)"),
     ({"armed": False}, "not armed"),
     ({"offboard": False}, "not in OFFBOARD"),
+    ({"odometry_rate_hz": 30.0}, "odometry at 30 Hz, below the controller's 100 Hz"),
     ({"platform_report_age_s": None}, "no platform state over the radio yet"),
     ({"platform_report_age_s": 1.5}, "no platform state over the radio for 1.50 s"),
     ({"planner_tick_age_s": None}, "the planner is cold"),

@@ -72,7 +72,8 @@ def bench_real_time_factor(config: Config, sim: SimConfig, seconds: float) -> di
     world.set_platform_speed(1.0)
     client = MavlinkClient(f"udpout:127.0.0.1:{vehicle.fc.port}",
                            config.quadrotor.thrust_to_weight * 9.81)
-    loop = OffboardLoop(client, GeometricController(config.controller))
+    loop = OffboardLoop(client, GeometricController(config.controller),
+                        odometry_rate_hz=config.controller.odometry_rate_hz)
     rig = CameraRig(world, config.camera, CameraMode.FAST, config.platform.tag_id)
     dt = 1.0 / config.controller.rate_hz
     frame_period = 1.0 / config.camera.drone.rate_hz

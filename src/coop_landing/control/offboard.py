@@ -11,7 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop_landing.control.geometric import ControlOutput, GeometricController
-from coop_landing.link.mavlink import HandshakePhase, MavlinkClient, OffboardHandshake
+from coop_landing.link.mavlink import (
+    HandshakePhase,
+    MavlinkClient,
+    OffboardHandshake,
+    RateRequest,
+)
 
 
 @dataclass(frozen=True)
@@ -35,8 +40,11 @@ class OffboardLoop:
 
     def __init__(self, client: MavlinkClient, controller: GeometricController,
                  odometry_timeout_s: float = 0.2, bias_time_constant_s: float = 0.5,
-                 k_integral_1_s: float = 0.0, integral_max_m_s2: float = 0.0) -> None:
+                 k_integral_1_s: float = 0.0, integral_max_m_s2: float = 0.0,
+                 odometry_rate_hz: float | None = None) -> None:
         self.client = client
+        self.odometry_rate_hz = odometry_rate_hz
+        self.rate_request: RateRequest | None = None
         self.controller = controller
         self.handshake: OffboardHandshake | None = None
         self.odometry_timeout = odometry_timeout_s
@@ -54,7 +62,10 @@ class OffboardLoop:
         self.stale_odometry = 0
 
     def start(self, t: float) -> None:
-        """Begin arming / entering OFFBOARD (setpoints stream meanwhile)."""
+        """Begin asking for the odometry rate (`odometry_rate_hz`) and arming / entering
+        OFFBOARD (setpoints stream meanwhile)."""
+        if self.odometry_rate_hz is not None:
+            self.rate_request = RateRequest(self.client, self.odometry_rate_hz)
         self.handshake = OffboardHandshake(self.client, t)
 
     @property
@@ -95,6 +106,8 @@ class OffboardLoop:
             client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2)
         if self.handshake is not None:
             self.handshake.tick(t)
+        if self.rate_request is not None:
+            self.rate_request.tick(t)
         if out is not None:
             self.last_output = out
             self._update_bias(t, out.a_feedback, integrate)

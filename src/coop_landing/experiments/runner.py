@@ -147,7 +147,8 @@ class LandingRun:
             client, GeometricController(config.controller),
             bias_time_constant_s=config.controller.feedback_bias_time_constant_s,
             k_integral_1_s=config.controller.k_integral_1_s,
-            integral_max_m_s2=config.controller.integral_max_m_s2)
+            integral_max_m_s2=config.controller.integral_max_m_s2,
+            odometry_rate_hz=config.controller.odometry_rate_hz)
         # proposed: bidirectional (platform state, z^p and deck tilt over the radio).
         # falanga: unilateral predictive planning to the level deck (Falanga et al. 2017):
         # the same planner with a zero tilt limit, so the terminal acceleration relative to
@@ -217,10 +218,14 @@ class LandingRun:
         start = world.deck_truth().centre + np.asarray(self.scenario.start, float)
         vehicle.spawn_hovering(start)
         self.loop.start(vehicle.t)
-        while self.loop.handshake.phase is not HandshakePhase.DONE:
+        rates = self.loop.rate_request
+        while self.loop.handshake.phase is not HandshakePhase.DONE or rates.outcome is None:
             if vehicle.t > HANDSHAKE_LIMIT_S or self.loop.handshake.phase is HandshakePhase.FAILED:
                 return _failed(Outcome.ABORTED, f"offboard handshake: {self.loop.handshake.reason}")
             self.tick(Reference.hold(start))
+        if not rates.accepted:
+            return _failed(Outcome.ABORTED, f"odometry at {rates.rate_hz:.0f} Hz not granted: "
+                           f"{rates.outcome}")
         # The platform is at speed; the landing command is given now.
         world.set_platform_speed(self.scenario.platform_speed_mps)
         t_command = vehicle.t

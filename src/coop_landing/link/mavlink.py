@@ -180,6 +180,10 @@ class MavlinkClient:
         self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
                       PX4_MAIN_AUTO, PX4_SUB_LOITER)
 
+    def set_message_interval(self, message_id: int, rate_hz: float) -> None:
+        """MAV_CMD_SET_MESSAGE_INTERVAL: `message_id` at `rate_hz` [Hz]."""
+        self._command(mav.MAV_CMD_SET_MESSAGE_INTERVAL, float(message_id), 1e6 / rate_hz)
+
     def land(self) -> None:
         self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
                       PX4_MAIN_AUTO, PX4_SUB_LAND)
@@ -235,3 +239,43 @@ class OffboardHandshake:
                 self.client.set_offboard()
                 self._last_try = t
         return self.phase
+
+
+def result_name(result: int) -> str:
+    """MAV_RESULT_ACCEPTED, MAV_RESULT_DENIED, ... for a COMMAND_ACK result code."""
+    entry = mav.enums["MAV_RESULT"].get(result)
+    return entry.name if entry is not None else f"MAV_RESULT {result}"
+
+
+class RateRequest:
+    """Ask the vehicle to stream ODOMETRY at `rate_hz` (PX4 sends 30 Hz on an Onboard link
+    unless asked), retried every `retry_s` until its COMMAND_ACK comes; `outcome` then names
+    the result. The caller calls `tick(t)` at its own rate."""
+
+    def __init__(self, client: MavlinkClient, rate_hz: float, retry_s: float = 0.5,
+                 tries: int = 10) -> None:
+        self.client = client
+        self.rate_hz = rate_hz
+        self.retry_s, self.tries = retry_s, tries
+        self.sent = 0
+        self.outcome: str | None = None      # None while waiting for the answer
+        self._last = -math.inf
+
+    @property
+    def accepted(self) -> bool:
+        return self.outcome == "MAV_RESULT_ACCEPTED"
+
+    def tick(self, t: float) -> str | None:
+        if self.outcome is not None:
+            return self.outcome
+        result = self.client.acks.get(mav.MAV_CMD_SET_MESSAGE_INTERVAL)
+        if result is not None:
+            self.outcome = result_name(result)
+        elif t - self._last >= self.retry_s:
+            if self.sent >= self.tries:
+                self.outcome = f"no COMMAND_ACK after {self.sent} requests"
+            else:
+                self.client.set_message_interval(mav.MAVLINK_MSG_ID_ODOMETRY, self.rate_hz)
+                self.sent += 1
+                self._last = t
+        return self.outcome

@@ -4,8 +4,11 @@ does it. Everything on the ROS side is ENU/FLU; NED/FRD stays on the wire.
 - out: `mavros/odometry` (nav_msgs/Odometry: pose in the world, twist in the body frame,
   REP-105), `mavros/state` (FlightStatus, 20 Hz);
 - in: `mavros/setpoint_raw/rates_thrust` (RatesThrust) -> SET_ATTITUDE_TARGET.
-With `~auto_offboard` (simulation) it arms and switches to OFFBOARD once setpoints
-stream; in the field the pilot does that. Non-finite setpoints are dropped and counted;
+It asks the FC for ODOMETRY at `controller/odometry_rate_hz` (SET_MESSAGE_INTERVAL; PX4
+streams 30 Hz on an Onboard link unless asked; `~request_odometry_rate: false` does not
+ask) and logs the COMMAND_ACK's result by name. With `~auto_offboard` (simulation) it arms
+and switches to OFFBOARD once setpoints stream; in the field the pilot does that.
+Non-finite setpoints are dropped and counted;
 so are MAVLink messages from another system id (the client's count, on ~diagnostics).
 Fault `mavlink_stall=T0`: setpoints stop reaching the FC T0 s after the landing command
 (`landing_command`), as in the in-process runner.
@@ -22,7 +25,12 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
 from coop_landing.link.frames import rot_to_quat
-from coop_landing.link.mavlink import HandshakePhase, MavlinkClient, OffboardHandshake
+from coop_landing.link.mavlink import (
+    HandshakePhase,
+    MavlinkClient,
+    OffboardHandshake,
+    RateRequest,
+)
 from coop_landing.msg import FlightStatus, RatesThrust
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError
@@ -39,6 +47,7 @@ class MavlinkBridgeNode:
         twr = node.param("thrust_to_weight", 2.33, float, lambda v: 1.05 <= v <= 10.0,
                          "in [1.05, 10]")
         self.auto_offboard = node.param("auto_offboard", False, bool)
+        ask_rate = node.param("request_odometry_rate", True, bool)
         sim_clock = node.param("vehicle_clock_is_ros_time", False, bool)
         system_id = node.param("system_id", 1, int, lambda v: 1 <= v <= 255, "in 1..255")
         self.faults = node.faults_param()
@@ -48,6 +57,8 @@ class MavlinkBridgeNode:
         except OSError as exc:
             node.fail_start(f"parameter ~fcu_url: cannot open {url}: {exc}")
         self.lock = threading.Lock()
+        self.rates = (RateRequest(self.client, self.cfg.controller.odometry_rate_hz)
+                      if ask_rate else None)
         self.guard = node.InputGuard()
         self.handshake: OffboardHandshake | None = None
         self.setpoints = 0
@@ -128,6 +139,14 @@ class MavlinkBridgeNode:
             with self.lock:
                 self.client.heartbeat(t)
                 self.client.poll(t)
+                if self.rates is not None and self.rates.outcome is None and \
+                        math.isfinite(self.client.status.last_heartbeat_t):   # FC heard
+                    outcome = self.rates.tick(t)
+                    if outcome is not None:
+                        log = rospy.loginfo if self.rates.accepted else rospy.logerr
+                        log(f"mavlink_bridge: ODOMETRY at {self.rates.rate_hz:.0f} Hz asked "
+                            f"of the FC: {outcome}")
+                        self.guard.values["odometry rate request"] = outcome
                 if self.handshake is not None and self.handshake.phase is not HandshakePhase.DONE:
                     phase = self.handshake.tick(t)
                     if phase is HandshakePhase.FAILED:

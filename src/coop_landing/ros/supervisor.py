@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import threading
+from collections import deque
 
 import numpy as np
 import rospy
@@ -58,6 +59,22 @@ PLANNER_SILENT_S = 1.0        # no planner tick for this long before the commit:
 PLANNER_NEEDED = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
 
 
+class RateCounter:
+    """Messages per second over the last second (stamps in sim or ROS time [s])."""
+
+    def __init__(self, window_s: float = 1.0) -> None:
+        self.window_s = window_s
+        self.stamps: deque = deque()
+
+    def count(self, stamp: float) -> None:
+        self.stamps.append(stamp)
+
+    def rate_hz(self, t: float) -> float:
+        while self.stamps and self.stamps[0] <= t - self.window_s:
+            self.stamps.popleft()
+        return len(self.stamps) / self.window_s
+
+
 def deck_normal(pitch: float, heading: float) -> np.ndarray:
     return rot_zyx(0.0, pitch, heading)[:, 2]
 
@@ -80,6 +97,7 @@ class SupervisorNode:
         self.flight = None
         self.t_go_around = -math.inf
         self.closing_prev: float | None = None   # [m/s] at the previous odometry sample
+        self.odometry_rate = RateCounter()
         self.guard = node.InputGuard()
         self.answer = node.LockstepAnswer("supervisor")
         self.pub = rospy.Publisher("supervisor/status", SupervisorStatus, queue_size=5,
@@ -108,7 +126,7 @@ class SupervisorNode:
                 self.sup.phase.name, f is not None and f.armed, f is not None and f.offboard,
                 None if report is None else t - report.t, self.cfg.radio.link_timeout_s,
                 None if self.planner_tick is None else t - self.planner_tick,
-                PLANNER_SILENT_S)
+                PLANNER_SILENT_S, self.odometry_rate.rate_hz(t), self.cfg.controller.rate_hz)
             if refusal is not None:
                 rospy.loginfo(f"supervisor: landing command refused: {refusal}")
                 return LandResponse(accepted=False, reason=refusal)
@@ -152,6 +170,7 @@ class SupervisorNode:
 
     def on_odometry(self, msg) -> None:
         od = odometry_from_msg(msg)
+        self.odometry_rate.count(od.t)
         try:
             with self.lock:
                 self.step(node.control_time(od.t), od)

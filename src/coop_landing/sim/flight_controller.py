@@ -10,7 +10,8 @@ failsafe: a setpoint older than `offboard_timeout_s` switches to HOLD, and after
 disarms.
 
 MAVLink (common dialect, v2) on UDP: HEARTBEAT with PX4's custom_mode encoding,
-COMMAND_LONG (arm/disarm, DO_SET_MODE, NAV_LAND) with COMMAND_ACK, SET_ATTITUDE_TARGET in;
+COMMAND_LONG (arm/disarm, DO_SET_MODE, NAV_LAND, SET_MESSAGE_INTERVAL for ODOMETRY: it
+streams `telemetry_rate_hz` until asked, as PX4 does) with COMMAND_ACK, SET_ATTITUDE_TARGET in;
 ODOMETRY (`telemetry_rate_hz`), ATTITUDE, ATTITUDE_QUATERNION, LOCAL_POSITION_NED
 (`attitude_rate_hz`), EXTENDED_SYS_STATE, STATUSTEXT out.
 Messages addressed to another system are ignored and counted. Frames are converted only
@@ -158,6 +159,7 @@ class SimFlightController:
         self._land_still_since: float | None = None
         self._next_telemetry = 0.0
         self._next_attitude = 0.0
+        self.odometry_rate_hz = cfg.telemetry_rate_hz      # [Hz] (SET_MESSAGE_INTERVAL)
         self._next_heartbeat = 0.0
         self._next_ext_state = 0.0
         self._state = None
@@ -251,8 +253,22 @@ class SimFlightController:
         elif cmd == mav.MAV_CMD_NAV_LAND:
             self._enter(FCMode.LAND)
             self._ack(cmd, mav.MAV_RESULT_ACCEPTED)
+        elif cmd == mav.MAV_CMD_SET_MESSAGE_INTERVAL:
+            self._ack(cmd, self._message_interval(int(msg.param1), msg.param2))
         else:
             self._ack(cmd, mav.MAV_RESULT_UNSUPPORTED)
+
+    def _message_interval(self, message_id: int, interval_us: float) -> int:
+        """SET_MESSAGE_INTERVAL: ODOMETRY only (the rest has fixed rates here); interval
+        0 restores the default, > 0 sets it [us]; -1 (off) is refused: the companion needs
+        it."""
+        if message_id != mav.MAVLINK_MSG_ID_ODOMETRY:
+            return mav.MAV_RESULT_UNSUPPORTED
+        if not math.isfinite(interval_us) or interval_us < 0.0 or 0.0 < interval_us < 1e3:
+            return mav.MAV_RESULT_DENIED
+        self.odometry_rate_hz = (self.cfg.telemetry_rate_hz if interval_us == 0.0
+                                 else 1e6 / interval_us)
+        return mav.MAV_RESULT_ACCEPTED
 
     def _enter(self, mode: FCMode, reason: str = "") -> None:
         state = self._state
@@ -383,8 +399,7 @@ class SimFlightController:
             return
         # Scheduled, not restarted: 100 Hz on a 240 Hz physics clock stays 100 Hz on
         # average (every 2 or 3 steps) instead of falling to 80 Hz.
-        self._next_telemetry = max(self._next_telemetry + 1.0 / self.cfg.telemetry_rate_hz,
-                                   t)
+        self._next_telemetry = max(self._next_telemetry + 1.0 / self.odometry_rate_hz, t)
         R_ned_frd = frames.rot_enu_flu_to_ned_frd(state.R)
         qx, qy, qz, qw = frames.rot_to_quat(R_ned_frd)
         w = frames.flu_to_frd(state.omega_body)
