@@ -7,7 +7,6 @@ from coop_landing.link.radio import (
     MessageType,
     Sender,
     crc16,
-    crc16_ccitt,
     encode,
     unwrap_stamp,
 )
@@ -19,10 +18,21 @@ STATE = {"p": [1.0, 2.0, 0.6], "v": [1.0, 0.0, 0.0], "heading": 0.1, "deck_pitch
 OBS = {"source": 1, "p_rel": [-3.0, 0.1, -2.5], "covariance": [0.01, 0, 0, 0.01, 0, 0.04]}
 
 
-def test_crc_check_value_and_table():
-    assert crc16_ccitt(b"123456789") == 0x29B1
-    data = bytes(range(200))
-    assert crc16(data) == crc16_ccitt(data)
+def _crc16_ccitt_false_bitwise(data: bytes) -> int:
+    """The definition, bit by bit: poly 0x1021, init 0xFFFF, no reflection, no final xor."""
+    crc = 0xFFFF
+    for byte in data:
+        crc ^= byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+def test_crc_check_value_and_definition():
+    assert crc16(b"123456789") == 0x29B1          # CRC-16/CCITT-FALSE's check value
+    assert crc16(b"") == 0xFFFF
+    for data in (bytes(range(200)), b"\x00" * 7, bytes(range(255, 0, -3))):
+        assert crc16(data) == _crc16_ccitt_false_bitwise(data)
 
 
 def test_round_trip_in_any_chunking():

@@ -23,6 +23,7 @@ of order). It never raises on input.
 """
 from __future__ import annotations
 
+import binascii
 import enum
 import math
 import struct
@@ -72,24 +73,10 @@ STRUCTS = {kind: struct.Struct("<" + "f" * sum(n for _, n in layout))
            for kind, layout in LAYOUTS.items()}
 
 
-def crc16_ccitt(data: bytes, crc: int = 0xFFFF) -> int:
-    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF): check value 0x29B1 for b'123456789'."""
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-    return crc
-
-
-# Byte-wise table: the per-bit loop above is the reference, this is what runs.
-_CRC_TABLE = [crc16_ccitt(bytes([i]), 0) for i in range(256)]
-
-
 def crc16(data: bytes) -> int:
-    crc = 0xFFFF
-    for byte in data:
-        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[((crc >> 8) ^ byte) & 0xFF]
-    return crc
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor; check
+    value 0x29B1 for b'123456789'): the standard library's binascii.crc_hqx from 0xFFFF."""
+    return binascii.crc_hqx(data, 0xFFFF)
 
 
 @dataclass(frozen=True)
