@@ -24,6 +24,7 @@
   <arg name="auto_offboard" default="true"/>       <!-- false: OFFBOARD by the pilot's switch, /sim/pilot/mode -->
   <arg name="landing_command" default="true"/>     <!-- false: no landing command is given -->
   <arg name="request_odometry_rate" default="true"/>  <!-- false: the FC's 30 Hz ODOMETRY -->
+  <arg name="stop_after_report" default="false"/>  <!-- true: the world stops at the touchdown report -->
   <arg name="time_limit" default="20.0"/>          <!-- [s] from the landing command -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"/>
@@ -56,6 +57,7 @@
       <param name="real_time_factor" value="$(arg real_time_factor)" type="double"/>
       <param name="start_yaw" value="$(arg start_yaw)" type="double"/>
       <param name="landing_command" value="$(arg landing_command)"/>
+      <param name="stop_after_report" value="$(arg stop_after_report)"/>
       <param name="time_limit" value="$(arg time_limit)" type="double"/>
       <param name="mavlink_port" value="$(arg mavlink_port)"/>
       <param name="method" value="$(arg method)"/>

@@ -148,6 +148,9 @@ class SimWorldNode:
         seed = node.param("seed", 0, int, lambda v: v >= 0, "a non-negative integer")
         yaw = node.param("start_yaw", 0.0, float, lambda v: abs(v) <= math.pi, "in [-pi, pi] rad")
         self.auto_command = node.param("landing_command", True, bool)
+        # The run ends with the touchdown report: the world stops stepping (its clock
+        # stops; the rostests evaluate and replay the bag on cores left free).
+        self.stop_after_report = node.param("stop_after_report", False, bool)
         self.time_limit = node.param("time_limit", 20.0, float, lambda v: v > 0, "> 0 s")
         self.rtf = node.param("real_time_factor", 1.0, float, lambda v: 0.05 <= v <= 20.0,
                               "in [0.05, 20]")
@@ -261,6 +264,11 @@ class SimWorldNode:
         steps = 0
         self.publish_clock()
         while not rospy.is_shutdown():
+            if self._report_sent and self.stop_after_report:
+                rospy.loginfo("sim_world: the run is over (touchdown report sent): the world "
+                              "stops stepping")
+                rospy.spin()
+                break
             if self.link:
                 self.link.before_step(world.t)
             step_start = time.perf_counter()
