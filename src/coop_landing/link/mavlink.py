@@ -268,7 +268,8 @@ class RateRequest:
     def tick(self, t: float) -> str | None:
         if self.outcome is not None:
             return self.outcome
-        result = self.client.acks.get(mav.MAV_CMD_SET_MESSAGE_INTERVAL)
+        # Only an answer to our own request counts (_command drops the older one).
+        result = self.client.acks.get(mav.MAV_CMD_SET_MESSAGE_INTERVAL) if self.sent else None
         if result is not None:
             self.outcome = result_name(result)
         elif t - self._last >= self.retry_s:

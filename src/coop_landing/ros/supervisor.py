@@ -68,6 +68,8 @@ class RateCounter:
 
     def count(self, stamp: float) -> None:
         self.stamps.append(stamp)
+        while self.stamps[0] <= stamp - self.window_s:
+            self.stamps.popleft()
 
     def rate_hz(self, t: float) -> float:
         while self.stamps and self.stamps[0] <= t - self.window_s:
@@ -169,13 +171,15 @@ class SupervisorNode:
                             f"{plan.t_f:.2f} s")
 
     def on_odometry(self, msg) -> None:
-        od = odometry_from_msg(msg)
-        self.odometry_rate.count(od.t)
         try:
+            od = odometry_from_msg(msg)
+            self.odometry_rate.count(od.t)
             with self.lock:
                 self.step(node.control_time(od.t), od)
         finally:
-            self.answer.answered(od.t)
+            # Answered even when the message is rejected: the lockstep world must not wait
+            # for an answer that cannot come.
+            self.answer.answered(msg.header.stamp.to_sec())
 
     # -- the checks ----------------------------------------------------------------------------
     def to(self, t: float, phase: Phase, reason: str) -> None:

@@ -123,6 +123,10 @@ class Lockstep:
                 start, self.waits = now, self.waits + 1
             remaining = self.grace_s - (now - start)
             if remaining <= 0.0:
+                late = self.owing(t)        # an answer may have come since
+                if not late:
+                    self.waited_s += now - start
+                    return []
                 with self._lock:
                     for name in late:
                         p = self.participants[name]
