@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest: the operator's landing command (/drone/land) refused with a named reason once
 the drone is otherwise ready (FC armed in OFFBOARD, planner warm): ~reason must be in the
-answer, the supervisor stays IDLE and no landing_command is published."""
+answer (a regular expression), the supervisor stays IDLE and no landing_command is published."""
 import unittest
 
 import rospy
@@ -40,7 +40,7 @@ class LandRefusedTest(unittest.TestCase):
         answer = land()
         print(f"[land refused] accepted={answer.accepted}: {answer.reason}")
         self.assertFalse(answer.accepted, answer)
-        self.assertIn(expected, answer.reason)
+        self.assertRegex(answer.reason, expected)
         self.assertEqual(status.msg.phase_name, "IDLE", state())
         self.assertIsNone(command.msg, "a landing_command was published")
 
