@@ -324,10 +324,20 @@ class SimWorldNode:
     def on_supervisor(self, msg) -> None:
         self.drone_ready = self.drone_ready or bool(msg.ready)
 
+    def on_command_phase(self, t: float) -> bool:
+        """Lockstep: the landing command only on a drone-camera frame's step, so that it
+        meets the cameras, the odometry and the radio in the same phase in every run (the
+        readiness it waits for arrives over ROS topics, whenever this machine delivers
+        them: one to three steps apart between runs, 1-3 % on the landing time)."""
+        if self.link is None:
+            return True
+        steps = round(t / self.world.dt)
+        return steps % max(1, round(1.0 / (self.cfg.camera.drone.rate_hz * self.world.dt))) == 0
+
     def landing_command(self, t: float) -> None:
         if self.auto_command and self.t_command is None and self.drone_offboard and \
                 self.drone_ready and self.vehicle.fc.mode is FCMode.OFFBOARD and \
-                t >= self._next_land:
+                t >= self._next_land and self.on_command_phase(t):
             self._next_land = t + LAND_RETRY_S
             try:
                 answer = self.land(stamp=stamp(t))
