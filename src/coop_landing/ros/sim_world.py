@@ -28,7 +28,6 @@ landing times run from the command's stamp.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -62,7 +61,6 @@ OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is no
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
 CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
-SWITCH_INTERVAL_S = 2e-4     # [s] Python's GIL switch interval in sim_world (default 5 ms)
 LAND_RETRY_S = 0.5           # [s] sim time between two landing commands the drone refused
 # [s] how far the simulation may fall behind the wall clock and still catch up (beyond it
 # the lag is forgiven, counted on ~diagnostics). This machine's virtual CPUs stall for
@@ -469,7 +467,4 @@ class SimWorldNode:
 
 
 def main() -> None:
-    # The physics loop gives up the GIL at every socket write; with rospy's receive threads
-    # beside it, getting it back took up to Python's 5 ms switch interval each time.
-    sys.setswitchinterval(SWITCH_INTERVAL_S)
     node.quiet_at_shutdown(lambda: SimWorldNode().run())()
