@@ -81,7 +81,7 @@ def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:
 
 def fault_specs(args: argparse.Namespace) -> tuple[str, ...]:
     """The --fault specs, checked (UsageError naming what is wrong)."""
-    from coop_landing.experiments.faults import FaultError, FaultSet
+    from coop_landing.faults.spec import FaultError, FaultSet
 
     try:
         return tuple(FaultSet.parse(args.fault).specs)

@@ -72,6 +72,12 @@ def replayed_plans(csv_text: str) -> list[tuple[float, float]]:
     return plans
 
 
+def until_touchdown(names):
+    """The phase names from the landing command to the motor cut."""
+    names = names[names.index("ACQUIRE"):] if "ACQUIRE" in names else names
+    return names[:names.index("TOUCHDOWN") + 1] if "TOUCHDOWN" in names else names
+
+
 class LandingCycleTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -148,6 +154,8 @@ class LandingCycleTest(unittest.TestCase):
         self.assertGreater(self.watch.command + report.landing_time, t_go, self.watch.describe())
         print(f"[go-around] {reason}; then {report.outcome_name} at {report.landing_time:.3f}"
               f" s, pitch error {math.degrees(report.pitch_error):.2f} deg")
+        if param("compare_runner", False):
+            self.compare_runner(report)
 
     def case_abort(self):
         t_abort, reason = self.wait_phase("ABORT")
@@ -297,6 +305,12 @@ class LandingCycleTest(unittest.TestCase):
         print(f"[runner] {result.outcome.value} at {result.landing_time_s:.3f} s vs the graph's "
               f"{report.outcome_name} at {report.landing_time:.3f} s")
         self.assertEqual(result.outcome.value, report.outcome_name)
+        # The same phases, in the same order, up to the touchdown (the graph's world stops
+        # at its report; the runner's last phase after it is the score).
+        graph = until_touchdown([p for _, p, _ in self.watch.phases])
+        runner = until_touchdown([line.split(" ")[2].rstrip(":") for line in result.phases])
+        print(f"[runner] phases {runner} vs the graph's {graph}")
+        self.assertEqual(runner, graph, self.watch.describe())
         self.assertLessEqual(abs(result.landing_time_s - report.landing_time),
                              RUNNER_TIME_TOLERANCE * result.landing_time_s)
         self.assertTrue(np.isfinite(result.pitch_error_deg))

@@ -3,14 +3,8 @@ the detection faults in closed form."""
 import numpy as np
 import pytest
 
-from coop_landing.experiments.faults import (
-    EXPECTED,
-    KINDS,
-    DetectionFaults,
-    FaultError,
-    FaultSet,
-    parse_fault,
-)
+from coop_landing.faults.detection import DetectionFaults
+from coop_landing.faults.spec import EXPECTED, KINDS, FaultError, FaultSet, parse_fault
 from coop_landing.perception.tags import TagObservation
 
 

@@ -4,10 +4,10 @@ safe behaviour (docs/FAULTS.md)."""
 from __future__ import annotations
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.faults import EXPECTED
 from coop_landing.experiments.montecarlo import classify
 from coop_landing.experiments.pool import run_many
 from coop_landing.experiments.scenario import Scenario
+from coop_landing.faults.spec import EXPECTED
 from coop_landing.sim.camera_mode import CameraMode
 
 SPEED_M_S = 1.0

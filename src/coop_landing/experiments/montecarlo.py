@@ -23,9 +23,9 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.faults import EXPECTED
 from coop_landing.experiments.pool import run_tasks
-from coop_landing.experiments.scenario import Result, Scenario, with_conditions
+from coop_landing.experiments.scenario import Result, Scenario
+from coop_landing.faults.spec import EXPECTED, with_conditions
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
 

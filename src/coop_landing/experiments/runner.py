@@ -14,9 +14,7 @@ true state (the reference the perception runs are compared with).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,41 +22,32 @@ from coop_landing.config import Config, SimConfig
 from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
-from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
-from coop_landing.experiments.faults import (
-    ActuationHold,
-    DetectionFaults,
-    FaultSet,
-    apply_faults,
-)
+from coop_landing.estimation.ekf import observation_covariance
+from coop_landing.estimation.estimate import Estimate, PlatformReport
+from coop_landing.estimation.front import EstimatorFront
 from coop_landing.experiments.scenario import Result, Scenario, _failed
+from coop_landing.faults.actuation import ActuationHold
+from coop_landing.faults.detection import DetectionFaults
+from coop_landing.faults.spec import FaultSet, apply_faults
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
-from coop_landing.guidance.landing import (
-    ACQUIRE_LIMIT_S,
-    AIM_BELOW_M,
-    CLIMB_M,
-    CLIMB_S,
-    ODOM_POSITION_PERIOD_S,
-    ODOM_POSITION_SIGMA_M,
-    PLATFORM_VELOCITY_SIGMA,
-    motors_to_idle,
+from coop_landing.guidance.landing import AIM_BELOW_M, CLIMB_S
+from coop_landing.guidance.reference import window_end
+from coop_landing.guidance.sequencer import (
+    ABORTED,
+    DONE,
+    TARGET_LOST,
+    FlightCommand,
+    LandingSequencer,
+    closes_window,
+    go_around_plan,
+    may_replan,
+    replan_from,
 )
-from coop_landing.guidance.reference import (
-    go_around_goal,
-    plan_reference,
-    replan_start,
-    window_end,
-)
-from coop_landing.guidance.supervisor import (
-    COMMIT_S,
-    DeckReport,
-    Phase,
-    Supervisor,
-)
+from coop_landing.guidance.supervisor import DeckReport, Phase
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import (
     FrameDecoder,
@@ -68,21 +57,9 @@ from coop_landing.link.radio import (
     unpack_covariance,
 )
 from coop_landing.link.radio_transport import EmulatedLink, LinkModel
-from coop_landing.perception.extrinsics import DRONE_TAG_IN_BODY
 from coop_landing.perception.tags import TagDetector
-from coop_landing.planning.planner import (
-    CooperativePlanner,
-    DroneState,
-    Plan,
-    PlanKind,
-    PlatformState,
-)
-from coop_landing.sim.cameras import (
-    T_BODY_DRONE_CAMERA,
-    CameraMode,
-    CameraRig,
-    drone_camera_rotation,
-)
+from coop_landing.planning.planner import CooperativePlanner, Plan
+from coop_landing.sim.cameras import CameraMode, CameraRig, drone_camera_rotation
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
@@ -91,21 +68,6 @@ HANDSHAKE_LIMIT_S = 5.0
 # [s] watched after the FC leaves OFFBOARD on mavlink_stall: its failsafe must keep the
 # vehicle off the ground and the deck this long
 FAILSAFE_WATCH_S = 2.0
-
-
-
-@dataclass
-class PlatformView:
-    """What the drone knows of the platform from the radio."""
-
-    t: float
-    p: np.ndarray
-    v: np.ndarray
-    heading: float
-    deck_pitch: float
-    lane_remaining_m: float | None = None
-    deck_pitch_rate: float = 0.0
-    deck_pitch_target: float = 0.0
 
 
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
@@ -136,9 +98,7 @@ class LandingRun:
         self.cfg, self.sim, self.scenario = config, sim, scenario
         self.faults = faults or FaultSet()
         self.t_command = math.inf
-        self.supervisor = Supervisor(config.platform, config.deck_control.track_margin_s)
         self._level_planner: CooperativePlanner | None = None
-        self.platform_last: PlatformState | None = None
         self.detection_faults = DetectionFaults(self.faults)
         self.deck_hold = ActuationHold(self.faults.get("deck_delay"))
         self.world, self.vehicle, self.client = world, vehicle, client
@@ -168,6 +128,14 @@ class LandingRun:
             if self.truth:
                 raise ValueError("ibvs needs camera images: use camera fast or render")
             self.guidance = Ibvs(config.baselines, tilt, self.gear, drone_camera_rotation(tilt))
+        # The drone's brain, as the nodes host it: sequencer, estimator front, flight rules.
+        self.seq = LandingSequencer(config.platform, config.deck_control.track_margin_s,
+                                    self.gear, config.radio.link_timeout_s,
+                                    commit_checks=self.bidirectional and not self.truth)
+        self.front = EstimatorFront(config.estimator, tilt, config.camera.drone.fx_px,
+                                    bidirectional=self.bidirectional)
+        self.flight = FlightCommand(self.gear, config.controller.jerk_lead_s,
+                                    config.planner.touchdown_speed_m_s)
         # The plan aims a little into the deck so that contact comes before its end.
         self.planner = CooperativePlanner(plan_config, contact_offset_m=self.gear - AIM_BELOW_M)
         self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
@@ -180,9 +148,8 @@ class LandingRun:
         self.uplink = EmulatedLink(model, seed=scenario.seed * 2 + 2)      # drone -> platform
         self.drone_tx, self.platform_tx = Sender(), Sender()
         self.drone_rx, self.platform_rx = FrameDecoder(), FrameDecoder()
-        self.ekf = BidirectionalEKF(config.estimator)
-        self.view: PlatformView | None = None
         self.detections = 0
+        self.est: Estimate | None = None
         if not self.truth:
             self.rig = CameraRig(world, config.camera, scenario.camera, config.platform.tag_id,
                                  seed=scenario.seed)
@@ -197,8 +164,7 @@ class LandingRun:
         self.platform_accel = 0.0
         self._deck_v_prev: tuple[float, np.ndarray] | None = None
         self.deck_target: float | None = None
-        self._next = {"state": 0.0, "drone_cam": 0.0, "platform_cam": 0.0, "odom_pos": 0.0,
-                      "plan": 0.0}
+        self._next = {"state": 0.0, "drone_cam": 0.0, "platform_cam": 0.0, "plan": 0.0}
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -214,7 +180,7 @@ class LandingRun:
         return False
 
     def run(self) -> Result:
-        world, vehicle, cfg = self.world, self.vehicle, self.cfg
+        world, vehicle, cfg, seq = self.world, self.vehicle, self.cfg, self.seq
         start = world.deck_truth().centre + np.asarray(self.scenario.start, float)
         vehicle.spawn_hovering(start)
         self.loop.start(vehicle.t)
@@ -228,44 +194,45 @@ class LandingRun:
                            f"{rates.outcome}")
         # The platform is at speed; the landing command is given now.
         world.set_platform_speed(self.scenario.platform_speed_mps)
-        t_command = vehicle.t
-        for key in self._next:
-            self._next[key] = t_command
+        t_command = self.t_command = vehicle.t
+        # The drone's schedules start at the command; the platform's run on from its start
+        # (it does not know when the drone was told to land).
+        self._next["drone_cam"] = self._next["plan"] = t_command
         monitor = TouchdownMonitor(cfg.platform.deck_size_m, self.gear, self.sim.sim.landed_dwell_s,
                                    self.sim.sim.tip_over_angle_rad)
         vehicle.step_hooks.append(
             lambda w: monitor.update(w.t, w.quad_state(), w.deck_truth(), w.contacts()))
-        plan: Plan | None = None
-        replans, cut = 0, False
         trace = {"t": [], "p": [], "deck_p": [], "deck_pitch": [], "quad_pitch": [],
                  "phi_opt": []}
+        hold = Reference.hold(start)
 
         def finish(outcome, reason):
-            sup = self.supervisor
-            sup.to(vehicle.t, Phase.LANDED if outcome is Outcome.LANDED else Phase.ABORT,
-                   f"{outcome.value}: {reason}")
-            result = self._finish(outcome, reason, monitor, t_command, plan, replans, trace)
-            result.phases = sup.reasons
+            """Score the run (truth: the touchdown monitor); the sequencer's phases are the
+            drone's own account, closed with the score if it had not ended."""
+            if seq.phase not in DONE:
+                seq.sup.to(vehicle.t, Phase.LANDED if outcome is Outcome.LANDED else
+                           Phase.ABORT, f"{outcome.value}: {reason}")
+            result = self._finish(outcome, reason, monitor, seq.plan, trace)
+            result.phases = seq.sup.reasons
             return result
 
-        def abort(outcome, reason):
-            """Abort and climb: CLIMB_M up from here, held CLIMB_S; a contact meanwhile
-            makes it the monitor's outcome instead."""
-            od = self.client.odometry
-            here = od.p if od is not None else world.quad_state().p
-            target = here + np.array([0.0, 0.0, CLIMB_M])
+        def climb():
+            """The sequencer aborted: the drone climbs and holds (FlightCommand) for CLIMB_S;
+            a contact meanwhile makes it the monitor's outcome instead."""
             until = vehicle.t + CLIMB_S
             while vehicle.t < until and not monitor.contact_seen:
                 self.platform_side(vehicle.t)
-                self.tick(Reference.hold(target))
-                self.record(trace, t_command, plan)
+                self.drone_side(vehicle.t)
+                self.fly(vehicle.t, self.client.odometry, None, hold)
+                self.record(trace, t_command, seq.plan)
+            reason = seq.reason.split(": ", 1)[-1]
             if monitor.contact_seen:
                 return finish(monitor.outcome if monitor.done else Outcome.CRASHED,
                               f"{reason}; then a contact during the climb")
-            return finish(outcome, reason)
+            return finish(Outcome(seq.outcome), reason)
 
-        self.t_command = t_command
-        self.supervisor.to(t_command, Phase.ACQUIRE, "landing command")
+        seq.command(t_command)
+        self.front.start(t_command)
         lane = self.faults.get("window")
         if lane is not None:
             world.lane_end_m = (world.deck_truth().centre[0] + 0.5 * cfg.platform.deck_size_m
@@ -274,10 +241,8 @@ class LandingRun:
         jump = self.faults.get("odom_jump")
         while not monitor.done and vehicle.t - t_command < self.scenario.time_limit_s:
             t = vehicle.t
-            if world.landing_lane_remaining_m() <= 0.0:
-                if self.bidirectional:
-                    return abort(Outcome.WINDOW_MISSED, "the platform reached the no-landing "
-                                 "zone before touchdown")
+            if not self.bidirectional and world.landing_lane_remaining_m() <= 0.0:
+                # A passive platform sends no lane: the scenario ends with the lane.
                 return finish(Outcome.WINDOW_MISSED, "the platform left the landing lane "
                               "(no-landing zone ahead) before touchdown")
             if stall is not None and t - t_command >= stall:
@@ -285,90 +250,65 @@ class LandingRun:
             if jump is not None and t - t_command >= 1.5 and not vehicle.fc.position_offset.any():
                 vehicle.fc.position_offset = np.array([jump, 0.0, 0.0])
             self.platform_side(t)
-            platform = self.drone_side(t)
-            if platform is not None:
-                self.platform_last = platform
-            if self.supervisor.odometry.jumped(self.client.odometry):
-                return abort(Outcome.ABORTED, "odometry jump: position moved "
-                             f"{self.supervisor.odometry.last_jump_m:.2f} m beyond its "
-                             "velocity between samples")
-            if self.bidirectional and not self.truth and not cut and self.view is not None \
-                    and t - self.view.t > cfg.radio.link_timeout_s:
-                return abort(Outcome.ABORTED, f"radio link stale: no platform state for "
-                             f"{t - self.view.t:.2f} s > {cfg.radio.link_timeout_s} s")
-            if platform is None:
-                if t - t_command > ACQUIRE_LIMIT_S:
-                    return abort(Outcome.TARGET_LOST, f"no platform estimate after "
-                                 f"{ACQUIRE_LIMIT_S} s")
-                self.tick(Reference.hold(start))
-                continue
-            g = self.guidance_input(t, platform)
-            committed = False
-            if self.watch is not None and not cut:
-                verdict = self.watch.check(g)
-                if verdict == "wait":
-                    self.tick(Reference.hold(start))     # hover and watch the platform
-                    continue
-                if verdict is not None:
-                    return abort(Outcome.TARGET_LOST, verdict)
-            if self.guidance is not None:
-                command = self.guidance.step(g)
-                if command.abort is not None:
-                    return abort(Outcome.TARGET_LOST if command.lost else Outcome.ABORTED,
-                                 command.abort)
-                reference = command.reference
-            else:
-                cooperative = plan is not None and plan.kind is not PlanKind.HOLD
-                committed = cooperative and plan.touchdown_time - t < COMMIT_S
-                height = float((self.client.odometry.p - platform.p_deck_world)[2]) - self.gear
-                sinking = float(platform.v_world[2] - self.client.odometry.v[2])
-                if cooperative and not cut and self.bidirectional and not self.truth and \
-                        self.supervisor.check_due(committed, height, sinking):
-                    mismatch = self.commit_blocker(t, plan, committed)
-                    if mismatch is not None:
-                        plan = self.go_around(t, plan, mismatch)
-                        committed = False
-                # After a go-around the hold is flown to (nearly) its end before replanning.
-                holding = plan is not None and plan.kind is PlanKind.HOLD and \
-                    t < plan.touchdown_time - 0.3
-                if not cut and not committed and self.due("plan", t,
-                                                          cfg.planner.replan_period_s) \
-                        and not holding:
-                    new = self.active_planner().plan(
-                        t, self.replan_start(t, plan), platform,
-                        window_end_s=self.window_end(),
-                        force_bias_m_s2=self.loop.feedback_bias)
-                    if new.kind is PlanKind.HOLD and "window" in new.reason:
-                        plan = new
-                        return abort(Outcome.ABORTED, f"landing window closing: {new.reason}")
-                    if new.kind is PlanKind.COOPERATIVE or plan is None:
-                        plan = new
-                        replans += 1
-                        self.send_plan(t, plan)
-                        if new.kind is PlanKind.COOPERATIVE:
-                            self.supervisor.to(t, Phase.APPROACH, f"plan {new.sequence}: "
-                                               f"touchdown in {new.t_f:.2f} s")
-                reference = None
-            deck = world.deck_truth()   # its normal, for the reference after touchdown
-            est_height = float((self.client.odometry.p - platform.p_deck_world)
-                               @ deck.normal) - self.gear
-            if committed and not cut:
-                self.supervisor.to(t, Phase.COMMIT, "touchdown within "
-                                   f"{COMMIT_S} s; deck and estimate checked")
-            closing = -float((self.client.odometry.v - np.asarray(platform.v_world, float))
-                             @ deck.normal)
-            planned = plan.touchdown_time if plan is not None and \
-                plan.kind is not PlanKind.HOLD else None
-            if not cut and motors_to_idle(est_height, closing, t, planned):
-                cut = True
-                self.supervisor.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the "
-                                   f"deck, closing at {closing:.2f} m/s: motors to idle")
-            if reference is None:
-                reference = self.reference(t, plan, platform, deck)
-            self.tick(reference, cut=cut)
-            self.record(trace, t_command, plan)
+            est = self.drone_side(t)
+            od = self.client.odometry
+            # The in-process planner is called in this loop: it is alive whenever it is due.
+            step = seq.step(t, od, est, planner_alive_t=t)
+            if step.go_around is not None:
+                self.send_plan(t, self.go_around(t, od, est, step.go_around))
+            guided = None
+            if seq.phase is not Phase.ABORT and est is not None:
+                guided = self.guide(t, od, est, hold)
+            if seq.phase is Phase.ABORT:
+                return climb()
+            self.fly(t, od, guided, hold)
+            self.record(trace, t_command, seq.plan)
         outcome = monitor.outcome if monitor.done else Outcome.TIMEOUT
         return finish(outcome, monitor.reason or "no touchdown within the time limit")
+
+    def guide(self, t: float, od, est: Estimate, hold: Reference) -> Reference | None:
+        """The method's own step: a baseline's watch or guidance (its reference), or the
+        cooperative replan when due and allowed (None: the sequencer's flight rules)."""
+        seq = self.seq
+        if seq.cut:
+            return None
+        platform = est.platform_at(t)
+        g = GuidanceInput(t, od.p, od.v, np.asarray(platform.p_deck_world, float), est.v,
+                          est.heading, est.sigma_relative, est.sigma_velocity, self.tag, od.R)
+        if self.watch is not None:
+            verdict = self.watch.check(g)
+            if verdict == "wait":
+                return hold                            # hover and watch the platform
+            if verdict is not None:
+                seq.abort(t, TARGET_LOST, verdict)
+                return None
+        if self.guidance is not None:
+            command = self.guidance.step(g)
+            if command.abort is not None:
+                seq.abort(t, TARGET_LOST if command.lost else ABORTED, command.abort)
+                return None
+            return command.reference
+        if self.due("plan", t, self.cfg.planner.replan_period_s) and \
+                may_replan(t, seq.phase, seq.plan):
+            start = replan_from(t, seq.plan, od)
+            if start is None:
+                return None
+            report = self.front.report
+            window = None if report is None else window_end(
+                est.report_t, est.lane_remaining_m, est.v, self.cfg.platform.deck_size_m)
+            new = self.active_planner().plan(t, start, platform, window_end_s=window,
+                                             force_bias_m_s2=self.loop.feedback_bias)
+            if seq.on_plan(t, new, window_closing=closes_window(new)):
+                self.send_plan(t, new)
+        return None
+
+    def fly(self, t: float, od, guided: Reference | None, hold: Reference) -> None:
+        """One control tick: the sequencer's flight rules (or a baseline's reference)."""
+        reference, cut = self.flight.reference(t, self.seq.phase, od, self.seq.plan,
+                                               self.est, hold)
+        if guided is not None and not cut and self.seq.phase is not Phase.ABORT:
+            reference = guided
+        self.tick(reference, cut=cut)
 
     def record(self, trace: dict, t_command: float, plan) -> None:
         """One trace sample of the world as it is now (after the tick)."""
@@ -407,71 +347,32 @@ class LandingRun:
                       "setpoints stopped; contact before the FC failsafe caught the vehicle"
                       if left is None else "setpoints stopped; contact in the FC failsafe")
 
-    def commit_blocker(self, t: float, plan: Plan, committed: bool) -> str | None:
-        sigma = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
-        return self.supervisor.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
-                                              sigma, committed)
-
-    def go_around(self, t: float, plan: Plan, reason: str) -> Plan:
-        """Climb away moving with the platform, then replan; a deck that did not move at
-        all since the last go-around gets a level touchdown instead."""
-        self.supervisor.going_around(t, reason)
-        od = self.client.odometry
-        target, T = go_around_goal(od.p, self.platform_last)
-        hold = self.active_planner().go_around(
-            t, DroneState(od.p, od.v, plan.sample(t)[2]), target, self.platform_last.v_world, T,
-            f"go-around: {reason}")
-        # The deck keeps its target meanwhile (the next plan will most likely want it).
-        hold = dataclasses.replace(hold, deck_target_rad=0.0 if self.supervisor.level_fallback
-                                   else plan.deck_target_rad)
-        self.send_plan(t, hold)
+    def go_around(self, t: float, od, est: Estimate, reason: str) -> Plan:
+        """The sequencer went around: the hold, as the planner node plans it."""
+        plan = self.seq.plan_before_go_around
+        hold = go_around_plan(self.active_planner(), t, od, plan, est, reason,
+                              self.seq.sup.level_fallback)
+        self.seq.on_plan(t, hold)
         return hold
 
     def active_planner(self) -> CooperativePlanner:
-        if not self.supervisor.level_fallback:
+        if not self.seq.sup.level_fallback:
             return self.planner
         if self._level_planner is None:
             self._level_planner = CooperativePlanner(level_deck_config(self.cfg),
                                                      contact_offset_m=self.gear - AIM_BELOW_M)
         return self._level_planner
 
-    def guidance_input(self, t: float, platform: PlatformState) -> GuidanceInput:
-        od = self.client.odometry
-        if self.truth:
-            sigma_rel = sigma_v = 0.0
-        else:
-            sigma_rel = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.relative()[1]))))
-            sigma_v = math.sqrt(float(np.max(np.linalg.eigvalsh(self.ekf.P[6:9, 6:9]))))
-        return GuidanceInput(t, od.p, od.v, np.asarray(platform.p_deck_world, float),
-                             np.asarray(platform.v_world, float), platform.heading_rad,
-                             sigma_rel, sigma_v, self.tag, od.R)
-
-    def window_end(self) -> float | None:
-        """Latest touchdown time [s] from the platform's lane report (proposed only)."""
-        view = self.view
-        if view is None:
-            return None
-        return window_end(view.t, view.lane_remaining_m, view.v, self.cfg.platform.deck_size_m)
-
-    def replan_start(self, t: float, plan: Plan | None) -> DroneState:
-        od = self.client.odometry
-        return replan_start(t, plan, od.p, od.v)
-
-    def _finish(self, outcome, reason, monitor, t_command, plan, replans, trace) -> Result:
+    def _finish(self, outcome, reason, monitor, plan, trace) -> Result:
         f = monitor.figures
         deg = math.degrees
         return Result(
             outcome, reason,
-            (f.time_s - t_command) if f else None, deg(plan.phi_opt) if plan else None,
+            (f.time_s - self.t_command) if f else None, deg(plan.phi_opt) if plan else None,
             deg(f.quad_pitch) if f else None, deg(f.deck_pitch) if f else None,
             deg(f.pitch_error) if f else None, f.normal_speed if f else None,
-            f.tangential_speed if f else None, f.offset if f else None, replans,
+            f.tangential_speed if f else None, f.offset if f else None, self.seq.replans,
             self.detections, trace)
-
-    def reference(self, t, plan, platform, deck) -> Reference:
-        c = self.cfg
-        return plan_reference(t, plan, platform, deck.normal, self.gear,
-                              c.controller.jerk_lead_s, c.planner.touchdown_speed_m_s)
 
     # -- the drone ------------------------------------------------------------------------
     def radio_alive(self, t: float) -> bool:
@@ -482,72 +383,36 @@ class LandingRun:
         window = self.faults.get("tag_occluded")
         return window is not None and window[0] <= t - self.t_command < window[1]
 
-    def drone_side(self, t: float) -> PlatformState | None:
-        """Radio in, camera, estimator; returns the platform as the planner should see it."""
+    def drone_side(self, t: float) -> Estimate | None:
+        """Radio in, camera, estimator front: the estimate the drone has now (kept in
+        self.est). Camera mode truth: the platform's true state instead of the EKF's."""
         incoming = self.downlink.receive(t)
         if not self.radio_alive(t):
             incoming = b""
         for message in self.drone_rx.feed(incoming, t):
-            self.drone_message(message)
-        if self.truth:
-            d = self.world.deck_truth()
-            return PlatformState(d.centre, d.platform_velocity, heading_rad=d.heading,
-                                 deck_pitch_rad=d.pitch)
+            f = message.fields
+            if message.kind is MessageType.PLATFORM_STATE:
+                report = PlatformReport.from_radio(message.stamp_s, f)
+                self.front.on_platform_report(report)
+                self.seq.on_deck_report(DeckReport(report.t, report.pitch, report.pitch_rate,
+                                                   report.pitch_target))
+            elif message.kind is MessageType.RELATIVE_OBSERVATION:
+                self.front.on_relative(message.stamp_s, f["p_rel"],
+                                       unpack_covariance(f["covariance"]))
         od = self.client.odometry
-        if not self.bidirectional:
-            return self.drone_only(t, od)
-        if od is None or self.view is None:
-            return None
-        if not self.ekf.initialised:
-            self.ekf.initialise(min(self.view.t, od.t), od.p, self.view.p, self.view.v, 0.3,
-                                0.3, od.v)
-        self.ekf.predict_to(od.t, od.v)
-        if self.due("odom_pos", t, ODOM_POSITION_PERIOD_S):
-            self.ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
-        if self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
+        if od is not None and od is not self.front.od:
+            self.front.on_odometry(od)
+        if od is not None and not self.truth and \
+                self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
             self.drone_camera(t, od)
-        # The estimate runs to the newest odometry stamp; carry the platform to now.
-        ahead = max(t - self.ekf.t, 0.0)
-        return PlatformState(self.ekf.p_p + self.ekf.v_p * ahead, self.ekf.v_p,
-                             heading_rad=self.view.heading, deck_pitch_rad=self.view.deck_pitch)
-
-    def drone_only(self, t: float, od) -> PlatformState | None:
-        """Unilateral sensing: the EKF starts at the first tag detection (platform velocity
-        unknown) and is fed by the drone camera and odometry alone."""
-        if od is None:
-            return None
-        if self.ekf.initialised:
-            self.ekf.predict_to(od.t, od.v)
-            if self.due("odom_pos", t, ODOM_POSITION_PERIOD_S):
-                self.ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
-        if self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
-            self.drone_camera(t, od)
-        if not self.ekf.initialised:
-            return None
-        v = self.ekf.v_p
-        heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > 0.3 else 0.0
-        ahead = max(t - self.ekf.t, 0.0)
-        return PlatformState(self.ekf.p_p + v * ahead, v, heading_rad=heading)
-
-    def drone_message(self, message) -> None:
-        f = message.fields
-        if message.kind is MessageType.PLATFORM_STATE:
-            self.view = PlatformView(message.stamp_s, f["p"], f["v"], f["heading"],
-                                     f["deck_pitch"], f["lane_remaining_m"],
-                                     f["deck_pitch_rate"], f["deck_pitch_target"])
-            self.supervisor.deck.update(DeckReport(message.stamp_s, f["deck_pitch"],
-                                                   f["deck_pitch_rate"],
-                                                   f["deck_pitch_target"]))
-            if self.ekf.initialised:
-                self.ekf.update_platform_velocity(message.stamp_s, f["v"],
-                                                  PLATFORM_VELOCITY_SIGMA)
-        elif message.kind is MessageType.RELATIVE_OBSERVATION and self.ekf.initialised:
-            od = self.client.odometry
-            # z^p measures the deck relative to the drone's tag: add the tag's offset.
-            z = f["p_rel"] + od.R @ DRONE_TAG_IN_BODY
-            self.ekf.update_relative_covariance(message.stamp_s, z,
-                                                unpack_covariance(f["covariance"]),
-                                                "platform_camera")
+        self.est = self.front.estimate()
+        if self.truth:
+            d, r = self.world.deck_truth(), self.front.report
+            self.est = Estimate(t, d.centre, d.platform_velocity, d.heading, 0.0, 0.0,
+                                None if r is None else r.t, d.pitch, d.pitch_rate,
+                                0.0 if r is None else r.pitch_target,
+                                None if r is None else r.lane_remaining_m)
+        return self.est
 
     def sighting(self, t: float, camera: str, detector: TagDetector):
         """(frame, first accepted detection) of one camera now, or None (also while a
@@ -567,14 +432,7 @@ class LandingRun:
         # Camera pose from the drone's own attitude (odometry), not the simulator's.
         R_wc = od.R @ self.rig.R_body_drone_optical
         self.tag = TagSighting(frame.stamp, obs.center_px, obs.p_cam_tag, frame.camera.K, R_wc)
-        z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ obs.p_cam_tag
-        if not self.ekf.initialised:     # unilateral start: platform velocity unknown
-            self.ekf.initialise(min(frame.stamp, od.t), od.p, od.p + z, np.zeros(3), 0.3, 2.0,
-                                od.v)
-            return
-        self.ekf.update_relative(frame.stamp, z, R_wc, float(obs.p_cam_tag[2]),
-                                 float(frame.camera.K[0, 0]), "drone_camera",
-                                 omega_b=od.R @ od.omega_body)
+        self.front.on_detection(frame.stamp, obs.p_cam_tag)
 
     def send_plan(self, t: float, plan: Plan) -> None:
         frame = self.drone_tx.frame(MessageType.PLAN_SUMMARY, t, {

@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from coop_landing.config import Config, SimConfig
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
 
@@ -18,7 +17,7 @@ class Scenario:
     seed: int = 0
     time_limit_s: float = 20.0
     method: str = "proposed"
-    faults: tuple[str, ...] = ()          # NAME[=VALUE] specs (experiments/faults.py)
+    faults: tuple[str, ...] = ()          # NAME[=VALUE] specs (faults/spec.py)
 
 
 @dataclass
@@ -62,23 +61,3 @@ def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
     return out
 
 
-def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float | None = None,
-                    radio_latency_s: float | None = None, camera_noise: float | None = None,
-                    gust_std_m_s: float | None = None) -> tuple[Config, SimConfig]:
-    """The configuration with the given sensing, link and wind conditions (None: as
-    configured): what Monte Carlo draws and what the link and weather faults set. sim may
-    be None (a node without the simulator): None comes back."""
-    radio, cams = config.radio, config.camera
-    world = sim.sim if sim is not None else None
-    if radio_loss is not None:
-        radio = dataclasses.replace(radio, loss=radio_loss)
-    if radio_latency_s is not None:
-        radio = dataclasses.replace(radio, latency_s=radio_latency_s)
-    if camera_noise is not None:
-        cams = dataclasses.replace(
-            cams, drone=dataclasses.replace(cams.drone, noise_std=camera_noise),
-            platform=dataclasses.replace(cams.platform, noise_std=camera_noise))
-    if gust_std_m_s is not None and world is not None:
-        world = dataclasses.replace(world, gust_std_m_s=gust_std_m_s)
-    return (dataclasses.replace(config, radio=radio, camera=cams),
-            dataclasses.replace(sim, sim=world) if sim is not None else None)

@@ -2,14 +2,12 @@
 (the FC streams it at 100 Hz, `controller/rate_hz`), carried forward to now -> collective
 thrust + body rates to the MAVLink bridge.
 
-What it flies follows the supervisor's phase: before a plan, hold where the FC entered
-OFFBOARD, at the yaw it had then (before OFFBOARD the setpoints follow the drone; the
-integral runs only while the FC is armed and in OFFBOARD, from zero at each entry:
-control/offboard_entry.py);
-the latest plan (plan_reference: the plan's point, then onto the deck along its normal);
-TOUCHDOWN and LANDED: motors to idle; ABORT: climb CLIMB_M above where it was and hold
-(the supervisor aborts when the planner falls silent). Stale odometry sends nothing (the
-FC's offboard failsafe takes over).
+What it flies follows the supervisor's phase by the landing sequencer's FlightCommand
+(guidance/sequencer.py, the in-process runner's too); before a plan it holds where the FC
+entered OFFBOARD, at the yaw it had then (before OFFBOARD the setpoints follow the drone;
+the integral runs only while the FC is armed and in OFFBOARD, from zero at each entry:
+control/offboard_entry.py). Stale odometry sends nothing (the FC's offboard failsafe takes
+over).
 """
 from __future__ import annotations
 
@@ -20,9 +18,9 @@ from std_msgs.msg import Header
 
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
-from coop_landing.control.offboard_entry import OffboardEntry, yaw_of
-from coop_landing.guidance.landing import CLIMB_M
-from coop_landing.guidance.reference import plan_reference
+from coop_landing.control.offboard_entry import OffboardEntry
+from coop_landing.guidance.sequencer import FlightCommand
+from coop_landing.guidance.supervisor import Phase
 from coop_landing.link.mavlink import VehicleStatus
 from coop_landing.msg import (
     FlightStatus,
@@ -33,9 +31,6 @@ from coop_landing.msg import (
 )
 from coop_landing.ros import node
 from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_from_msg
-from coop_landing.ros.supervisor import deck_normal
-
-CUT_PHASES = (SupervisorStatus.TOUCHDOWN, SupervisorStatus.LANDED)
 
 
 class RosSetpointClient:
@@ -77,13 +72,13 @@ class ControllerNode:
                                  bias_time_constant_s=c.feedback_bias_time_constant_s,
                                  k_integral_1_s=c.k_integral_1_s,
                                  integral_max_m_s2=c.integral_max_m_s2)
-        self.gear = self.cfg.quadrotor.gear_height_m
         self.entry = OffboardEntry()
         self.fc_active = False          # the FC armed and in OFFBOARD (mavros/state)
-        self.climb_to: Reference | None = None
+        self.flight = FlightCommand(self.cfg.quadrotor.gear_height_m, c.jerk_lead_s,
+                                    self.cfg.planner.touchdown_speed_m_s)
         self.plan = None
         self.estimate = None
-        self.phase = SupervisorStatus.IDLE
+        self.phase = Phase.IDLE
         self.guard = node.InputGuard()
         for topic, kind, callback in (
                 ("supervisor/status", SupervisorStatus, self.on_status),
@@ -97,7 +92,7 @@ class ControllerNode:
                          tcp_nodelay=True)
 
     def on_status(self, msg) -> None:
-        self.phase = msg.phase
+        self.phase = Phase(msg.phase)
 
     def on_flight(self, msg) -> None:
         self.fc_active = bool(msg.offboard and msg.armed)
@@ -111,21 +106,8 @@ class ControllerNode:
 
     def reference(self, t: float, od) -> tuple[Reference, bool]:
         """(reference, motors cut)."""
-        if self.phase in CUT_PHASES:
-            return Reference.hold(od.p, yaw_of(od.R)), True
-        if self.phase == SupervisorStatus.ABORT:
-            if self.climb_to is None:
-                self.climb_to = Reference.hold(od.p + np.array([0.0, 0.0, CLIMB_M]),
-                                               yaw_of(od.R))
-            return self.climb_to, False
-        plan, est = self.plan, self.estimate
-        if self.phase == SupervisorStatus.IDLE or plan is None or est is None:
-            return self.entry.reference(od.p, od.R), False
-        platform = est.platform_at(t)
-        normal = deck_normal(est.deck_pitch, est.heading)
-        c = self.cfg
-        return plan_reference(t, plan, platform, normal, self.gear, c.controller.jerk_lead_s,
-                              c.planner.touchdown_speed_m_s), False
+        return self.flight.reference(t, self.phase, od, self.plan, self.estimate,
+                                     self.entry.reference(od.p, od.R))
 
     def on_odometry(self, msg) -> None:
         od = odometry_from_msg(msg)

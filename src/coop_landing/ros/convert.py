@@ -9,16 +9,23 @@ the counts on its status topic. Nothing malformed reaches the core.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from genpy import Time
+from std_msgs.msg import Header
 
 from coop_landing.control.deck import DeckMode
+from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.link import frames
 from coop_landing.link.mavlink import VehicleOdometry
-from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
-from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlatformState
+from coop_landing.msg import (
+    DeckCommand,
+    DeckState,
+    LandingPlan,
+    PlatformEstimate,
+    RelativeObservation,
+)
+from coop_landing.planning.plan import Feasibility, Plan, PlanKind
 
 QUATERNION_TOLERANCE = 1e-3   # |q| must be within this of 1 (then it is renormalised)
 MAX_SEGMENTS = 64             # LandingPlan: more segments than any plan has
@@ -235,27 +242,25 @@ def tag_detections_from_msg(msg) -> tuple[float, list[tuple[int, np.ndarray, np.
 
 
 # -- PlatformEstimate ------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Estimate:
-    """A valid PlatformEstimate: the platform as the drone knows it."""
-
-    t: float
-    p: np.ndarray
-    v: np.ndarray
-    heading: float
-    sigma_relative: float
-    sigma_velocity: float
-    report_t: float
-    deck_pitch: float
-    deck_pitch_rate: float
-    deck_pitch_target: float
-    lane_remaining_m: float | None
-
-    def platform_at(self, t: float) -> PlatformState:
-        """Carried to t at its velocity (the estimate is valid at self.t)."""
-        ahead = max(t - self.t, 0.0)
-        return PlatformState(self.p + self.v * ahead, self.v, heading_rad=self.heading,
-                             deck_pitch_rad=self.deck_pitch)
+def estimate_to_msg(t: float, estimate: Estimate | None, report: PlatformReport | None,
+                    frame_id: str = "world") -> PlatformEstimate:
+    """Stamped t [s]; valid only with an estimate; the deck figures from the last report."""
+    msg = PlatformEstimate(header=Header(stamp=Time.from_sec(t), frame_id=frame_id))
+    if estimate is not None and report is not None:
+        msg.valid = True
+        msg.position.x, msg.position.y, msg.position.z = (float(c) for c in estimate.p)
+        msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in estimate.v)
+        msg.sigma_relative = estimate.sigma_relative
+        msg.sigma_velocity = estimate.sigma_velocity
+    if report is not None:
+        msg.heading = report.heading
+        msg.report_stamp = Time.from_sec(report.t)
+        msg.deck_pitch, msg.deck_pitch_rate = report.pitch, report.pitch_rate
+        msg.deck_pitch_target = report.pitch_target
+        lane = report.lane_remaining_m       # None: radio_link decoded "no lane known"
+        msg.lane_known = lane is not None
+        msg.lane_remaining = lane if lane is not None else 0.0
+    return msg
 
 
 def estimate_from_msg(msg) -> Estimate | None:

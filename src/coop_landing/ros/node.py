@@ -112,8 +112,8 @@ def timer(period_s: float, callback: Callable) -> rospy.Timer:
 
 def faults_param():
     """The node's `~faults` parameter ("deck_delay=1.5 radio_loss=0.2", simulation only) as
-    an experiments.faults.FaultSet; a malformed one ends the start naming it."""
-    from coop_landing.experiments.faults import FaultError, FaultSet
+    a faults.spec.FaultSet; a malformed one ends the start naming it."""
+    from coop_landing.faults.spec import FaultError, FaultSet
     try:
         return FaultSet.parse(tuple(param("faults", "", str).split()))
     except FaultError as exc:

@@ -8,11 +8,11 @@ out: `landing_plan` (LandingPlan; STATUS_WINDOW_MISSED with the reason when the 
 window closes), `markers` (plan, predicted touchdown point, landing window), `planner/tick`
 (every replan period once the landing began, from its own thread: the supervisor's
 liveness check).
-It stops replanning once the touchdown is COMMIT_S away, as the in-process runner does.
+When to replan, which plan replaces the current one, the start state and the go-around
+hold are the landing sequencer's rules (guidance/sequencer.py), as in the in-process runner.
 """
 from __future__ import annotations
 
-import dataclasses
 import threading
 import time
 
@@ -24,21 +24,23 @@ from visualization_msgs.msg import MarkerArray
 
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.landing import AIM_BELOW_M
-from coop_landing.guidance.reference import go_around_goal, replan_start, window_end
-from coop_landing.guidance.supervisor import COMMIT_S, Phase
+from coop_landing.guidance.reference import window_end
+from coop_landing.guidance.sequencer import (
+    closes_window,
+    go_around_plan,
+    may_replan,
+    replan_from,
+    takes_plan,
+)
+from coop_landing.guidance.supervisor import Phase
 from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus
 from coop_landing.planning.planner import (
     CooperativePlanner,
     DroneState,
-    PlanKind,
     PlatformState,
 )
 from coop_landing.ros import markers, node
 from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_to_msg
-
-PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
-ODOMETRY_TOO_OLD_S = 0.1  # no replan from odometry older than this
-HOLD_FLOWN_S = 0.3       # a go-around is flown to this close to its end before replanning
 
 
 class PlannerNode:
@@ -141,48 +143,34 @@ class PlannerNode:
         self.go_arounds_done = status.go_arounds
         if od is None or est is None or plan is None:
             return
-        platform = est.platform_at(t)
-        p_now = od.p + od.v * max(t - od.t, 0.0)      # the odometry carried to now
-        target, T = go_around_goal(p_now, platform)
-        hold = self.planner().go_around(t, DroneState(p_now, od.v, plan.sample(t)[2]), target,
-                                        platform.v_world, T, f"go-around: {status.reason}")
-        # The deck keeps its target meanwhile (the next plan will most likely want it).
-        self.plan = dataclasses.replace(hold, deck_target_rad=0.0 if status.level_fallback
-                                        else plan.deck_target_rad)
+        self.plan = go_around_plan(self.planner(), t, od, plan, est, status.reason,
+                                   status.level_fallback)
         self.publish(self.plan)
 
     def replan(self, t: float) -> None:
         od, est, status, plan = self.od, self.estimate, self.status, self.plan
-        if od is None or est is None or status is None or status.phase not in PLANNING_PHASES:
+        if od is None or est is None or status is None or \
+                not may_replan(t, Phase(status.phase), plan):
             return
         if status.phase == SupervisorStatus.GO_AROUND and status.go_arounds > self.go_arounds_done:
             return                           # its go-around comes with the status callback
-        if plan is not None and plan.kind is not PlanKind.HOLD and \
-                plan.touchdown_time - t < COMMIT_S:
-            return                           # committed: no more replans
-        if plan is not None and plan.kind is PlanKind.HOLD and \
-                t < plan.touchdown_time - HOLD_FLOWN_S:
-            return                           # fly the go-around first
-        age = t - od.t
-        if age > ODOMETRY_TOO_OLD_S:
-            rospy.logwarn_throttle(1.0, f"planner: odometry {age:.2f} s old: no replan")
+        start = replan_from(t, plan, od)
+        if start is None:
+            rospy.logwarn_throttle(1.0, f"planner: odometry {t - od.t:.2f} s old: no replan")
             return
-        # The odometry carried to now: re-anchoring on an old sample would jump the plan.
-        p_now, v_now = od.p + od.v * max(age, 0.0), od.v
-        platform = est.platform_at(t)
         window = window_end(est.report_t, est.lane_remaining_m, est.v,
                             self.cfg.platform.deck_size_m)
         wall = time.perf_counter()
-        new = self.planner().plan(t, replan_start(t, plan, p_now, v_now), platform,
-                                  window_end_s=window, force_bias_m_s2=self.bias)
+        new = self.planner().plan(t, start, est.platform_at(t), window_end_s=window,
+                                  force_bias_m_s2=self.bias)
         self.solve_ms.append(1e3 * (time.perf_counter() - wall))
         self.guard.values.update(first_solve_ms=f"{self.solve_ms[0]:.1f}",
                                  median_solve_ms=f"{np.median(self.solve_ms):.1f}",
                                  max_solve_ms=f"{max(self.solve_ms):.1f}")
-        if new.kind is PlanKind.HOLD and "window" in new.reason:
+        if closes_window(new):
             self.publish(new, LandingPlan.STATUS_WINDOW_MISSED)
             return
-        if new.kind is PlanKind.COOPERATIVE or plan is None:
+        if takes_plan(new, plan):
             self.plan = new
             self.publish(new)
 

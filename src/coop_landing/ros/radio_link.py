@@ -25,7 +25,7 @@ import rospy
 from std_msgs.msg import Header
 
 from coop_landing.control.deck import DeckMode
-from coop_landing.experiments.scenario import with_conditions
+from coop_landing.faults.spec import with_conditions
 from coop_landing.link.radio import (
     LANE_UNKNOWN_M,
     FrameDecoder,

@@ -42,7 +42,7 @@ from tf2_msgs.msg import TFMessage
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
 from coop_landing.control.deck import DeckMode
-from coop_landing.experiments.faults import apply_faults
+from coop_landing.faults.spec import apply_faults
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
 from coop_landing.ros import node

@@ -5,7 +5,7 @@ platform for the drone's tag (`~target: drone`).
 in: `camera/image_raw` (mono8), `camera/camera_info`; out: `tag_detections`
 (TagDetectionArray, header copied from the image: stamp = capture time).
 `~faults` (simulation): tag_flip and tag_jump act on the deck tag's detections here,
-where a detector's pose ambiguity or a false corner would (experiments/faults.py).
+where a detector's pose ambiguity or a false corner would (faults/spec.py).
 """
 from __future__ import annotations
 
@@ -15,7 +15,8 @@ import numpy as np
 import rospy
 from sensor_msgs.msg import CameraInfo, Image
 
-from coop_landing.experiments.faults import DetectionFaults, FaultSet
+from coop_landing.faults.detection import DetectionFaults
+from coop_landing.faults.spec import FaultSet
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
 from coop_landing.perception.tags import TagDetector

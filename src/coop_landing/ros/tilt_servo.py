@@ -16,7 +16,7 @@ import math
 import rospy
 
 from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
-from coop_landing.experiments.faults import ActuationHold
+from coop_landing.faults.actuation import ActuationHold
 from coop_landing.msg import DeckCommand, DeckState
 from coop_landing.ros import node
 from coop_landing.ros.convert import deck_command_from_msg, deck_command_to_msg, deck_state_from_msg

@@ -1,10 +1,12 @@
-"""Fault injection for the in-process runner: `NAME[=VALUE]` specs, parsed and checked.
+"""Fault injection: `NAME[=VALUE]` specs, parsed and checked (the in-process runner, the
+ROS graph's `faults` parameter, `coop-landing faults` and Monte Carlo).
 
 Each fault names what it breaks and takes at most one value (seconds, metres, a fraction
-or a factor, or a time window T0:T1 in seconds after the landing command). The runner
-consults a `FaultSet` at the point where the fault acts (deck actuator, detections, radio,
-MAVLink setpoints, odometry, world). What the stack is expected to do about each one is
-in docs/FAULTS.md; `EXPECTED` below is that table in code, for `coop-landing faults`.
+or a factor, or a time window T0:T1 in seconds after the landing command). The hosts
+consult a `FaultSet` at the point where the fault acts (deck actuator: faults/actuation.py,
+detections: faults/detection.py, radio, MAVLink setpoints, odometry, world). What the
+stack is expected to do about each one is in docs/FAULTS.md; `EXPECTED` below is that
+table in code, for `coop-landing faults`.
 """
 from __future__ import annotations
 
@@ -12,10 +14,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.scenario import with_conditions
 
 
 class FaultError(ValueError):
@@ -164,47 +163,23 @@ def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Conf
                            gust_std_m_s=faults.get("gust"))
 
 
-class ActuationHold:
-    """deck_delay=S: the platform holds its actuation back for the first S s after it
-    first wanted to move (paper Experiment 3). delay_s None: no hold."""
-
-    def __init__(self, delay_s: float | None) -> None:
-        self.delay_s = delay_s
-        self.wanted_since: float | None = None
-
-    def accepts(self, t: float) -> bool:
-        if self.delay_s is None:
-            return True
-        if self.wanted_since is None:
-            self.wanted_since = t
-        return t - self.wanted_since >= self.delay_s
-
-
-class DetectionFaults:
-    """tag_flip and tag_jump on the drone camera's deck-tag detections (the in-process
-    runner and the drone's tag_detector node share it). tag_flip: every other detection
-    takes the other pose of the planar ambiguity (the tag normal mirrored about the line
-    of sight; the position is the same, so only consumers of the rotation could be misled
-    - the EKF uses the position). tag_jump=M: the first detection in each second of sim
-    time displaced M metres sideways in the image."""
-
-    def __init__(self, faults: FaultSet) -> None:
-        self.flip = bool(faults.get("tag_flip"))
-        self.jump_m = faults.get("tag_jump")
-        self.seen = 0
-        self._last_jump_s = -math.inf
-
-    def apply(self, t: float, obs):
-        """The detection (perception.tags.TagObservation) at sim time t [s] as the fault
-        makes it."""
-        if self.flip and self.seen % 2:
-            sight = obs.p_cam_tag / np.linalg.norm(obs.p_cam_tag)
-            mirror = 2.0 * np.outer(sight, sight) - np.eye(3)
-            obs = dataclasses.replace(obs, R_cam_tag=mirror @ obs.R_cam_tag @ np.diag(
-                [1.0, -1.0, -1.0]))
-        if self.jump_m is not None and math.floor(t) > self._last_jump_s:
-            self._last_jump_s = math.floor(t)
-            obs = dataclasses.replace(obs, p_cam_tag=obs.p_cam_tag
-                                      + np.array([self.jump_m, 0.0, 0.0]))
-        self.seen += 1
-        return obs
+def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float | None = None,
+                    radio_latency_s: float | None = None, camera_noise: float | None = None,
+                    gust_std_m_s: float | None = None) -> tuple[Config, SimConfig]:
+    """The configuration with the given sensing, link and wind conditions (None: as
+    configured): what Monte Carlo draws and what the link and weather faults set. sim may
+    be None (a node without the simulator): None comes back."""
+    radio, cams = config.radio, config.camera
+    world = sim.sim if sim is not None else None
+    if radio_loss is not None:
+        radio = dataclasses.replace(radio, loss=radio_loss)
+    if radio_latency_s is not None:
+        radio = dataclasses.replace(radio, latency_s=radio_latency_s)
+    if camera_noise is not None:
+        cams = dataclasses.replace(
+            cams, drone=dataclasses.replace(cams.drone, noise_std=camera_noise),
+            platform=dataclasses.replace(cams.platform, noise_std=camera_noise))
+    if gust_std_m_s is not None and world is not None:
+        world = dataclasses.replace(world, gust_std_m_s=gust_std_m_s)
+    return (dataclasses.replace(config, radio=radio, camera=cams),
+            dataclasses.replace(sim, sim=world) if sim is not None else None)

@@ -1,0 +1,120 @@
+"""The estimator's front: what feeds the bidirectional EKF (Eq. 11-12) on the drone, from
+what the drone really receives, in one object for the in-process runner and the `ekf` node.
+
+- odometry (the FC's, world ENU): drives the prediction with the drone's velocity, and its
+  position goes in as a pseudo-measurement every ODOM_POSITION_PERIOD_S (sigma
+  ODOM_POSITION_SIGMA_M, guidance/landing.py);
+- the radio's platform reports: the platform velocity (PLATFORM_VELOCITY_SIGMA) and the deck
+  figures the estimate carries; the first report after the landing command starts the EKF
+  at the reported platform state (bidirectional sensing);
+- z^p from the platform's upward camera (over the radio, deck centre relative to the drone's
+  tag, world frame, with its covariance): the tag's offset in the body is added;
+- z^b from the drone's downward camera (the tag in the camera frame): rotated into the
+  world with the drone's own attitude (odometry, not the simulator's). Unilateral sensing
+  (the baselines, no radio) starts the EKF at the first such detection, platform velocity
+  unknown, and takes the heading from the estimated velocity.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from coop_landing.config import EstimatorConfig
+from coop_landing.estimation.ekf import BidirectionalEKF
+from coop_landing.estimation.estimate import Estimate, PlatformReport, largest_sigma
+from coop_landing.guidance.landing import (
+    ODOM_POSITION_PERIOD_S,
+    ODOM_POSITION_SIGMA_M,
+    PLATFORM_VELOCITY_SIGMA,
+)
+from coop_landing.perception.extrinsics import (
+    DRONE_TAG_IN_BODY,
+    T_BODY_DRONE_CAMERA,
+    drone_camera_rotation,
+)
+
+START_SIGMA_M = 0.3              # [m] position sigma of both vehicles at the start
+START_SIGMA_V_RADIO = 0.3        # [m/s] platform velocity sigma, started from a report
+START_SIGMA_V_UNKNOWN = 2.0      # [m/s] and started from a first tag detection
+HEADING_FROM_SPEED_M_S = 0.3     # unilateral: heading from the velocity above this speed
+
+
+class EstimatorFront:
+    def __init__(self, config: EstimatorConfig, drone_camera_tilt_rad: float, fx_px: float,
+                 bidirectional: bool = True) -> None:
+        self.config = config
+        self.R_body_optical = drone_camera_rotation(drone_camera_tilt_rad)
+        self.fx_px = fx_px
+        self.bidirectional = bidirectional
+        self.report: PlatformReport | None = None
+        self.start(-math.inf)
+
+    def start(self, t_command: float) -> None:
+        """A fresh estimate for one landing, from the landing command at t_command [s] (the
+        platform's last report stays: it starts the EKF if it is not older)."""
+        self.ekf = BidirectionalEKF(self.config)
+        self.t_command = t_command
+        self.od = None
+        self._next_position = -math.inf
+
+    # -- inputs ------------------------------------------------------------------------------
+    def on_odometry(self, od) -> None:
+        self.od = od
+        ekf, r = self.ekf, self.report
+        if self.bidirectional and not ekf.initialised and r is not None and \
+                r.t >= self.t_command:
+            ekf.initialise(min(r.t, od.t), od.p, r.p, r.v, START_SIGMA_M, START_SIGMA_V_RADIO,
+                           od.v)
+        if not ekf.initialised:
+            return
+        ekf.predict_to(od.t, od.v)
+        if od.t + 1e-9 >= self._next_position:
+            self._next_position = max(self._next_position + ODOM_POSITION_PERIOD_S, od.t)
+            ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
+
+    def on_platform_report(self, report: PlatformReport) -> None:
+        self.report = report
+        if self.ekf.initialised:
+            self.ekf.update_platform_velocity(report.t, report.v, PLATFORM_VELOCITY_SIGMA)
+
+    def on_relative(self, t: float, p_rel: np.ndarray, covariance: np.ndarray) -> None:
+        """z^p at t [s]: the deck centre relative to the drone's tag [m, world]."""
+        if self.ekf.initialised and self.od is not None:
+            z = np.asarray(p_rel, float) + self.od.R @ DRONE_TAG_IN_BODY
+            self.ekf.update_relative_covariance(t, z, covariance, "platform_camera")
+
+    def on_detection(self, t: float, p_cam_tag: np.ndarray) -> None:
+        """z^b at t [s]: the deck tag in the drone camera's optical frame [m]."""
+        od = self.od
+        if od is None:
+            return
+        p_cam_tag = np.asarray(p_cam_tag, float)
+        R_wc = od.R @ self.R_body_optical
+        z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ p_cam_tag
+        if not self.ekf.initialised:
+            if not self.bidirectional and t >= self.t_command:
+                self.ekf.initialise(min(t, od.t), od.p, od.p + z, np.zeros(3), START_SIGMA_M,
+                                    START_SIGMA_V_UNKNOWN, od.v)
+            return
+        self.ekf.update_relative(t, z, R_wc, float(p_cam_tag[2]), self.fx_px, "drone_camera",
+                                 omega_b=od.R @ od.omega_body)
+
+    # -- output ------------------------------------------------------------------------------
+    def estimate(self) -> Estimate | None:
+        """None until the EKF has started (and, bidirectional, a report has come) or when
+        its state is not finite."""
+        ekf, r = self.ekf, self.report
+        if not ekf.initialised or (self.bidirectional and r is None):
+            return None
+        p, v = ekf.p_p.copy(), ekf.v_p.copy()
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
+            return None
+        sigma_rel = largest_sigma(ekf.relative()[1])
+        sigma_v = largest_sigma(ekf.P[6:9, 6:9])
+        if r is None:
+            heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > \
+                HEADING_FROM_SPEED_M_S else 0.0
+            return Estimate(ekf.t, p, v, heading, sigma_rel, sigma_v, None)
+        return Estimate(ekf.t, p, v, r.heading, sigma_rel, sigma_v, r.t, r.pitch, r.pitch_rate,
+                        r.pitch_target, r.lane_remaining_m)

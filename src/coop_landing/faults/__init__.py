@@ -1,0 +1,1 @@
+"""Faults: their specs (spec.py) and the hooks that break the parts they name."""

@@ -1,0 +1,273 @@
+"""The drone-side landing sequencer: every decision of one landing, in one object that the
+in-process runner and the ROS graph both host (the runner steps it in its loop; the
+`supervisor` node on each odometry message; the `planner` and `controller` nodes use its
+gating and flight rules). Pure: plain values in, plain values out, no world, no ROS; it
+sees only what the drone really has at time t - its odometry, the estimate (EKF + the
+radio's deck report), the current plan, the planner's last sign of life.
+
+Phases (DESIGN.md): IDLE -> ACQUIRE (landing command) -> APPROACH (a cooperative plan) ->
+COMMIT (touchdown within COMMIT_S) -> TOUCHDOWN (motors to idle) -> LANDED (on the deck,
+moving with it, for LANDED_DWELL_S); GO_AROUND (commit blocked: guidance/supervisor.py) and
+back to APPROACH with the next plan; ABORT from any phase. Checks each step, in this order:
+the landing lane (radio) ran out, odometry jump, radio link stale, planner silent, no
+estimate by ACQUIRE_LIMIT_S; then the commit checks, the commit, the motor cut, the dwell.
+An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from coop_landing.config import PlatformConfig
+from coop_landing.control.offboard import Reference
+from coop_landing.control.offboard_entry import yaw_of
+from coop_landing.estimation.estimate import Estimate
+from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, CLIMB_M, motors_to_idle
+from coop_landing.guidance.reference import go_around_goal, plan_reference, replan_start
+from coop_landing.guidance.supervisor import COMMIT_S, DeckReport, Phase, Supervisor
+from coop_landing.planning.plan import DroneState, Plan, PlanKind
+
+LANDED_DWELL_S = 1.0          # on the deck this long: landed
+ON_DECK_HEIGHT_M = 0.06       # gear within this of the deck (estimate, along its normal)
+ON_DECK_SPEED_M_S = 0.3       # and moving with it within this
+PLANNER_SILENT_S = 1.0        # no sign of the planner for this long before the commit: abort
+HOLD_FLOWN_S = 0.3            # a go-around is flown to this close to its end before replanning
+ODOMETRY_TOO_OLD_S = 0.1      # no replan from odometry older than this
+DONE = (Phase.LANDED, Phase.ABORT)
+CUT_PHASES = (Phase.TOUCHDOWN, Phase.LANDED)
+PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
+# The planner must stay alive through a go-around too: once the go-around's hold is flown
+# the controller follows the last plan onto the deck (a planner killed mid-approach had the
+# drone go around, then touch down on the hold's end with no plan, session 7).
+PLANNER_NEEDED = PLANNING_PHASES
+
+ABORTED, WINDOW_MISSED, TARGET_LOST = "aborted", "window_missed", "target_lost"
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one step decided: the phase and the reason of its latest transition, whether
+    the motors are at idle, a go-around begun at this step (its reason: the host plans
+    the hold with `go_around_plan` and hands it to `on_plan`), the outcome of an abort."""
+
+    phase: Phase
+    reason: str
+    motors_cut: bool
+    go_around: str | None = None
+    outcome: str | None = None
+
+
+def committed(t: float, plan: Plan | None) -> bool:
+    """A cooperative plan whose touchdown is within COMMIT_S: no more replans."""
+    return plan is not None and plan.kind is not PlanKind.HOLD and \
+        plan.touchdown_time - t < COMMIT_S
+
+
+def may_replan(t: float, phase: Phase, plan: Plan | None) -> bool:
+    """Whether a replan (when its period is due) may run now: the landing is under way and
+    not committed, and a go-around's hold is (nearly) flown."""
+    if phase not in PLANNING_PHASES or committed(t, plan):
+        return False
+    return not (plan is not None and plan.kind is PlanKind.HOLD
+                and t < plan.touchdown_time - HOLD_FLOWN_S)
+
+
+def takes_plan(new: Plan, current: Plan | None) -> bool:
+    """A replan replaces the current plan when it is cooperative, or when there is none."""
+    return new.kind is PlanKind.COOPERATIVE or current is None
+
+
+def closes_window(plan: Plan) -> bool:
+    """The planner's answer that the landing window has closed (a hold for that reason)."""
+    return plan.kind is PlanKind.HOLD and "window" in plan.reason
+
+
+def replan_from(t: float, plan: Plan | None, od) -> DroneState | None:
+    """The state a replan at t starts from (guidance/reference.py's replan_start), with the
+    odometry carried to t; None when the odometry is older than ODOMETRY_TOO_OLD_S."""
+    age = t - od.t
+    if age > ODOMETRY_TOO_OLD_S:
+        return None
+    return replan_start(t, plan, od.p + od.v * max(age, 0.0), od.v)
+
+
+def go_around_plan(planner, t: float, od, plan: Plan, estimate: Estimate, reason: str,
+                   level_fallback: bool) -> Plan:
+    """The go-around hold: climb away, moving with the platform, from the odometry carried
+    to t. The deck keeps its target meanwhile (the next plan will most likely want it),
+    unless the next plans are for a level touchdown."""
+    platform = estimate.platform_at(t)
+    p_now = od.p + od.v * max(t - od.t, 0.0)
+    target, T = go_around_goal(p_now, platform)
+    hold = planner.go_around(t, DroneState(p_now, od.v, plan.sample(t)[2]), target,
+                             platform.v_world, T, f"go-around: {reason}")
+    return dataclasses.replace(hold, deck_target_rad=0.0 if level_fallback
+                               else plan.deck_target_rad)
+
+
+class FlightCommand:
+    """What the controller flies in each phase: before a plan (or an estimate), the host's
+    hold point; the plan (plan_reference: its point, then onto the deck along the reported
+    deck normal); TOUCHDOWN and LANDED: motors to idle; ABORT: climb CLIMB_M above where it
+    was and hold."""
+
+    def __init__(self, gear_m: float, jerk_lead_s: float, touchdown_speed_m_s: float) -> None:
+        self.gear_m, self.jerk_lead_s = gear_m, jerk_lead_s
+        self.touchdown_speed_m_s = touchdown_speed_m_s
+        self.climb_to: Reference | None = None
+
+    def reference(self, t: float, phase: Phase, od, plan: Plan | None,
+                  estimate: Estimate | None, hold: Reference) -> tuple[Reference, bool]:
+        """(reference, motors cut)."""
+        if phase in CUT_PHASES:
+            return Reference.hold(od.p, yaw_of(od.R)), True
+        if phase is Phase.ABORT:
+            if self.climb_to is None:
+                self.climb_to = Reference.hold(od.p + np.array([0.0, 0.0, CLIMB_M]),
+                                               yaw_of(od.R))
+            return self.climb_to, False
+        if phase is Phase.IDLE or plan is None or estimate is None:
+            return hold, False
+        return plan_reference(t, plan, estimate.platform_at(t), estimate.deck_normal,
+                              self.gear_m, self.jerk_lead_s, self.touchdown_speed_m_s), False
+
+
+class LandingSequencer:
+    def __init__(self, platform: PlatformConfig, track_margin_s: float | None, gear_m: float,
+                 link_timeout_s: float, commit_checks: bool = True) -> None:
+        """commit_checks: the cooperative commit and decision-height checks (off for the
+        unilateral baselines, which have no deck to judge)."""
+        self.sup = Supervisor(platform, track_margin_s)
+        self.gear_m, self.link_timeout_s = gear_m, link_timeout_s
+        self.commit_checks = commit_checks
+        self.t_command: float | None = None
+        self.plan: Plan | None = None
+        self.replans = 0
+        self.cut = False
+        self.outcome: str | None = None
+        self.deck_error = 0.0                 # [rad] deck vs its target at the last check
+        self.t_go_around = -math.inf
+        self.plan_before_go_around: Plan | None = None
+        self._on_deck_since: float | None = None
+        self._closing_prev: tuple[float, float] | None = None    # (odometry t, [m/s])
+
+    @property
+    def phase(self) -> Phase:
+        return self.sup.phase
+
+    @property
+    def reason(self) -> str:
+        return self.sup.history[-1].reason if self.sup.history else ""
+
+    def result(self, go_around: str | None = None) -> Step:
+        return Step(self.phase, self.reason, self.cut, go_around, self.outcome)
+
+    # -- events ------------------------------------------------------------------------------
+    def command(self, t: float) -> None:
+        """The operator's landing command (accepted: guidance/readiness.py decides)."""
+        self.t_command = t
+        self.sup.to(t, Phase.ACQUIRE, "landing command")
+
+    def on_deck_report(self, report: DeckReport) -> None:
+        self.sup.deck.update(report)
+
+    def abort(self, t: float, outcome: str, reason: str) -> Step:
+        """End the attempt: climb and hold (FlightCommand). Also the baselines' own aborts."""
+        if self.phase not in DONE:
+            self.outcome = outcome
+            self.sup.to(t, Phase.ABORT, f"{outcome}: {reason}")
+        return self.result()
+
+    def on_plan(self, t: float, plan: Plan, window_closing: bool = False) -> bool:
+        """A plan from the planner: taken (True) or not. A plan computed before the latest
+        go-around is superseded by it; the planner's window-closing answer aborts."""
+        if self.phase in DONE or self.cut:
+            return False
+        if window_closing:
+            self.abort(t, ABORTED, f"landing window closing: {plan.reason}")
+            return False
+        if plan.t0 < self.t_go_around or not takes_plan(plan, self.plan):
+            return False
+        self.plan = plan
+        if plan.kind is PlanKind.COOPERATIVE:
+            self.replans += 1
+            if self.phase in PLANNING_PHASES:
+                self.sup.to(t, Phase.APPROACH, f"plan {plan.sequence}: touchdown in "
+                            f"{plan.t_f:.2f} s")
+        return True
+
+    # -- the step ----------------------------------------------------------------------------
+    def step(self, t: float, od, estimate: Estimate | None,
+             planner_alive_t: float | None) -> Step:
+        """One decision at t [s] from the odometry `od` (t, p, v, R), the estimate (None: not
+        yet) and the planner's last sign of life [s] (None: none since the command)."""
+        sup, est, plan = self.sup, estimate, self.plan
+        if self.phase is Phase.IDLE or self.phase in DONE:
+            return self.result()
+        if est is not None and est.lane_remaining_m is not None and \
+                est.lane_remaining_m <= 0.0 and not self.cut:
+            return self.abort(t, WINDOW_MISSED, "the platform reached the no-landing zone "
+                              "before touchdown")
+        if sup.odometry.jumped(od):
+            return self.abort(t, ABORTED, f"odometry jump: position moved "
+                              f"{sup.odometry.last_jump_m:.2f} m beyond its velocity between "
+                              "samples")
+        if est is not None and est.report_t is not None and not self.cut and \
+                t - est.report_t > self.link_timeout_s:
+            return self.abort(t, ABORTED, f"radio link stale: no platform state for "
+                              f"{t - est.report_t:.2f} s > {self.link_timeout_s} s")
+        silent = t - (planner_alive_t if planner_alive_t is not None else self.t_command)
+        if self.phase in PLANNER_NEEDED and silent > PLANNER_SILENT_S:
+            return self.abort(t, ABORTED, f"planner silent for {silent:.2f} s > "
+                              f"{PLANNER_SILENT_S} s")
+        if est is None:
+            if t - self.t_command > ACQUIRE_LIMIT_S:
+                return self.abort(t, TARGET_LOST, f"no platform estimate after "
+                                  f"{ACQUIRE_LIMIT_S} s")
+            return self.result()
+        platform = est.platform_at(t)
+        p_deck, v_deck = np.asarray(platform.p_deck_world), np.asarray(platform.v_world)
+        cooperative = plan is not None and plan.kind is not PlanKind.HOLD
+        is_committed = committed(t, plan)
+        if cooperative and not self.cut and self.commit_checks:
+            height = float((od.p - p_deck)[2]) - self.gear_m
+            sinking = float(v_deck[2] - od.v[2])
+            if sup.check_due(is_committed, height, sinking):
+                blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
+                                             est.sigma_relative, is_committed)
+                if blocker is not None:
+                    sup.going_around(t, blocker)
+                    self.t_go_around = t
+                    self.plan_before_go_around, self.plan = plan, None
+                    return self.result(go_around=blocker)
+                r = sup.deck.report
+                self.deck_error = abs((r.pitch if r else 0.0) - plan.deck_target_rad)
+        if is_committed and not self.cut:
+            sup.to(t, Phase.COMMIT, f"touchdown within {COMMIT_S} s; deck and estimate "
+                   "checked")
+        normal = est.deck_normal
+        est_height = float((od.p - p_deck) @ normal) - self.gear_m
+        closing = -float((od.v - v_deck) @ normal)
+        drop = None
+        if self._closing_prev is not None and od.t > self._closing_prev[0]:
+            drop = self._closing_prev[1] - closing
+        if self._closing_prev is None or od.t > self._closing_prev[0]:
+            self._closing_prev = (od.t, closing)
+        planned = plan.touchdown_time if cooperative else None
+        if not self.cut and motors_to_idle(est_height, closing, t, planned, drop):
+            self.cut = True
+            sup.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the deck, closing at "
+                   f"{closing:.2f} m/s: motors to idle")
+        if self.cut:
+            still = est_height < ON_DECK_HEIGHT_M and float(
+                np.linalg.norm(od.v - v_deck)) < ON_DECK_SPEED_M_S
+            if not still:
+                self._on_deck_since = None
+            elif self._on_deck_since is None:
+                self._on_deck_since = t
+            elif t - self._on_deck_since >= LANDED_DWELL_S:
+                sup.to(t, Phase.LANDED, f"on the deck for {LANDED_DWELL_S} s")
+        return self.result()
