@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop_landing.link.frames import rot_zyx
+from coop_landing.link.radio import LANE_UNKNOWN_M
 from coop_landing.planning.plan import PlatformState
 
 
@@ -31,11 +32,13 @@ class PlatformReport:
 
     @classmethod
     def from_radio(cls, stamp_s: float, fields: dict) -> PlatformReport:
-        """From the decoded fields of a radio PLATFORM_STATE frame (link/radio.py)."""
+        """From the decoded fields of a radio PLATFORM_STATE frame (link/radio.py; a lane of
+        LANE_UNKNOWN_M or more: not known)."""
+        lane = float(fields["lane_remaining_m"])
         return cls(stamp_s, np.asarray(fields["p"], float), np.asarray(fields["v"], float),
                    float(fields["heading"]), float(fields["deck_pitch"]),
                    float(fields["deck_pitch_rate"]), float(fields["deck_pitch_target"]),
-                   fields["lane_remaining_m"])
+                   lane if lane < LANE_UNKNOWN_M else None)
 
 
 @dataclass(frozen=True)

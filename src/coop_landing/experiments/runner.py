@@ -19,10 +19,8 @@ import math
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.control.deck import DeckMode, DeckTiltController, link_lost_before_touchdown
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
-from coop_landing.estimation.ekf import observation_covariance
 from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.estimation.front import EstimatorFront
 from coop_landing.experiments.scenario import Result, Scenario, _failed
@@ -59,7 +57,14 @@ from coop_landing.link.radio import (
 from coop_landing.link.radio_transport import EmulatedLink, LinkModel
 from coop_landing.perception.tags import TagDetector
 from coop_landing.planning.planner import CooperativePlanner, Plan
+from coop_landing.platform.deck_side import DeckSide, PlanSummary
+from coop_landing.platform.reports import (
+    StateSchedule,
+    platform_state_fields,
+    relative_observation,
+)
 from coop_landing.sim.cameras import CameraMode, CameraRig, drone_camera_rotation
+from coop_landing.sim.deck_imu import DeckAccelerometer
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
@@ -100,7 +105,6 @@ class LandingRun:
         self.t_command = math.inf
         self._level_planner: CooperativePlanner | None = None
         self.detection_faults = DetectionFaults(self.faults)
-        self.deck_hold = ActuationHold(self.faults.get("deck_delay"))
         self.world, self.vehicle, self.client = world, vehicle, client
         self.gear = config.quadrotor.gear_height_m
         self.loop = OffboardLoop(
@@ -138,7 +142,6 @@ class LandingRun:
                                     config.planner.touchdown_speed_m_s)
         # The plan aims a little into the deck so that contact comes before its end.
         self.planner = CooperativePlanner(plan_config, contact_offset_m=self.gear - AIM_BELOW_M)
-        self.deck_ctrl = DeckTiltController(config.deck_control, config.platform)
         self.dt = 1.0 / config.controller.rate_hz
         self.ticks = 0
         self.tag: TagSighting | None = None
@@ -158,13 +161,11 @@ class LandingRun:
             self.drone_detector = TagDetector(
                 config.perception, config.estimator,
                 {config.camera.drone_tag_id: config.camera.drone_tag_size_m})
-        # Platform-side state.
-        self.platform_plan: dict | None = None
-        self.platform_plan_t = -math.inf
-        self.platform_accel = 0.0
-        self._deck_v_prev: tuple[float, np.ndarray] | None = None
-        self.deck_target: float | None = None
-        self._next = {"state": 0.0, "drone_cam": 0.0, "platform_cam": 0.0, "plan": 0.0}
+        # The platform, as its nodes host it: deck decisions, state schedule, its IMU.
+        self.deck_side = DeckSide(config, ActuationHold(self.faults.get("deck_delay")))
+        self.state_schedule = StateSchedule(config.radio.platform_state_rate_hz)
+        self.deck_imu = DeckAccelerometer()
+        self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "plan": 0.0}
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -442,61 +443,35 @@ class LandingRun:
 
     # -- the platform ---------------------------------------------------------------------
     def platform_side(self, t: float) -> None:
-        world, cfg = self.world, self.cfg
-        incoming = self.uplink.receive(t)
-        if not self.radio_alive(t):
-            incoming = b""
+        """The platform: plan summaries in, its state and z^p out, the deck's decision."""
+        world = self.world
+        incoming = self.uplink.receive(t) if self.radio_alive(t) else b""
         for message in self.platform_rx.feed(incoming, t):
             if message.kind is MessageType.PLAN_SUMMARY:
-                self.platform_plan = message.fields
-                self.platform_plan_t = t
+                f = message.fields
+                self.deck_side.on_plan(t, PlanSummary(float(f["phi_opt"]),
+                                                      float(f["touchdown_time"]),
+                                                      int(round(float(f["plan_sequence"])))))
         deck = world.deck_truth()
         if not self.bidirectional:
             return               # a passive platform: no state sent, the deck stays level
-        self.update_platform_accel(t, deck)
-        if self.due("state", t, 1.0 / cfg.radio.platform_state_rate_hz):
-            self.downlink.send(self.platform_tx.frame(MessageType.PLATFORM_STATE, t, {
-                "p": deck.centre, "v": deck.platform_velocity, "heading": deck.heading,
-                "deck_pitch": deck.pitch, "deck_roll": deck.roll,
-                "deck_pitch_rate": deck.pitch_rate, "deck_roll_rate": deck.roll_rate,
-                "accel_norm": self.platform_accel,
-                "lane_remaining_m": world.landing_lane_remaining_m(),
-                "deck_pitch_target": self.deck_target or 0.0}), t)
-        if not self.truth and self.due("platform_cam", t, 1.0 / cfg.camera.platform.rate_hz):
-            self.platform_camera(t, deck)
-        plan = self.platform_plan
-        if link_lost_before_touchdown(t, plan and plan["touchdown_time"], self.platform_plan_t,
-                                      cfg):
-            plan = None                      # the drone has gone quiet: level the deck
-        mode = self.deck_ctrl.mode_for(t, plan["touchdown_time"] if plan else None, deck.pitch,
-                                       plan["phi_opt"] if plan else None)
-        target = plan["phi_opt"] if mode is DeckMode.TRACK else (
-            0.0 if mode is DeckMode.LEVEL and self.deck_target is not None else None)
-        if target is not None and (self.deck_target is None or abs(
-                self.deck_target - target) > math.radians(0.5)) and self.deck_hold.accepts(t):
-            self.deck_target = target
-            if not self.faults.get("deck_stuck"):      # a stuck actuator takes no command
-                world.deck.command(t, self.deck_target, 0.0)
-
-    def update_platform_accel(self, t: float, deck) -> None:
-        """|a_p| of the deck (what an IMU on it would give; terrain jolts show up here),
-        for the vibration term k_vib |a_p| of R^p (Eq. 12)."""
-        if self._deck_v_prev is not None and t > self._deck_v_prev[0]:
-            self.platform_accel = float(np.linalg.norm(deck.velocity - self._deck_v_prev[1])
-                                        / (t - self._deck_v_prev[0]))
-        self._deck_v_prev = (t, deck.velocity.copy())
-
-    def platform_camera(self, t: float, deck) -> None:
-        seen = self.sighting(t, "platform", self.drone_detector)
-        if seen is None:
-            return
-        frame, obs = seen
-        # The deck centre relative to the drone's tag, in the world frame.
-        p_rel = (deck.centre - frame.p_world_cam) - frame.R_world_cam @ obs.p_cam_tag
-        R = observation_covariance(self.cfg.estimator, "platform_camera", frame.R_world_cam,
-                                   float(obs.p_cam_tag[2]), float(frame.camera.K[0, 0]),
-                                   accel_platform_norm=self.platform_accel)
-        self.downlink.send(self.platform_tx.frame(MessageType.RELATIVE_OBSERVATION,
-                                                  frame.stamp, {"source": 1, "p_rel": p_rel,
-                                                                "covariance": pack_covariance(R)}),
-                           t)
+        accel = self.deck_imu.update(t, deck.velocity)
+        if self.state_schedule.due(t, deck.platform_velocity):
+            self.downlink.send(self.platform_tx.frame(
+                MessageType.PLATFORM_STATE, t, platform_state_fields(
+                    deck.centre, deck.platform_velocity, deck.heading, deck.pitch, deck.roll,
+                    deck.pitch_rate, deck.roll_rate, accel, world.landing_lane_remaining_m(),
+                    self.deck_side.target or 0.0)), t)
+        if not self.truth and self.due("platform_cam", t, 1.0 / self.cfg.camera.platform.rate_hz):
+            seen = self.sighting(t, "platform", self.drone_detector)
+            if seen is not None:
+                frame, obs = seen
+                p_rel, R = relative_observation(
+                    self.cfg.estimator, deck.centre, frame.p_world_cam, frame.R_world_cam,
+                    obs.p_cam_tag, float(frame.camera.K[0, 0]), accel)
+                self.downlink.send(self.platform_tx.frame(
+                    MessageType.RELATIVE_OBSERVATION, frame.stamp,
+                    {"source": 1, "p_rel": p_rel, "covariance": pack_covariance(R)}), t)
+        command = self.deck_side.step(t, deck.pitch)
+        if command is not None and not self.faults.get("deck_stuck"):
+            world.deck.command(t, command.pitch, 0.0)     # a stuck actuator takes none

@@ -2,7 +2,7 @@
 tag seen in the camera (`tag_detections`), the camera's pose at that image (`camera/pose`:
 AGV localisation and the mount), and the deck centre (`deck/state`, carried to the image
 time at the platform's velocity) give the deck centre relative to the drone's tag in the
-world frame, with its covariance R^p (range, focal length, vibration term k_vib |a_p|).
+world frame, with its covariance R^p (platform/reports.py, the in-process runner's too).
 
 out: `relative_observation` (RelativeObservation, stamp = capture time), sent on by the
 platform's radio_link.
@@ -16,8 +16,8 @@ import rospy
 from geometry_msgs.msg import PoseStamped
 from std_msgs.msg import Header
 
-from coop_landing.estimation.ekf import observation_covariance
 from coop_landing.msg import DeckState, RelativeObservation, TagDetectionArray
+from coop_landing.platform.reports import relative_observation
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     MessageError,
@@ -70,12 +70,8 @@ class PlatformObserverNode:
         deck = min(self.decks, key=lambda d: abs(d["t"] - t))
         _, p_cam, R_cam = pose
         centre = deck["p"] + deck["v"] * (t - deck["t"])
-        p_cam_tag = found[0][1]
-        # The deck centre relative to the drone's tag, in the world frame.
-        p_rel = (centre - p_cam) - R_cam @ p_cam_tag
-        R = observation_covariance(self.cfg.estimator, "platform_camera", R_cam,
-                                   float(p_cam_tag[2]), self.fx,
-                                   accel_platform_norm=deck["accel_norm"])
+        p_rel, R = relative_observation(self.cfg.estimator, centre, p_cam, R_cam, found[0][1],
+                                        self.fx, deck["accel_norm"])
         out = RelativeObservation(header=Header(stamp=msg.header.stamp, frame_id="world"),
                                   source=RelativeObservation.SOURCE_PLATFORM_CAMERA)
         out.p_rel.x, out.p_rel.y, out.p_rel.z = (float(c) for c in p_rel)

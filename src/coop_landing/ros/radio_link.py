@@ -4,7 +4,7 @@ side; the only thing that crosses between the two namespaces.
 `~side: drone` sends each landing plan's summary (PLAN_SUMMARY) and publishes what arrives
 as `radio/platform_state` (DeckState) and `radio/relative_observation`;
 `~side: platform` sends `deck/state` at `radio/platform_state_rate_hz` (PLATFORM_STATE; at
-once when the platform's velocity changes by VELOCITY_CHANGE_M_S) and
+once when the platform's velocity changes: platform/reports.py's StateSchedule) and
 every `relative_observation` (z^p), and publishes arriving plans as `radio/plan_summary`
 (DeckCommand, mode TRACK: the drone's request). Frames are coop_landing.link.radio's
 (CRC, version, sequence); the decoder drops and counts malformed or replayed ones
@@ -42,6 +42,7 @@ from coop_landing.msg import (
     RelativeObservation,
     SupervisorStatus,
 )
+from coop_landing.platform.reports import StateSchedule, platform_state_fields
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     deck_command_to_msg,
@@ -50,7 +51,6 @@ from coop_landing.ros.convert import (
     relative_observation_from_msg,
 )
 
-VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its state now
 TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
 
 
@@ -129,8 +129,7 @@ class RadioLinkNode:
         self.sender, self.decoder = Sender(), FrameDecoder()
         self.guard = node.InputGuard()
         self.t_command: float | None = None
-        self.next_state = 0.0
-        self.last_v: np.ndarray | None = None
+        self.schedule = StateSchedule(cfg.radio.platform_state_rate_hz)
         if self.side == "drone":
             self.pub_state = rospy.Publisher("radio/platform_state", DeckState, **node.FAST)
             self.pub_rel = rospy.Publisher("radio/relative_observation", RelativeObservation,
@@ -175,20 +174,11 @@ class RadioLinkNode:
     # -- platform end ------------------------------------------------------------------------
     def on_deck_state(self, msg) -> None:
         d = deck_state_from_msg(msg)
-        changed = self.last_v is not None and \
-            float(np.linalg.norm(d["v"] - self.last_v)) > VELOCITY_CHANGE_M_S
-        if d["t"] + 1e-9 < self.next_state and not changed:
+        if not self.schedule.due(d["t"], d["v"]):
             return
-        self.last_v = d["v"]
-        self.next_state = max(self.next_state + 1.0 / self.cfg.radio.platform_state_rate_hz,
-                              d["t"])
-        lane = d["lane_remaining_m"]
-        self.send(MessageType.PLATFORM_STATE, d["t"], {
-            "p": d["p"], "v": d["v"], "heading": d["heading"], "deck_pitch": d["pitch"],
-            "deck_roll": d["roll"], "deck_pitch_rate": d["pitch_rate"],
-            "deck_roll_rate": d["roll_rate"], "accel_norm": d["accel_norm"],
-            "lane_remaining_m": LANE_UNKNOWN_M if lane is None else lane,
-            "deck_pitch_target": d["pitch_target"]})
+        self.send(MessageType.PLATFORM_STATE, d["t"], platform_state_fields(
+            d["p"], d["v"], d["heading"], d["pitch"], d["roll"], d["pitch_rate"],
+            d["roll_rate"], d["accel_norm"], d["lane_remaining_m"], d["pitch_target"]))
 
     def on_relative(self, msg) -> None:
         t, source, p_rel, C = relative_observation_from_msg(msg)

@@ -50,6 +50,7 @@ from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_s
 from coop_landing.ros.lockstep_link import LockstepLink
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
+from coop_landing.sim.deck_imu import DeckAccelerometer
 from coop_landing.sim.flight_controller import FCMode
 from coop_landing.sim.pacer import RealTimePacer
 from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
@@ -181,9 +182,8 @@ class SimWorldNode:
         self.deck_mode = DeckMode.LEVEL
         self._deck_command = None
         self._report_sent = False
-        self._deck_v_prev = None
         self.target_at_contact: float | None = None   # [rad] the deck's target then
-        self.deck_accel = 0.0      # |a_p| as the platform's IMU gives it (R^p vibration term)
+        self.deck_imu = DeckAccelerometer()   # |a_p| as the platform's IMU gives it
         self.guard = node.InputGuard()
         # Small messages at 50-240 Hz go out synchronously from the physics loop (see
         # node.synchronous_publisher); images keep rospy's queued publisher (newest only).
@@ -394,12 +394,8 @@ class SimWorldNode:
         if self.due("state", t, 1.0 / STATE_RATE_HZ):
             deck = self.world.deck_truth()
             lane = self.world.landing_lane_remaining_m()
-            if self._deck_v_prev is not None and t > self._deck_v_prev[0]:
-                self.deck_accel = float(np.linalg.norm(deck.velocity - self._deck_v_prev[1])
-                                        / (t - self._deck_v_prev[0]))
-            self._deck_v_prev = (t, deck.velocity.copy())
             msg = deck_state_to_msg(t, deck, self.deck_target, self.deck_mode, lane,
-                                    self.deck_accel)
+                                    self.deck_imu.update(t, deck.velocity))
             self.pub["deck"].publish(msg)
             self.pub["truth_deck"].publish(msg)
         self.publish_truth(t)             # every physics step: evaluation from a bag

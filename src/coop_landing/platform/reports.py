@@ -1,0 +1,63 @@
+"""What the platform tells the drone, in one place for the in-process runner and the
+platform's nodes (radio_link, platform_observer): when a PLATFORM_STATE frame is due and
+what it holds, and z^p of Eq. 12 from the upward camera.
+
+z^p: the drone's tag seen by the upward camera (p_cam_tag, optical frame [m]) at the
+camera's pose (world) and the deck centre carried to the image time give the deck centre
+relative to the drone's tag, in the world frame, with its covariance R^p (range, focal
+length, vibration term k_vib |a_p|: estimation/ekf.py).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from coop_landing.config import EstimatorConfig
+from coop_landing.estimation.ekf import observation_covariance
+from coop_landing.link.radio import LANE_UNKNOWN_M
+
+VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its state now
+
+
+class StateSchedule:
+    """PLATFORM_STATE frames at rate_hz, and one at once when the platform's velocity changed
+    by more than VELOCITY_CHANGE_M_S since the last frame sent."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.period_s = 1.0 / rate_hz
+        self.next_t = -math.inf
+        self.last_v: np.ndarray | None = None
+
+    def due(self, t: float, v_platform: np.ndarray) -> bool:
+        changed = self.last_v is not None and \
+            float(np.linalg.norm(np.asarray(v_platform) - self.last_v)) > VELOCITY_CHANGE_M_S
+        if t + 1e-9 < self.next_t and not changed:
+            return False
+        self.last_v = np.asarray(v_platform, float).copy()
+        self.next_t = max(self.next_t + self.period_s, t) if math.isfinite(self.next_t) \
+            else t + self.period_s
+        return True
+
+
+def platform_state_fields(p: np.ndarray, v: np.ndarray, heading: float, pitch: float,
+                          roll: float, pitch_rate: float, roll_rate: float, accel_norm: float,
+                          lane_remaining_m: float | None, pitch_target: float) -> dict:
+    """The fields of a PLATFORM_STATE frame (link/radio.py); no lane known: LANE_UNKNOWN_M."""
+    return {"p": p, "v": v, "heading": heading, "deck_pitch": pitch, "deck_roll": roll,
+            "deck_pitch_rate": pitch_rate, "deck_roll_rate": roll_rate,
+            "accel_norm": accel_norm,
+            "lane_remaining_m": LANE_UNKNOWN_M if lane_remaining_m is None
+            else lane_remaining_m, "deck_pitch_target": pitch_target}
+
+
+def relative_observation(config: EstimatorConfig, deck_centre: np.ndarray,
+                         p_world_cam: np.ndarray, R_world_cam: np.ndarray,
+                         p_cam_tag: np.ndarray, fx_px: float, accel_norm: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """(z^p [m, world], its covariance R^p [m**2])."""
+    p_cam_tag = np.asarray(p_cam_tag, float)
+    p_rel = (np.asarray(deck_centre) - p_world_cam) - R_world_cam @ p_cam_tag
+    R = observation_covariance(config, "platform_camera", R_world_cam, float(p_cam_tag[2]),
+                               fx_px, accel_platform_norm=accel_norm)
+    return p_rel, R
