@@ -49,7 +49,7 @@ def test_a_new_target_only_beyond_the_retarget_threshold():
 def test_a_silent_drone_before_the_touchdown_levels_the_deck():
     side = DeckSide(CONFIG)
     timeout = CONFIG.radio.link_timeout_s
-    assert SWITCH_S > timeout
+    assert timeout < SWITCH_S
     side.on_plan(0.0, PlanSummary(TARGET, SWITCH_S, 1))
     assert side.step(0.01, 0.0).mode is DeckMode.TRACK
     level = side.step(timeout + 0.05, TARGET)       # silent for the timeout, touchdown ahead

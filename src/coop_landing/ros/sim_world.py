@@ -31,7 +31,6 @@ import math
 import time
 from pathlib import Path
 
-import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
@@ -42,20 +41,16 @@ from tf2_msgs.msg import TFMessage
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
 from coop_landing.control.deck import DeckMode
-from coop_landing.faults.spec import apply_faults
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
 from coop_landing.ros.lockstep_link import LockstepLink
 from coop_landing.sim.camera_mode import CameraMode
-from coop_landing.sim.cameras import CameraRig
-from coop_landing.sim.deck_imu import DeckAccelerometer
 from coop_landing.sim.flight_controller import FCMode
+from coop_landing.sim.harness import SimHarness
 from coop_landing.sim.pacer import RealTimePacer
-from coop_landing.sim.touchdown import Outcome, TouchdownMonitor
-from coop_landing.sim.vehicle import SimulatedVehicle
-from coop_landing.sim.world import World
+from coop_landing.sim.touchdown import Outcome
 from coop_landing.srv import Land
 
 OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is not Outcome.PENDING}
@@ -135,7 +130,6 @@ class SimWorldNode:
             node.fail_start(f"parameter ~faults: {', '.join(unsupported)} not injected in the "
                             f"ROS graph (in-process: coop-landing simulate --fault); the graph "
                             f"has {', '.join(GRAPH_FAULTS)}")
-        self.cfg, self.sim = apply_faults(self.cfg, sim, self.faults)
         self.speed = node.param("platform_speed", 1.0, float, lambda v: 0.0 <= v <= 10.0,
                                 "in [0, 10] m/s")
         start = node.param("start", [-5.0, 0.0, 5.0], list,
@@ -159,31 +153,17 @@ class SimWorldNode:
         node.param("method", "proposed", str, lambda v: v == "proposed",
                    "proposed: the graph flies the cooperative method; the baselines run in "
                    "process (coop-landing simulate --method falanga|hover_descend|ibvs)")
-        cfg = self.cfg
-        self.world = World(self.sim.sim, cfg.platform, gui=gui, seed=seed,
-                           deck_tag_id=cfg.platform.tag_id, drone_tag_id=cfg.camera.drone_tag_id)
-        self.vehicle = SimulatedVehicle(self.world, self.sim.flight_controller,
-                                        url=f"udpin:127.0.0.1:{port}")
-        if self.faults.get("mass_error") is not None:
-            self.world.scale_quad_mass(self.faults.get("mass_error"))
-        if self.faults.get("deck_slow") is not None:
-            self.world.deck.rate_limit *= self.faults.get("deck_slow")
-        self.rig = CameraRig(self.world, cfg.camera, CameraMode(camera), cfg.platform.tag_id,
-                             seed=seed)
-        self.start = self.world.deck_truth().centre + np.asarray(start, float)
-        self.vehicle.spawn_hovering(self.start, yaw)
-        self.monitor = TouchdownMonitor(cfg.platform.deck_size_m, cfg.quadrotor.gear_height_m,
-                                        self.sim.sim.landed_dwell_s,
-                                        self.sim.sim.tip_over_angle_rad)
+        self.harness = SimHarness(self.cfg, sim, self.faults, CameraMode(camera), seed=seed,
+                                  gui=gui, url=f"udpin:127.0.0.1:{port}")
+        self.cfg, self.sim = self.harness.config, self.harness.sim
+        self.world, self.vehicle = self.harness.world, self.harness.vehicle
+        self.rig, self.monitor = self.harness.rig, self.harness.monitor
+        self.start = self.harness.spawn(start, yaw)
         self.t_command: float | None = None
         self.forgiven_at_command = 0.0
         self.wall_at_command = 0.0
-        self.deck_target = 0.0
-        self.deck_mode = DeckMode.LEVEL
         self._deck_command = None
         self._report_sent = False
-        self.target_at_contact: float | None = None   # [rad] the deck's target then
-        self.deck_imu = DeckAccelerometer()   # |a_p| as the platform's IMU gives it
         self.guard = node.InputGuard()
         # Small messages at 50-240 Hz go out synchronously from the physics loop (see
         # node.synchronous_publisher); images keep rospy's queued publisher (newest only).
@@ -219,7 +199,6 @@ class SimWorldNode:
         self._pilot_mode: FCMode | None = None
         rospy.Subscriber("/sim/pilot/mode", String,
                          self.guard.wrap("/sim/pilot/mode", self.on_pilot_mode), queue_size=1)
-        self.vehicle.step_hooks.append(self.contact_hook)
         self.link = (LockstepLink(self.vehicle.fc, self.sim.sim, self.world.dt, self.guard)
                      if node.lockstep() else None)
         self.set_own_time = node.own_clock()
@@ -239,13 +218,6 @@ class SimWorldNode:
             raise MessageError(f"String.data: {msg.data!r} is not a pilot mode "
                                f"({', '.join(modes)})")
         self._pilot_mode = modes[msg.data]
-
-    def contact_hook(self, world) -> None:
-        if self.t_command is not None:
-            self.monitor.update(world.t, world.quad_state(), world.deck_truth(),
-                                world.contacts())
-            if self.monitor.figures is not None and self.target_at_contact is None:
-                self.target_at_contact = self.deck_target
 
     # -- the loop ---------------------------------------------------------------------------
     def run(self) -> None:
@@ -306,15 +278,8 @@ class SimWorldNode:
             rospy.loginfo(f"sim_world: pilot switch to {mode.name}: "
                           f"{'taken' if taken else 'refused (no setpoint stream)'}")
         command, self._deck_command = self._deck_command, None
-        if command is None:
-            return
-        self.deck_mode = command["mode"]
-        target = command["pitch_target"] if command["mode"] is DeckMode.TRACK else 0.0
-        if self.faults.get("deck_stuck"):
-            return                                # a stuck actuator takes no command
-        if abs(target - self.deck_target) > 1e-6:
-            self.deck_target = target
-            self.world.deck.command(self.world.t, target, 0.0)
+        if command is not None:
+            self.harness.command_deck(command["mode"], command["pitch_target"])
 
     def on_flight(self, msg) -> None:
         self.drone_offboard = bool(msg.offboard)
@@ -348,18 +313,10 @@ class SimWorldNode:
             self.t_command = t
             self.forgiven_at_command = self.pacer.forgiven_s
             self.wall_at_command = time.perf_counter()
-            self.world.set_platform_speed(self.speed)
-            window = self.faults.get("window")
-            if window is not None:
-                self.world.lane_end_m = (self.world.deck_truth().centre[0]
-                                         + 0.5 * self.cfg.platform.deck_size_m
-                                         + self.speed * window)
+            self.harness.command(t, self.speed)
             rospy.loginfo(f"sim_world: landing command at {t:.3f} s (drone in OFFBOARD, "
                           f"planner ready), platform at {self.speed} m/s")
-        jump = self.faults.get("odom_jump")
-        if jump is not None and self.t_command is not None and t - self.t_command >= 1.5 \
-                and not self.vehicle.fc.position_offset.any():
-            self.vehicle.fc.position_offset = np.array([jump, 0.0, 0.0])
+        self.harness.faults_in_flight(t)
 
     def due(self, name: str, t: float, period: float) -> bool:
         if t + 1e-9 >= self._next[name]:
@@ -367,23 +324,16 @@ class SimWorldNode:
             return True
         return False
 
-    def capture(self, name: str, t: float):
-        window = self.faults.get("tag_occluded")
-        if window is not None and self.t_command is not None and \
-                window[0] <= t - self.t_command < window[1]:
-            return self.rig.capture_occluded(name)
-        return self.rig.capture(name)
-
     def sensors(self, t: float) -> None:
         cams = self.cfg.camera
         if self.due("drone_cam", t, 1.0 / cams.drone.rate_hz):
-            frame = self.capture("drone", t)
+            frame = self.harness.capture("drone", t)
             self.pub["drone_image"].publish(image_msg(frame, "drone/camera_optical"))
             if self.link:
                 self.link.frame_sent("drone", frame.stamp)
             self.pub["drone_info"].publish(info_msg(frame, "drone/camera_optical"))
         if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
-            frame = self.capture("platform", t)
+            frame = self.harness.capture("platform", t)
             pose = PoseStamped(header=Header(stamp=stamp(frame.stamp), frame_id="world"))
             set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
             self.pub["platform_pose"].publish(pose)
@@ -392,10 +342,9 @@ class SimWorldNode:
                 self.link.frame_sent("platform", frame.stamp)
             self.pub["platform_info"].publish(info_msg(frame, "platform/camera_optical"))
         if self.due("state", t, 1.0 / STATE_RATE_HZ):
-            deck = self.world.deck_truth()
-            lane = self.world.landing_lane_remaining_m()
-            msg = deck_state_to_msg(t, deck, self.deck_target, self.deck_mode, lane,
-                                    self.deck_imu.update(t, deck.velocity))
+            deck, lane, accel = self.harness.deck_state(t)
+            msg = deck_state_to_msg(t, deck, self.harness.deck_target, self.harness.deck_mode,
+                                    lane, accel)
             self.pub["deck"].publish(msg)
             self.pub["truth_deck"].publish(msg)
         self.publish_truth(t)             # every physics step: evaluation from a bag
@@ -446,8 +395,9 @@ class SimWorldNode:
                                                                f.pitch_error)
             msg.normal_speed, msg.tangential_speed, msg.offset = (f.normal_speed,
                                                                   f.tangential_speed, f.offset)
-        msg.desired_pitch = (self.target_at_contact if self.target_at_contact is not None
-                             else self.deck_target)
+        h = self.harness
+        msg.desired_pitch = (h.target_at_contact if h.target_at_contact is not None
+                             else h.deck_target)
         self.pub["touchdown"].publish(msg)
         self._report_sent = True
         fc = self.vehicle.fc

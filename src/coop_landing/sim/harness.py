@@ -1,0 +1,118 @@
+"""The simulated hardware of one landing, in one object for the in-process runner and the
+`sim_world` node: the PyBullet world, the vehicle with its flight controller, the two
+cameras, the deck's IMU (|a_p|), the touchdown monitor (truth: it scores the run, no
+drone-side decision reads it) and the world-side faults, each applied where the hardware
+would fail:
+
+- at set-up: mass_error (the quadrotor's true mass), deck_slow (the deck's rate limit), and
+  through apply_faults the link, camera-noise and wind conditions;
+- at the landing command: window (the no-landing zone that many seconds ahead);
+- in flight: odom_jump (the FC's position jumps ODOM_JUMP_AFTER_S after the command),
+  tag_occluded (both cameras see no tag in the window), deck_stuck (the deck actuator takes
+  no command).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from coop_landing.config import Config, SimConfig
+from coop_landing.control.deck import DeckMode
+from coop_landing.faults.spec import FaultSet, apply_faults
+from coop_landing.sim.camera_mode import CameraMode
+from coop_landing.sim.cameras import CameraRig
+from coop_landing.sim.deck_imu import DeckAccelerometer
+from coop_landing.sim.touchdown import TouchdownMonitor
+from coop_landing.sim.vehicle import SimulatedVehicle
+from coop_landing.sim.world import World
+
+ODOM_JUMP_AFTER_S = 1.5       # [s] after the landing command the odom_jump fault strikes
+
+
+class SimHarness:
+    def __init__(self, config: Config, sim: SimConfig, faults: FaultSet, camera: CameraMode,
+                 seed: int = 0, gui: bool = False, url: str = "udpin:127.0.0.1:0") -> None:
+        self.config, self.sim = apply_faults(config, sim, faults)
+        self.faults = faults
+        c = self.config
+        self.world = World(self.sim.sim, c.platform, gui=gui, seed=seed,
+                           deck_tag_id=c.platform.tag_id, drone_tag_id=c.camera.drone_tag_id)
+        self.vehicle = SimulatedVehicle(self.world, self.sim.flight_controller, url=url)
+        if faults.get("mass_error") is not None:
+            self.world.scale_quad_mass(faults.get("mass_error"))
+        if faults.get("deck_slow") is not None:
+            self.world.deck.rate_limit *= faults.get("deck_slow")
+        self.rig = None if camera is CameraMode.TRUTH else CameraRig(
+            self.world, c.camera, camera, c.platform.tag_id, seed=seed)
+        self.monitor = TouchdownMonitor(c.platform.deck_size_m, c.quadrotor.gear_height_m,
+                                        self.sim.sim.landed_dwell_s,
+                                        self.sim.sim.tip_over_angle_rad)
+        self.deck_imu = DeckAccelerometer()
+        self.t_command: float | None = None
+        self.deck_target = 0.0                 # [rad] the deck's last command
+        self.deck_mode = DeckMode.LEVEL
+        self.target_at_contact: float | None = None
+        self.vehicle.step_hooks.append(self._watch_contacts)
+
+    @property
+    def t(self) -> float:
+        return self.world.t
+
+    def spawn(self, start_from_deck_m, yaw_rad: float = 0.0) -> np.ndarray:
+        """The drone hovering at start_from_deck_m [m] from the deck centre; its position."""
+        start = self.world.deck_truth().centre + np.asarray(start_from_deck_m, float)
+        self.vehicle.spawn_hovering(start, yaw_rad)
+        return start
+
+    def command(self, t: float, platform_speed_mps: float) -> None:
+        """The landing command at t [s]: the platform at speed, the monitor armed."""
+        self.t_command = t
+        self.world.set_platform_speed(platform_speed_mps)
+        window = self.faults.get("window")
+        if window is not None:
+            self.world.lane_end_m = (self.world.deck_truth().centre[0]
+                                     + 0.5 * self.config.platform.deck_size_m
+                                     + platform_speed_mps * window)
+
+    def faults_in_flight(self, t: float) -> None:
+        """Called each control period: the odometry jump when its time has come."""
+        jump = self.faults.get("odom_jump")
+        fc = self.vehicle.fc
+        if jump is not None and self.t_command is not None and \
+                t - self.t_command >= ODOM_JUMP_AFTER_S and not fc.position_offset.any():
+            fc.position_offset = np.array([jump, 0.0, 0.0])
+
+    def capture(self, name: str, t: float):
+        """A frame of camera `name` ("drone", "platform") now, tags hidden while a
+        tag_occluded fault covers t."""
+        window = self.faults.get("tag_occluded")
+        if window is not None and self.t_command is not None and \
+                window[0] <= t - self.t_command < window[1]:
+            return self.rig.capture_occluded(name)
+        return self.rig.capture(name)
+
+    def command_deck(self, mode: DeckMode, pitch_rad: float) -> None:
+        """A deck joint command (TRACK: to pitch_rad; otherwise level); a stuck actuator
+        takes none."""
+        self.deck_mode = mode
+        target = pitch_rad if mode is DeckMode.TRACK else 0.0
+        if self.faults.get("deck_stuck") or abs(target - self.deck_target) <= 1e-6:
+            return
+        self.deck_target = target
+        self.world.deck.command(self.world.t, target, 0.0)
+
+    def deck_state(self, t: float):
+        """(deck truth, landing lane left [m], |a_p| [m/s**2]): what the platform's encoders,
+        route map and IMU give."""
+        deck = self.world.deck_truth()
+        return deck, self.world.landing_lane_remaining_m(), \
+            self.deck_imu.update(t, deck.velocity)
+
+    def _watch_contacts(self, world) -> None:
+        if self.t_command is None:
+            return
+        self.monitor.update(world.t, world.quad_state(), world.deck_truth(), world.contacts())
+        if self.monitor.figures is not None and self.target_at_contact is None:
+            self.target_at_contact = self.deck_target
+
+    def close(self) -> None:
+        self.vehicle.close()
