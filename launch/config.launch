@@ -13,5 +13,6 @@
     <rosparam command="load" file="$(arg config_dir)/perception.yaml" ns="perception"/>
     <rosparam command="load" file="$(arg config_dir)/deck_control.yaml" ns="deck_control"/>
     <rosparam command="load" file="$(arg config_dir)/baselines.yaml" ns="baselines"/>
+    <rosparam command="load" file="$(arg config_dir)/supervisor.yaml" ns="supervisor"/>
   </group>
 </launch>

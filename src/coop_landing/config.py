@@ -302,6 +302,57 @@ class DeckControlConfig:
     level_on_link_loss: bool = spec("")
 
 
+@dataclasses.dataclass(frozen=True)
+class SupervisorConfig:
+    """The landing's decision thresholds (config/supervisor.yaml): commit and go-around,
+    replanning and the reference, the motor cut and land detector, the aborts, the
+    estimator front's pseudo-measurements."""
+
+    commit_s: float = spec("s", 0.0, 5.0)
+    commit_sigma_m: float = spec("m", 0.001, 1.0)
+    deck_mismatch_rad: float = spec("rad", 0.0, 0.5)
+    deck_level_rad: float = spec("rad", 0.0, 0.1)
+    deck_start_tolerance_s: float = spec("s", 0.0, 2.0)
+    deck_moving_rad_s: float = spec("rad/s", 0.0, 1.0)
+    go_around_min_height_m: float = spec("m", 0.0, 2.0)
+    go_around_brake_m_s2: float = spec("m/s^2", 0.1, 30.0)
+    go_around_lag_s: float = spec("s", 0.0, 1.0)
+    odom_jump_m: float = spec("m", 0.01, 10.0)
+    go_around_s: float = spec("s", 0.1, 10.0)
+    go_around_back_m: float = spec("m", 0.0, 20.0)
+    go_around_up_m: float = spec("m", 0.0, 20.0)
+    go_around_speed_m_s: float = spec("m/s", 0.1, 10.0)
+    hold_flown_s: float = spec("s", 0.0, 5.0)
+    reanchor_position_m: float = spec("m", 0.0, 10.0)
+    reanchor_velocity_m_s: float = spec("m/s", 0.0, 10.0)
+    odometry_too_old_s: float = spec("s", 0.001, 1.0)
+    aim_below_m: float = spec("m", 0.0, 0.2)
+    keep_descending_m: float = spec("m", 0.0, 0.5)
+    cut_height_m: float = spec("m", 0.0, 0.2)
+    settled_height_m: float = spec("m", 0.0, 0.5)
+    settled_window_s: float = spec("s", 0.0, 5.0)
+    settled_speed_m_s: float = spec("m/s", 0.0, 2.0)
+    impact_height_m: float = spec("m", 0.0, 1.0)
+    impact_speed_m_s: float = spec("m/s", 0.01, 5.0)
+    landed_dwell_s: float = spec("s", 0.0, 10.0)
+    on_deck_height_m: float = spec("m", 0.0, 0.5)
+    on_deck_speed_m_s: float = spec("m/s", 0.0, 5.0)
+    acquire_limit_s: float = spec("s", 0.1, 60.0)
+    planner_silent_s: float = spec("s", 0.05, 10.0)
+    climb_m: float = spec("m", 0.0, 20.0)
+    climb_s: float = spec("s", 0.0, 30.0)
+    odom_position_period_s: float = spec("s", 0.001, 5.0)
+    odom_position_sigma_m: float = spec("m", 0.001, 10.0)
+    platform_velocity_sigma_m_s: float = spec("m/s", 0.001, 10.0)
+
+    def validate(self) -> None:
+        if self.cut_height_m > self.settled_height_m or \
+                self.settled_height_m > self.impact_height_m:
+            raise ConfigError(f"cut_height_m {self.cut_height_m} <= settled_height_m "
+                              f"{self.settled_height_m} <= impact_height_m "
+                              f"{self.impact_height_m} must hold")
+
+
 GATE_PROBABILITIES = (0.95, 0.99, 0.999, 0.9999)
 
 
@@ -379,6 +430,7 @@ SUBSYSTEMS: dict[str, type] = {
     "perception": PerceptionConfig,
     "deck_control": DeckControlConfig,
     "baselines": BaselinesConfig,
+    "supervisor": SupervisorConfig,
 }
 
 
@@ -396,6 +448,7 @@ class Config:
     perception: PerceptionConfig
     deck_control: DeckControlConfig
     baselines: BaselinesConfig
+    supervisor: SupervisorConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:

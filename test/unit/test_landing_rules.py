@@ -9,40 +9,31 @@ import pytest
 
 from coop_landing.config import load_config
 from coop_landing.control.deck import link_lost_before_touchdown
-from coop_landing.guidance.landing import (
-    CUT_HEIGHT_M,
-    SETTLED_HEIGHT_M,
-    SETTLED_SPEED_M_S,
-    SETTLED_WINDOW_S,
-    motors_to_idle,
-)
-from coop_landing.guidance.reference import (
-    GO_AROUND_BACK_M,
-    GO_AROUND_S,
-    GO_AROUND_SPEED_M_S,
-    GO_AROUND_UP_M,
-    go_around_goal,
-    plan_reference,
-    window_end,
-)
-from coop_landing.guidance.supervisor import DECK_START_TOLERANCE_S, DeckReport, Supervisor
+from coop_landing.guidance.landing import motors_to_idle
+from coop_landing.guidance.reference import go_around_goal, plan_reference, window_end
+from coop_landing.guidance.supervisor import DeckReport, Supervisor
 from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlatformState
 
 CONFIG = load_config()
-PLATFORM = CONFIG.platform
+PLATFORM, RULES = CONFIG.platform, CONFIG.supervisor
+CUT_HEIGHT_M, SETTLED_HEIGHT_M = RULES.cut_height_m, RULES.settled_height_m
+SETTLED_SPEED_M_S, SETTLED_WINDOW_S = RULES.settled_speed_m_s, RULES.settled_window_s
+DECK_START_TOLERANCE_S = RULES.deck_start_tolerance_s
+GO_AROUND_BACK_M, GO_AROUND_UP_M = RULES.go_around_back_m, RULES.go_around_up_m
+GO_AROUND_S, GO_AROUND_SPEED_M_S = RULES.go_around_s, RULES.go_around_speed_m_s
 RATE, DELAY = PLATFORM.tilt_rate_max_rad_s, PLATFORM.actuation_delay_s
 MARGIN = CONFIG.deck_control.track_margin_s
 
 
 def test_motors_cut_at_the_height_or_when_the_deck_has_stopped_the_drone():
-    assert motors_to_idle(CUT_HEIGHT_M - 1e-4, 0.3, 0.0, None)
-    assert not motors_to_idle(CUT_HEIGHT_M + 1e-4, 0.3, 0.0, None)
+    assert motors_to_idle(RULES, CUT_HEIGHT_M - 1e-4, 0.3, 0.0, None)
+    assert not motors_to_idle(RULES, CUT_HEIGHT_M + 1e-4, 0.3, 0.0, None)
     td = 10.0
     resting = (SETTLED_HEIGHT_M - 0.01, SETTLED_SPEED_M_S - 0.01)
-    assert motors_to_idle(*resting, td - SETTLED_WINDOW_S + 0.01, td)
-    assert not motors_to_idle(*resting, td - SETTLED_WINDOW_S - 0.01, td)   # too early
-    assert not motors_to_idle(SETTLED_HEIGHT_M - 0.01, 0.15, td, td)        # still closing
-    assert not motors_to_idle(SETTLED_HEIGHT_M + 0.01, 0.0, td, td)         # too high
+    assert motors_to_idle(RULES, *resting, td - SETTLED_WINDOW_S + 0.01, td)
+    assert not motors_to_idle(RULES, *resting, td - SETTLED_WINDOW_S - 0.01, td)   # too early
+    assert not motors_to_idle(RULES, SETTLED_HEIGHT_M - 0.01, 0.15, td, td)        # still closing
+    assert not motors_to_idle(RULES, SETTLED_HEIGHT_M + 0.01, 0.0, td, td)         # too high
 
 
 def test_the_deck_levels_only_when_the_silence_ran_out_before_the_touchdown():
@@ -63,14 +54,14 @@ def test_a_deck_that_should_already_track_but_reports_no_target_is_late():
     target = math.radians(-15.0)
     touchdown = 10.0
     start = touchdown - DELAY - abs(target) / RATE - MARGIN      # when tracking must begin
-    s = Supervisor(PLATFORM, MARGIN)
+    s = Supervisor(PLATFORM, RULES, MARGIN)
     s.deck.update(DeckReport(start + DECK_START_TOLERANCE_S - 0.01, 0.0, 0.0, 0.0))
     assert s.commit_blocker(touchdown, target, 0.01) is None
     s.deck.update(DeckReport(start + DECK_START_TOLERANCE_S + 0.01, 0.0, 0.0, 0.0))
     reason = s.commit_blocker(touchdown, target, 0.01)
     assert reason is not None and reason.startswith("deck not tracking")
     # Without the margin (the old rule) the same report still passes: time is left.
-    old = Supervisor(PLATFORM)
+    old = Supervisor(PLATFORM, RULES)
     old.deck.update(DeckReport(start + DECK_START_TOLERANCE_S + 0.01, 0.0, 0.0, 0.0))
     assert old.commit_blocker(touchdown, target, 0.01) is None
 
@@ -79,7 +70,7 @@ def test_go_around_goal_is_behind_and_above_where_the_deck_will_be():
     platform = PlatformState(np.array([3.0, 1.0, 0.6]), np.array([0.0, 2.0, 0.0]),
                              heading_rad=math.pi / 2)
     drone = np.array([3.0, 0.9, 1.0])
-    goal, T = go_around_goal(drone, platform)
+    goal, T = go_around_goal(RULES, drone, platform)
     rel_goal = np.array([0.0, -GO_AROUND_BACK_M, GO_AROUND_UP_M])
     expected_T = max(GO_AROUND_S, float(np.linalg.norm(rel_goal - (drone - platform.p_deck_world)))
                      / GO_AROUND_SPEED_M_S)
@@ -110,9 +101,9 @@ def test_plan_reference_samples_then_descends_along_the_deck_normal():
     plan = straight_plan()
     platform = PlatformState(np.array([4.0, 0.0, 0.6]), np.array([1.0, 0.0, 0.0]))
     normal = np.array([math.sin(0.3), 0.0, math.cos(0.3)])
-    r = plan_reference(2.0, plan, platform, normal, 0.15, 0.05, 0.15)
+    r = plan_reference(2.0, plan, platform, normal, 0.15, 0.05, 0.15, 0.05)
     np.testing.assert_allclose(r.p, [1.0, 0.0, 5.0])
     np.testing.assert_allclose(r.v, [1.0, 0.0, 0.0])
-    past = plan_reference(3.5, plan, platform, normal, 0.15, 0.05, 0.15)
+    past = plan_reference(3.5, plan, platform, normal, 0.15, 0.05, 0.15, 0.05)
     np.testing.assert_allclose(past.p, platform.p_deck_world + normal * (0.15 - 0.05))
     np.testing.assert_allclose(past.v, platform.v_world - 0.15 * normal)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from coop_landing.config import load_config
+from coop_landing.planning.plan import Feasibility
 from coop_landing.planning.planner import (
     CooperativePlanner,
     DroneState,
@@ -13,7 +14,6 @@ from coop_landing.planning.planner import (
     PlatformState,
     plane_rotation,
 )
-from coop_landing.planning.primitives import Feasibility
 
 CONFIG = load_config()
 DECK_Z = 0.45      # [m] deck surface height

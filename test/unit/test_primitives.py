@@ -3,11 +3,8 @@ against dense sampling."""
 import numpy as np
 import pytest
 
-from coop_landing.planning.primitives import (
-    Feasibility,
-    check_feasibility,
-    generate,
-)
+from coop_landing.planning.plan import Feasibility
+from coop_landing.planning.primitives import check_feasibility, generate
 
 RNG = np.random.default_rng(7)
 

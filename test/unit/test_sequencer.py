@@ -10,12 +10,7 @@ import pytest
 from coop_landing.config import load_config
 from coop_landing.control.offboard import Reference
 from coop_landing.estimation.estimate import Estimate
-from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, CLIMB_M, CUT_HEIGHT_M
 from coop_landing.guidance.sequencer import (
-    HOLD_FLOWN_S,
-    LANDED_DWELL_S,
-    ODOMETRY_TOO_OLD_S,
-    PLANNER_SILENT_S,
     FlightCommand,
     LandingSequencer,
     closes_window,
@@ -23,11 +18,16 @@ from coop_landing.guidance.sequencer import (
     replan_from,
     takes_plan,
 )
-from coop_landing.guidance.supervisor import COMMIT_S, COMMIT_SIGMA_M, DeckReport, Phase
+from coop_landing.guidance.supervisor import DeckReport, Phase
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.planning.plan import Feasibility, Plan, PlanKind
 
 CONFIG = load_config()
+RULES = CONFIG.supervisor
+ACQUIRE_LIMIT_S, CLIMB_M, CUT_HEIGHT_M = RULES.acquire_limit_s, RULES.climb_m, RULES.cut_height_m
+HOLD_FLOWN_S, LANDED_DWELL_S = RULES.hold_flown_s, RULES.landed_dwell_s
+ODOMETRY_TOO_OLD_S, PLANNER_SILENT_S = RULES.odometry_too_old_s, RULES.planner_silent_s
+COMMIT_S, COMMIT_SIGMA_M = RULES.commit_s, RULES.commit_sigma_m
 GEAR = CONFIG.quadrotor.gear_height_m
 LINK_TIMEOUT = CONFIG.radio.link_timeout_s
 V = np.array([1.0, 0.0, 0.0])
@@ -61,8 +61,7 @@ def plan(t0, t_f=3.0, kind=PlanKind.COOPERATIVE, reason="ok", target=TARGET, seq
 
 
 def sequencer(commit_checks=True):
-    return LandingSequencer(CONFIG.platform, CONFIG.deck_control.track_margin_s, GEAR,
-                            LINK_TIMEOUT, commit_checks=commit_checks)
+    return LandingSequencer(CONFIG, commit_checks=commit_checks)
 
 
 def approaching(t_command=0.0, t_plan=0.5, t_f=3.0):
@@ -154,7 +153,7 @@ def test_commit_with_a_matched_deck_and_a_known_position():
     s.on_deck_report(DeckReport(t, TARGET, 0.0, TARGET))
     step = s.step(t, odometry(t, 0.5, v=[1.0, 0.0, -0.5]), estimate(t, pitch=TARGET), t)
     assert step.phase is Phase.COMMIT and step.go_around is None
-    assert not may_replan(t, step.phase, s.plan)
+    assert not may_replan(RULES, t, step.phase, s.plan)
 
 
 def test_an_uncertain_position_below_the_decision_height_goes_around_and_replans():
@@ -168,8 +167,8 @@ def test_an_uncertain_position_below_the_decision_height_goes_around_and_replans
     assert not s.on_plan(t + 0.01, plan(t - 0.01))
     hold = plan(t, t_f=1.5, kind=PlanKind.HOLD, reason="go-around")
     assert s.on_plan(t + 0.01, hold) and s.phase is Phase.GO_AROUND
-    assert not may_replan(t + 0.5, s.phase, s.plan)                   # fly the hold first
-    assert may_replan(t + 1.5 - HOLD_FLOWN_S + 0.01, s.phase, s.plan)
+    assert not may_replan(RULES, t + 0.5, s.phase, s.plan)                   # fly the hold first
+    assert may_replan(RULES, t + 1.5 - HOLD_FLOWN_S + 0.01, s.phase, s.plan)
     assert s.on_plan(t + 1.3, plan(t + 1.3, sequence=2))
     assert phases(s)[-2:] == [Phase.GO_AROUND, Phase.APPROACH]
 
@@ -240,19 +239,19 @@ def test_an_impact_in_the_touchdown_window_cuts_the_motors():
 
 def test_replan_gating_and_start_state():
     p = plan(1.0, t_f=3.0)
-    assert may_replan(2.0, Phase.APPROACH, p)
-    assert not may_replan(4.0 - COMMIT_S + 0.01, Phase.APPROACH, p)     # committed
-    assert not may_replan(2.0, Phase.TOUCHDOWN, p)
+    assert may_replan(RULES, 2.0, Phase.APPROACH, p)
+    assert not may_replan(RULES, 4.0 - COMMIT_S + 0.01, Phase.APPROACH, p)     # committed
+    assert not may_replan(RULES, 2.0, Phase.TOUCHDOWN, p)
     assert takes_plan(plan(2.0, kind=PlanKind.HOLD), None)
     od = odometry(2.0, 3.0)
-    assert replan_from(2.0 + ODOMETRY_TOO_OLD_S + 0.01, p, od) is None
+    assert replan_from(RULES, 2.0 + ODOMETRY_TOO_OLD_S + 0.01, p, od) is None
     far = VehicleOdometry(2.0, od.p + np.array([0.0, 0.0, 2.0]), od.v, od.R, od.omega_body)
-    start = replan_from(2.05, p, far)          # off the plan: from the odometry, carried
+    start = replan_from(RULES, 2.05, p, far)          # off the plan: from the odometry, carried
     np.testing.assert_allclose(start.p_world, far.p + far.v * 0.05)
 
 
 def test_flight_command_per_phase():
-    f = FlightCommand(GEAR, 0.05, 0.15)
+    f = FlightCommand(CONFIG)
     hold = Reference.hold(np.array([1.0, 2.0, 3.0]))
     od = odometry(1.0, 2.0)
     p = plan(0.5)

@@ -7,11 +7,6 @@ import pytest
 
 from coop_landing.config import load_config
 from coop_landing.guidance.supervisor import (
-    COMMIT_SIGMA_M,
-    DECK_MISMATCH_RAD,
-    GO_AROUND_BRAKE_M_S2,
-    GO_AROUND_LAG_S,
-    GO_AROUND_MIN_HEIGHT_M,
     DeckReport,
     OdometryJumpDetector,
     Phase,
@@ -19,13 +14,17 @@ from coop_landing.guidance.supervisor import (
 )
 from coop_landing.link.mavlink import VehicleOdometry
 
-PLATFORM = load_config().platform
+CONFIG = load_config()
+PLATFORM, RULES = CONFIG.platform, CONFIG.supervisor
+COMMIT_SIGMA_M, DECK_MISMATCH_RAD = RULES.commit_sigma_m, RULES.deck_mismatch_rad
+GO_AROUND_MIN_HEIGHT_M = RULES.go_around_min_height_m
+GO_AROUND_LAG_S, GO_AROUND_BRAKE_M_S2 = RULES.go_around_lag_s, RULES.go_around_brake_m_s2
 RATE, DELAY = PLATFORM.tilt_rate_max_rad_s, PLATFORM.actuation_delay_s
 TARGET = math.radians(-15.0)
 
 
 def supervisor_with(*reports):
-    s = Supervisor(PLATFORM)
+    s = Supervisor(PLATFORM, RULES)
     for r in reports:
         s.deck.update(r)
     return s
@@ -64,15 +63,15 @@ def test_below_the_decision_height_the_estimate_is_checked_before_the_commit():
     # The decision height: floor + lag + stopping distance, in closed form.
     c = 2.0
     dh = GO_AROUND_MIN_HEIGHT_M + c * GO_AROUND_LAG_S + c**2 / (2 * GO_AROUND_BRAKE_M_S2)
-    assert Supervisor.decision_height(c) == pytest.approx(dh, abs=1e-12)
-    assert Supervisor.decision_height(-1.0) == GO_AROUND_MIN_HEIGHT_M    # climbing
+    assert Supervisor(PLATFORM, RULES).decision_height(c) == pytest.approx(dh, abs=1e-12)
+    assert Supervisor(PLATFORM, RULES).decision_height(-1.0) == GO_AROUND_MIN_HEIGHT_M    # climbing
     # Checked: committed (above the go-around floor), or below the decision height.
-    assert Supervisor.check_due(True, 2.0, c)
-    assert not Supervisor.check_due(False, dh + 0.01, c)
-    assert Supervisor.check_due(False, dh - 0.01, c)
-    assert not Supervisor.check_due(False, dh - 0.01, 0.5)       # slow: lower height
-    assert not Supervisor.check_due(True, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
-    assert not Supervisor.check_due(False, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
+    assert Supervisor(PLATFORM, RULES).check_due(True, 2.0, c)
+    assert not Supervisor(PLATFORM, RULES).check_due(False, dh + 0.01, c)
+    assert Supervisor(PLATFORM, RULES).check_due(False, dh - 0.01, c)
+    assert not Supervisor(PLATFORM, RULES).check_due(False, dh - 0.01, 0.5)   # slow: lower
+    assert not Supervisor(PLATFORM, RULES).check_due(True, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
+    assert not Supervisor(PLATFORM, RULES).check_due(False, GO_AROUND_MIN_HEIGHT_M - 0.01, c)
     # Before the commit only the estimate counts: a deck that cannot make it yet is the
     # commit's business (it may still be given time by a replan).
     s = supervisor_with(DeckReport(10.0, 0.0, 0.0, 0.0))
@@ -96,7 +95,7 @@ def test_second_go_around_with_an_unmoved_level_deck_falls_back_to_level():
 
 
 def test_transitions_are_recorded_once_with_reasons():
-    s = Supervisor(PLATFORM)
+    s = Supervisor(PLATFORM, RULES)
     s.to(1.0, Phase.ACQUIRE, "landing command")
     s.to(1.1, Phase.ACQUIRE, "again")
     s.to(1.2, Phase.APPROACH, "plan 1")
@@ -105,7 +104,7 @@ def test_transitions_are_recorded_once_with_reasons():
 
 
 def test_odometry_jump_against_its_own_velocity():
-    d = OdometryJumpDetector()
+    d = OdometryJumpDetector(RULES.odom_jump_m)
     v = np.array([2.0, 0.0, 0.0])
 
     def od(t, x):

@@ -10,8 +10,9 @@ import numpy as np
 
 from coop_landing.bench.naive_opti import solve_naive
 from coop_landing.config import Config
+from coop_landing.planning.plan import Feasibility
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
-from coop_landing.planning.primitives import Feasibility, check_feasibility, generate
+from coop_landing.planning.primitives import check_feasibility, generate
 from coop_landing.planning.terminal import TerminalStateSolver
 
 SCENARIOS = [(0.8, (-5.0, 0.0, 5.0)), (1.0, (-5.0, 0.0, 5.0)), (1.3, (-5.0, 0.0, 5.0)),

@@ -6,7 +6,7 @@ import os
 import platform
 import time
 
-from coop_landing.cli import write_json
+from coop_landing.commands.common import write_json
 from coop_landing.config import load_config, load_sim_config
 
 SECTIONS = ("planner", "world", "perception", "estimator", "graph")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from coop_landing.cli import write_json
+from coop_landing.commands.common import write_json
 from coop_landing.config import load_config
 
 

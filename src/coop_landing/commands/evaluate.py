@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from coop_landing.cli import UsageError, write_json
+from coop_landing.commands.common import UsageError, write_json
 from coop_landing.config import load_config
 
 FIGURES = ("landing_time_s", "pitch_error_deg", "quad_pitch_deg", "deck_pitch_deg",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from coop_landing.cli import add_jobs_option, check_jobs, write_json
+from coop_landing.commands.common import add_jobs_option, check_jobs, write_json
 from coop_landing.config import load_config, load_sim_config
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from coop_landing.cli import UsageError, add_jobs_option, check_jobs
+from coop_landing.commands.common import UsageError, add_jobs_option, check_jobs
 from coop_landing.config import load_config, load_sim_config
 
 

@@ -7,7 +7,7 @@ import argparse
 import sys
 import time
 
-from coop_landing.cli import (
+from coop_landing.commands.common import (
     UsageError,
     add_fault_option,
     add_jobs_option,

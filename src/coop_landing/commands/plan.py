@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from coop_landing.cli import UsageError, parse_vector, write_json
+from coop_landing.commands.common import UsageError, parse_vector, write_json
 from coop_landing.config import load_config
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.planning.terminal import TerminalStateSolver

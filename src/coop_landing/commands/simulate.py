@@ -8,7 +8,13 @@ from __future__ import annotations
 import argparse
 import math
 
-from coop_landing.cli import UsageError, add_fault_option, fault_specs, parse_vector, write_json
+from coop_landing.commands.common import (
+    UsageError,
+    add_fault_option,
+    fault_specs,
+    parse_vector,
+    write_json,
+)
 from coop_landing.config import load_config, load_sim_config
 from coop_landing.guidance import METHODS
 

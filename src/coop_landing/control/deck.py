@@ -151,7 +151,7 @@ def link_lost_before_touchdown(t: float, touchdown_time: float | None, plan_arri
                                config) -> bool:
     """The platform's rule for levelling on radio silence (deck_control/level_on_link_loss):
     no plan for radio/link_timeout_s, that timeout running out before the planned touchdown.
-    A silence that only runs out after it (the drone stops replanning COMMIT_S before the
+    A silence that only runs out after it (the drone stops replanning commit_s before the
     touchdown) leaves the deck as it is: the drone may be sitting on it with its motors
     idle, and levelling under it would throw it off."""
     if touchdown_time is None or not config.deck_control.level_on_link_loss:

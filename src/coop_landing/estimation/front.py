@@ -2,9 +2,9 @@
 what the drone really receives, in one object for the in-process runner and the `ekf` node.
 
 - odometry (the FC's, world ENU): drives the prediction with the drone's velocity, and its
-  position goes in as a pseudo-measurement every ODOM_POSITION_PERIOD_S (sigma
-  ODOM_POSITION_SIGMA_M, guidance/landing.py);
-- the radio's platform reports: the platform velocity (PLATFORM_VELOCITY_SIGMA) and the deck
+  position goes in as a pseudo-measurement every odom_position_period_s (sigma
+  odom_position_sigma_m, config/supervisor.yaml);
+- the radio's platform reports: the platform velocity (platform_velocity_sigma_m_s) and the deck
   figures the estimate carries; the first report after the landing command starts the EKF
   at the reported platform state (bidirectional sensing);
 - z^p from the platform's upward camera (over the radio, deck centre relative to the drone's
@@ -20,14 +20,9 @@ import math
 
 import numpy as np
 
-from coop_landing.config import EstimatorConfig
+from coop_landing.config import EstimatorConfig, SupervisorConfig
 from coop_landing.estimation.ekf import BidirectionalEKF
 from coop_landing.estimation.estimate import Estimate, PlatformReport, largest_sigma
-from coop_landing.guidance.landing import (
-    ODOM_POSITION_PERIOD_S,
-    ODOM_POSITION_SIGMA_M,
-    PLATFORM_VELOCITY_SIGMA,
-)
 from coop_landing.perception.extrinsics import (
     DRONE_TAG_IN_BODY,
     T_BODY_DRONE_CAMERA,
@@ -41,9 +36,9 @@ HEADING_FROM_SPEED_M_S = 0.3     # unilateral: heading from the velocity above t
 
 
 class EstimatorFront:
-    def __init__(self, config: EstimatorConfig, drone_camera_tilt_rad: float, fx_px: float,
-                 bidirectional: bool = True) -> None:
-        self.config = config
+    def __init__(self, config: EstimatorConfig, rules: SupervisorConfig,
+                 drone_camera_tilt_rad: float, fx_px: float, bidirectional: bool = True) -> None:
+        self.config, self.rules = config, rules
         self.R_body_optical = drone_camera_rotation(drone_camera_tilt_rad)
         self.fx_px = fx_px
         self.bidirectional = bidirectional
@@ -70,13 +65,15 @@ class EstimatorFront:
             return
         ekf.predict_to(od.t, od.v)
         if od.t + 1e-9 >= self._next_position:
-            self._next_position = max(self._next_position + ODOM_POSITION_PERIOD_S, od.t)
-            ekf.update_drone_position(od.t, od.p, ODOM_POSITION_SIGMA_M)
+            self._next_position = max(self._next_position + self.rules.odom_position_period_s,
+                                      od.t)
+            ekf.update_drone_position(od.t, od.p, self.rules.odom_position_sigma_m)
 
     def on_platform_report(self, report: PlatformReport) -> None:
         self.report = report
         if self.ekf.initialised:
-            self.ekf.update_platform_velocity(report.t, report.v, PLATFORM_VELOCITY_SIGMA)
+            self.ekf.update_platform_velocity(report.t, report.v,
+                                              self.rules.platform_velocity_sigma_m_s)
 
     def on_relative(self, t: float, p_rel: np.ndarray, covariance: np.ndarray) -> None:
         """z^p at t [s]: the deck centre relative to the drone's tag [m, world]."""

@@ -33,7 +33,6 @@ from coop_landing.faults.spec import FaultSet
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.baselines import BaselineStep
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.landing import AIM_BELOW_M, CLIMB_S
 from coop_landing.guidance.reference import window_end
 from coop_landing.guidance.sequencer import (
     DONE,
@@ -92,14 +91,13 @@ class LandingRun:
         self.truth = scenario.camera is CameraMode.TRUTH
         tilt = config.camera.drone_camera_tilt_rad
         self.baseline = BaselineStep.for_method(scenario.method, config, self.truth)
-        self.seq = LandingSequencer(config.platform, config.deck_control.track_margin_s,
-                                    self.gear, config.radio.link_timeout_s,
-                                    commit_checks=self.bidirectional and not self.truth)
-        self.front = EstimatorFront(config.estimator, tilt, config.camera.drone.fx_px,
-                                    bidirectional=self.bidirectional)
-        self.flight = FlightCommand(self.gear, c.jerk_lead_s, config.planner.touchdown_speed_m_s)
+        self.rules = config.supervisor
+        self.seq = LandingSequencer(config, commit_checks=self.bidirectional and not self.truth)
+        self.front = EstimatorFront(config.estimator, self.rules, tilt,
+                                    config.camera.drone.fx_px, bidirectional=self.bidirectional)
+        self.flight = FlightCommand(config)
         # The plan aims a little into the deck so that contact comes before its end.
-        offset = self.gear - AIM_BELOW_M
+        offset = self.gear - self.rules.aim_below_m
         self.planners = {False: CooperativePlanner(
             config if self.bidirectional else level_deck_config(config), contact_offset_m=offset)}
         self.radio = RadioPair(config.radio, scenario.seed, harness.faults.get("radio_dead"))
@@ -178,9 +176,9 @@ class LandingRun:
         return self.finish(outcome, monitor.reason or "no touchdown within the time limit")
 
     def climb(self, hold: Reference) -> Result:
-        """The sequencer aborted: the drone climbs and holds (FlightCommand) for CLIMB_S;
+        """The sequencer aborted: the drone climbs and holds (FlightCommand) for climb_s;
         a contact meanwhile makes it the monitor's outcome instead."""
-        monitor, until = self.harness.monitor, self.vehicle.t + CLIMB_S
+        monitor, until = self.harness.monitor, self.vehicle.t + self.rules.climb_s
         while self.vehicle.t < until and not monitor.contact_seen:
             self.platform.step(self.vehicle.t)
             self.drone_side(self.vehicle.t)
@@ -202,9 +200,9 @@ class LandingRun:
             if reference is not None or seq.phase is Phase.ABORT or not self.baseline.plans:
                 return reference
         if not (self.due("plan", t, self.cfg.planner.replan_period_s)
-                and may_replan(t, seq.phase, seq.plan)):
+                and may_replan(self.rules, t, seq.phase, seq.plan)):
             return None
-        start = replan_from(t, seq.plan, od)
+        start = replan_from(self.rules, t, seq.plan, od)
         if start is None:
             return None
         window = None if est.report_t is None else window_end(
@@ -226,8 +224,8 @@ class LandingRun:
 
     def go_around(self, t: float, od, est: Estimate, reason: str) -> None:
         """The sequencer went around: the hold, as the planner node plans it."""
-        hold = go_around_plan(self.planner(), t, od, self.seq.plan_before_go_around, est,
-                              reason, self.seq.sup.level_fallback)
+        hold = go_around_plan(self.rules, self.planner(), t, od, self.seq.plan_before_go_around,
+                              est, reason, self.seq.sup.level_fallback)
         if self.seq.on_plan(t, hold):
             self.send_plan(t, hold)
 
@@ -235,7 +233,7 @@ class LandingRun:
         level = self.seq.sup.level_fallback
         if level not in self.planners:
             self.planners[level] = CooperativePlanner(
-                level_deck_config(self.cfg), contact_offset_m=self.gear - AIM_BELOW_M)
+                level_deck_config(self.cfg), contact_offset_m=self.gear - self.rules.aim_below_m)
         return self.planners[level]
 
     # -- the drone ------------------------------------------------------------------------

@@ -6,11 +6,12 @@ sees only what the drone really has at time t - its odometry, the estimate (EKF 
 radio's deck report), the current plan, the planner's last sign of life.
 
 Phases (DESIGN.md): IDLE -> ACQUIRE (landing command) -> APPROACH (a cooperative plan) ->
-COMMIT (touchdown within COMMIT_S) -> TOUCHDOWN (motors to idle) -> LANDED (on the deck,
-moving with it, for LANDED_DWELL_S); GO_AROUND (commit blocked: guidance/supervisor.py) and
-back to APPROACH with the next plan; ABORT from any phase. Checks each step, in this order:
+COMMIT (touchdown within commit_s) -> TOUCHDOWN (motors to idle) -> LANDED (on the deck,
+moving with it, for landed_dwell_s; thresholds: config/supervisor.yaml); GO_AROUND
+(commit blocked: guidance/supervisor.py) and back to APPROACH with the next plan; ABORT
+from any phase. Checks each step, in this order:
 the landing lane (radio) ran out, odometry jump, radio link stale, planner silent, no
-estimate by ACQUIRE_LIMIT_S; then the commit checks, the commit, the motor cut, the dwell.
+estimate by acquire_limit_s; then the commit checks, the commit, the motor cut, the dwell.
 An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
 """
 from __future__ import annotations
@@ -21,21 +22,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coop_landing.config import PlatformConfig
+from coop_landing.config import Config, SupervisorConfig
 from coop_landing.control.offboard import Reference
 from coop_landing.control.offboard_entry import yaw_of
 from coop_landing.estimation.estimate import Estimate
-from coop_landing.guidance.landing import ACQUIRE_LIMIT_S, CLIMB_M, motors_to_idle
+from coop_landing.guidance.landing import motors_to_idle
 from coop_landing.guidance.reference import go_around_goal, plan_reference, replan_start
-from coop_landing.guidance.supervisor import COMMIT_S, DeckReport, Phase, Supervisor
+from coop_landing.guidance.supervisor import DeckReport, Phase, Supervisor
 from coop_landing.planning.plan import DroneState, Plan, PlanKind
 
-LANDED_DWELL_S = 1.0          # on the deck this long: landed
-ON_DECK_HEIGHT_M = 0.06       # gear within this of the deck (estimate, along its normal)
-ON_DECK_SPEED_M_S = 0.3       # and moving with it within this
-PLANNER_SILENT_S = 1.0        # no sign of the planner for this long before the commit: abort
-HOLD_FLOWN_S = 0.3            # a go-around is flown to this close to its end before replanning
-ODOMETRY_TOO_OLD_S = 0.1      # no replan from odometry older than this
 DONE = (Phase.LANDED, Phase.ABORT)
 CUT_PHASES = (Phase.TOUCHDOWN, Phase.LANDED)
 PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
@@ -60,19 +55,19 @@ class Step:
     outcome: str | None = None
 
 
-def committed(t: float, plan: Plan | None) -> bool:
-    """A cooperative plan whose touchdown is within COMMIT_S: no more replans."""
+def committed(rules: SupervisorConfig, t: float, plan: Plan | None) -> bool:
+    """A cooperative plan whose touchdown is within commit_s: no more replans."""
     return plan is not None and plan.kind is not PlanKind.HOLD and \
-        plan.touchdown_time - t < COMMIT_S
+        plan.touchdown_time - t < rules.commit_s
 
 
-def may_replan(t: float, phase: Phase, plan: Plan | None) -> bool:
+def may_replan(rules: SupervisorConfig, t: float, phase: Phase, plan: Plan | None) -> bool:
     """Whether a replan (when its period is due) may run now: the landing is under way and
-    not committed, and a go-around's hold is (nearly) flown."""
-    if phase not in PLANNING_PHASES or committed(t, plan):
+    not committed, and a go-around's hold is flown to within hold_flown_s of its end."""
+    if phase not in PLANNING_PHASES or committed(rules, t, plan):
         return False
     return not (plan is not None and plan.kind is PlanKind.HOLD
-                and t < plan.touchdown_time - HOLD_FLOWN_S)
+                and t < plan.touchdown_time - rules.hold_flown_s)
 
 
 def takes_plan(new: Plan, current: Plan | None) -> bool:
@@ -85,23 +80,24 @@ def closes_window(plan: Plan) -> bool:
     return plan.kind is PlanKind.HOLD and "window" in plan.reason
 
 
-def replan_from(t: float, plan: Plan | None, od) -> DroneState | None:
+def replan_from(rules: SupervisorConfig, t: float, plan: Plan | None, od
+                ) -> DroneState | None:
     """The state a replan at t starts from (guidance/reference.py's replan_start), with the
-    odometry carried to t; None when the odometry is older than ODOMETRY_TOO_OLD_S."""
+    odometry carried to t; None when the odometry is older than odometry_too_old_s."""
     age = t - od.t
-    if age > ODOMETRY_TOO_OLD_S:
+    if age > rules.odometry_too_old_s:
         return None
-    return replan_start(t, plan, od.p + od.v * max(age, 0.0), od.v)
+    return replan_start(rules, t, plan, od.p + od.v * max(age, 0.0), od.v)
 
 
-def go_around_plan(planner, t: float, od, plan: Plan, estimate: Estimate, reason: str,
-                   level_fallback: bool) -> Plan:
+def go_around_plan(rules: SupervisorConfig, planner, t: float, od, plan: Plan,
+                   estimate: Estimate, reason: str, level_fallback: bool) -> Plan:
     """The go-around hold: climb away, moving with the platform, from the odometry carried
     to t. The deck keeps its target meanwhile (the next plan will most likely want it),
     unless the next plans are for a level touchdown."""
     platform = estimate.platform_at(t)
     p_now = od.p + od.v * max(t - od.t, 0.0)
-    target, T = go_around_goal(p_now, platform)
+    target, T = go_around_goal(rules, p_now, platform)
     hold = planner.go_around(t, DroneState(p_now, od.v, plan.sample(t)[2]), target,
                              platform.v_world, T, f"go-around: {reason}")
     return dataclasses.replace(hold, deck_target_rad=0.0 if level_fallback
@@ -111,12 +107,14 @@ def go_around_plan(planner, t: float, od, plan: Plan, estimate: Estimate, reason
 class FlightCommand:
     """What the controller flies in each phase: before a plan (or an estimate), the host's
     hold point; the plan (plan_reference: its point, then onto the deck along the reported
-    deck normal); TOUCHDOWN and LANDED: motors to idle; ABORT: climb CLIMB_M above where it
+    deck normal); TOUCHDOWN and LANDED: motors to idle; ABORT: climb climb_m above where it
     was and hold."""
 
-    def __init__(self, gear_m: float, jerk_lead_s: float, touchdown_speed_m_s: float) -> None:
-        self.gear_m, self.jerk_lead_s = gear_m, jerk_lead_s
-        self.touchdown_speed_m_s = touchdown_speed_m_s
+    def __init__(self, config: Config) -> None:
+        self.gear_m = config.quadrotor.gear_height_m
+        self.jerk_lead_s = config.controller.jerk_lead_s
+        self.touchdown_speed_m_s = config.planner.touchdown_speed_m_s
+        self.rules = config.supervisor
         self.climb_to: Reference | None = None
 
     def reference(self, t: float, phase: Phase, od, plan: Plan | None,
@@ -126,22 +124,24 @@ class FlightCommand:
             return Reference.hold(od.p, yaw_of(od.R)), True
         if phase is Phase.ABORT:
             if self.climb_to is None:
-                self.climb_to = Reference.hold(od.p + np.array([0.0, 0.0, CLIMB_M]),
-                                               yaw_of(od.R))
+                self.climb_to = Reference.hold(
+                    od.p + np.array([0.0, 0.0, self.rules.climb_m]), yaw_of(od.R))
             return self.climb_to, False
         if phase is Phase.IDLE or plan is None or estimate is None:
             return hold, False
         return plan_reference(t, plan, estimate.platform_at(t), estimate.deck_normal,
-                              self.gear_m, self.jerk_lead_s, self.touchdown_speed_m_s), False
+                              self.gear_m, self.jerk_lead_s, self.touchdown_speed_m_s,
+                              self.rules.keep_descending_m), False
 
 
 class LandingSequencer:
-    def __init__(self, platform: PlatformConfig, track_margin_s: float | None, gear_m: float,
-                 link_timeout_s: float, commit_checks: bool = True) -> None:
+    def __init__(self, config: Config, commit_checks: bool = True) -> None:
         """commit_checks: the cooperative commit and decision-height checks (off for the
         unilateral baselines, which have no deck to judge)."""
-        self.sup = Supervisor(platform, track_margin_s)
-        self.gear_m, self.link_timeout_s = gear_m, link_timeout_s
+        self.rules = r = config.supervisor
+        self.sup = Supervisor(config.platform, r, config.deck_control.track_margin_s)
+        self.gear_m = config.quadrotor.gear_height_m
+        self.link_timeout_s = config.radio.link_timeout_s
         self.commit_checks = commit_checks
         self.t_command: float | None = None
         self.plan: Plan | None = None
@@ -204,7 +204,7 @@ class LandingSequencer:
              planner_alive_t: float | None) -> Step:
         """One decision at t [s] from the odometry `od` (t, p, v, R), the estimate (None: not
         yet) and the planner's last sign of life [s] (None: none since the command)."""
-        sup, est, plan = self.sup, estimate, self.plan
+        sup, est, plan, rules = self.sup, estimate, self.plan, self.rules
         if self.phase is Phase.IDLE or self.phase in DONE:
             return self.result()
         if est is not None and est.lane_remaining_m is not None and \
@@ -220,18 +220,18 @@ class LandingSequencer:
             return self.abort(t, ABORTED, f"radio link stale: no platform state for "
                               f"{t - est.report_t:.2f} s > {self.link_timeout_s} s")
         silent = t - (planner_alive_t if planner_alive_t is not None else self.t_command)
-        if self.phase in PLANNER_NEEDED and silent > PLANNER_SILENT_S:
+        if self.phase in PLANNER_NEEDED and silent > rules.planner_silent_s:
             return self.abort(t, ABORTED, f"planner silent for {silent:.2f} s > "
-                              f"{PLANNER_SILENT_S} s")
+                              f"{rules.planner_silent_s} s")
         if est is None:
-            if t - self.t_command > ACQUIRE_LIMIT_S:
+            if t - self.t_command > rules.acquire_limit_s:
                 return self.abort(t, TARGET_LOST, f"no platform estimate after "
-                                  f"{ACQUIRE_LIMIT_S} s")
+                                  f"{rules.acquire_limit_s} s")
             return self.result()
         platform = est.platform_at(t)
         p_deck, v_deck = np.asarray(platform.p_deck_world), np.asarray(platform.v_world)
         cooperative = plan is not None and plan.kind is not PlanKind.HOLD
-        is_committed = committed(t, plan)
+        is_committed = committed(rules, t, plan)
         if cooperative and not self.cut and self.commit_checks:
             height = float((od.p - p_deck)[2]) - self.gear_m
             sinking = float(v_deck[2] - od.v[2])
@@ -246,7 +246,7 @@ class LandingSequencer:
                 r = sup.deck.report
                 self.deck_error = abs((r.pitch if r else 0.0) - plan.deck_target_rad)
         if is_committed and not self.cut:
-            sup.to(t, Phase.COMMIT, f"touchdown within {COMMIT_S} s; deck and estimate "
+            sup.to(t, Phase.COMMIT, f"touchdown within {rules.commit_s} s; deck and estimate "
                    "checked")
         normal = est.deck_normal
         est_height = float((od.p - p_deck) @ normal) - self.gear_m
@@ -257,17 +257,17 @@ class LandingSequencer:
         if self._closing_prev is None or od.t > self._closing_prev[0]:
             self._closing_prev = (od.t, closing)
         planned = plan.touchdown_time if cooperative else None
-        if not self.cut and motors_to_idle(est_height, closing, t, planned, drop):
+        if not self.cut and motors_to_idle(rules, est_height, closing, t, planned, drop):
             self.cut = True
             sup.to(t, Phase.TOUCHDOWN, f"gear {est_height:.3f} m above the deck, closing at "
                    f"{closing:.2f} m/s: motors to idle")
         if self.cut:
-            still = est_height < ON_DECK_HEIGHT_M and float(
-                np.linalg.norm(od.v - v_deck)) < ON_DECK_SPEED_M_S
+            still = est_height < rules.on_deck_height_m and float(
+                np.linalg.norm(od.v - v_deck)) < rules.on_deck_speed_m_s
             if not still:
                 self._on_deck_since = None
             elif self._on_deck_since is None:
                 self._on_deck_since = t
-            elif t - self._on_deck_since >= LANDED_DWELL_S:
-                sup.to(t, Phase.LANDED, f"on the deck for {LANDED_DWELL_S} s")
+            elif t - self._on_deck_since >= rules.landed_dwell_s:
+                sup.to(t, Phase.LANDED, f"on the deck for {rules.landed_dwell_s} s")
         return self.result()

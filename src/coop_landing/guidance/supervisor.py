@@ -3,19 +3,20 @@ the phases and the reason of every transition, whether to commit to touchdown, w
 around, when to abort. The in-process runner uses it now; the supervisor node will wrap
 the same class.
 
-Commit (paper Experiment 3): from COMMIT_S before the planned touchdown, every control
-tick while the gear is above GO_AROUND_MIN_HEIGHT_M, the relative position must be known
-(worst-axis sigma <= COMMIT_SIGMA_M) and the deck, as last reported over the radio, must
-be able to be at its target by the touchdown: moving, at the rate it reports; still, at
-its rate limit after its actuation delay - unless the platform took a target more than
-delay + DECK_START_TOLERANCE_S ago and the deck has not moved ("deck not moving").
-Otherwise: go around. The estimate is also checked on the way down, from the decision
-height on: the lowest gear height from which a go-around still stops the descent above
-the deck (GO_AROUND_MIN_HEIGHT_M plus the stopping distance at GO_AROUND_BRAKE_M_S2 after
-GO_AROUND_LAG_S, at the current closing speed). The touchdown-brake bound of stage one
-makes the end of the approach a slow glide along the deck normal, so a go-around decided
-only COMMIT_S out could start a few cm above the deck; a slow, low approach (2.0 m/s from
-16 m) gets a low decision height and waits for the platform camera until the commit.
+Thresholds: config/supervisor.yaml. Commit (paper Experiment 3): from commit_s before the
+planned touchdown, every control tick while the gear is above go_around_min_height_m, the
+relative position must be known (worst-axis sigma <= commit_sigma_m) and the deck, as last
+reported over the radio, must be able to be at its target by the touchdown: moving, at the
+rate it reports; still, at its rate limit after its actuation delay - unless the platform
+took a target more than delay + deck_start_tolerance_s ago and the deck has not moved
+("deck not moving"). Otherwise: go around. The estimate is also checked on the way down,
+from the decision height on: the lowest gear height from which a go-around still stops the
+descent above the deck (go_around_min_height_m plus the stopping distance at
+go_around_brake_m_s2 after go_around_lag_s, at the current closing speed). The
+touchdown-brake bound of stage one makes the end of the approach a slow glide along the
+deck normal, so a go-around decided only commit_s out could start a few cm above the
+deck; a slow, low approach (2.0 m/s from 16 m) gets a low decision height and waits for
+the platform camera until the commit.
 After a second go-around with a deck that has not moved at all, the next plans are for a
 level touchdown.
 """
@@ -27,18 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from coop_landing.config import PlatformConfig
-
-COMMIT_S = 0.6                         # [s] no replanning this close to the touchdown
-COMMIT_SIGMA_M = 0.04                  # relative-position sigma above which no commit
-DECK_MISMATCH_RAD = math.radians(1.5)  # predicted deck error at touchdown to go around
-DECK_LEVEL_RAD = math.radians(0.5)     # a deck target or motion below this is none
-DECK_START_TOLERANCE_S = 0.15          # a taken target must show motion this soon after
-DECK_MOVING_RAD_S = 0.05               # reported rate above which the deck is moving
-GO_AROUND_MIN_HEIGHT_M = 0.12          # below this (gear above the deck) no go-around
-GO_AROUND_BRAKE_M_S2 = 4.0             # decision height: braking a go-around can count on
-GO_AROUND_LAG_S = 0.1                  # and the time before it starts (a tick, the FC's lag)
-ODOM_JUMP_M = 0.3                      # odometry off its own velocity by this: a jump
+from coop_landing.config import PlatformConfig, SupervisorConfig
 
 
 class Phase(enum.IntEnum):
@@ -77,30 +67,32 @@ class DeckWatch:
     """Follows the platform's deck reports: when it first took a (non-level) target and
     where the deck was then."""
 
-    def __init__(self, platform: PlatformConfig, track_margin_s: float | None = None) -> None:
+    def __init__(self, platform: PlatformConfig, rules: SupervisorConfig,
+                 track_margin_s: float | None = None) -> None:
         """track_margin_s: how early the platform starts tracking (deck_control); given,
         a report newer than that start that still shows no target means the deck is late
         (its actuation held back, or the plan never reached it)."""
-        self.platform = platform
+        self.platform, self.rules = platform, rules
         self.track_margin_s = track_margin_s
         self.report: DeckReport | None = None
         self.target_seen: tuple[float, float] | None = None    # (stamp, pitch then)
 
     def update(self, report: DeckReport) -> None:
         self.report = report
-        if abs(report.target) < DECK_LEVEL_RAD:
+        if abs(report.target) < self.rules.deck_level_rad:
             self.target_seen = None
         elif self.target_seen is None:
             self.target_seen = (report.t, report.pitch)
 
     def mismatch(self, touchdown_time: float, target: float) -> str | None:
-        """A reason when the deck cannot be within DECK_MISMATCH_RAD of `target` by
+        """A reason when the deck cannot be within deck_mismatch_rad of `target` by
         `touchdown_time`, judged from the last report; None when it can (or no report)."""
-        r = self.report
+        r, rules = self.report, self.rules
+        mismatch_rad = rules.deck_mismatch_rad
         if r is None:
             return None
         error = target - r.pitch
-        moving = r.rate * error > 0.0 and abs(r.rate) > DECK_MOVING_RAD_S
+        moving = r.rate * error > 0.0 and abs(r.rate) > rules.deck_moving_rad_s
         left = touchdown_time - r.t
         delay, rate = self.platform.actuation_delay_s, self.platform.tilt_rate_max_rad_s
         seen = self.target_seen
@@ -108,22 +100,22 @@ class DeckWatch:
             travel = abs(r.rate) * max(left, 0.0)
         elif seen is not None:
             since = r.t - seen[0]
-            unmoved = abs(r.pitch - seen[1]) < DECK_LEVEL_RAD
-            if unmoved and since > delay + DECK_START_TOLERANCE_S and \
-                    abs(error) > DECK_MISMATCH_RAD:
+            unmoved = abs(r.pitch - seen[1]) < rules.deck_level_rad
+            if unmoved and since > delay + rules.deck_start_tolerance_s and \
+                    abs(error) > mismatch_rad:
                 return (f"deck not moving: at {math.degrees(r.pitch):.1f} deg "
                         f"{since:.2f} s after the platform took a target")
             travel = rate * max(left - max(delay - since, 0.0), 0.0)
         else:                 # the platform has not taken the target yet
-            if self.track_margin_s is not None and abs(error) > DECK_MISMATCH_RAD:
+            if self.track_margin_s is not None and abs(error) > mismatch_rad:
                 start = touchdown_time - delay - abs(error) / rate - self.track_margin_s
-                if r.t > start + DECK_START_TOLERANCE_S:
+                if r.t > start + rules.deck_start_tolerance_s:
                     return (f"deck not tracking: no target in the platform's report "
                             f"{r.t - start:.2f} s after it should have taken "
                             f"{math.degrees(target):.1f} deg")
             travel = rate * max(left - delay, 0.0)
         residual = abs(error) - travel
-        if residual <= DECK_MISMATCH_RAD:
+        if residual <= mismatch_rad:
             return None
         return (f"deck pitch {math.degrees(r.pitch):.1f} deg cannot reach its target "
                 f"{math.degrees(target):.1f} deg by the touchdown (short by "
@@ -132,9 +124,10 @@ class DeckWatch:
 
 class OdometryJumpDetector:
     """Position samples that disagree with the velocity between them by more than
-    ODOM_JUMP_M: an estimator reset or a bad fix."""
+    odom_jump_m: an estimator reset or a bad fix."""
 
-    def __init__(self) -> None:
+    def __init__(self, jump_m: float) -> None:
+        self.jump_m = jump_m
         self._prev = None
         self.last_jump_m = 0.0
 
@@ -146,12 +139,13 @@ class OdometryJumpDetector:
             return False
         predicted = prev.p + 0.5 * (prev.v + odometry.v) * (odometry.t - prev.t)
         self.last_jump_m = float(np.linalg.norm(odometry.p - predicted))
-        return self.last_jump_m > ODOM_JUMP_M
+        return self.last_jump_m > self.jump_m
 
 
 @dataclass
 class Supervisor:
     platform: PlatformConfig
+    rules: SupervisorConfig
     track_margin_s: float | None = None     # deck_control/track_margin_s (see DeckWatch)
     phase: Phase = Phase.IDLE
     history: list[Transition] = field(default_factory=list)
@@ -159,8 +153,8 @@ class Supervisor:
     level_fallback: bool = False
 
     def __post_init__(self) -> None:
-        self.deck = DeckWatch(self.platform, self.track_margin_s)
-        self.odometry = OdometryJumpDetector()
+        self.deck = DeckWatch(self.platform, self.rules, self.track_margin_s)
+        self.odometry = OdometryJumpDetector(self.rules.odom_jump_m)
         self._pitch_at_go_around = 0.0
 
     def to(self, t: float, phase: Phase, reason: str = "") -> None:
@@ -172,25 +166,25 @@ class Supervisor:
                        relative_sigma_m: float, committed: bool = True) -> str | None:
         """Checked every tick below the decision height or in the committed phase (see
         check_due): a reason to go around, or None. The deck is judged from the commit."""
-        if relative_sigma_m > COMMIT_SIGMA_M:
+        limit = self.rules.commit_sigma_m
+        if relative_sigma_m > limit:
             return (f"relative position too uncertain to commit: sigma "
-                    f"{relative_sigma_m:.3f} m > {COMMIT_SIGMA_M} m (tag detections missing)")
+                    f"{relative_sigma_m:.3f} m > {limit} m (tag detections missing)")
         return self.deck.mismatch(touchdown_time, deck_target) if committed else None
 
-    @staticmethod
-    def decision_height(closing_speed_m_s: float) -> float:
+    def decision_height(self, closing_speed_m_s: float) -> float:
         """Gear height [m] below which a go-around must be decided, at this closing speed
         on the deck [m/s, positive descending]."""
-        c = max(closing_speed_m_s, 0.0)
-        return GO_AROUND_MIN_HEIGHT_M + c * GO_AROUND_LAG_S + c * c / (2 * GO_AROUND_BRAKE_M_S2)
+        c, r = max(closing_speed_m_s, 0.0), self.rules
+        return r.go_around_min_height_m + c * r.go_around_lag_s + \
+            c * c / (2 * r.go_around_brake_m_s2)
 
-    @classmethod
-    def check_due(cls, committed: bool, gear_height_m: float,
+    def check_due(self, committed: bool, gear_height_m: float,
                   closing_speed_m_s: float) -> bool:
         """Whether commit_blocker runs this tick of a cooperative approach: committed or
         below the decision height, and still high enough for a go-around."""
-        return gear_height_m > GO_AROUND_MIN_HEIGHT_M and \
-            (committed or gear_height_m < cls.decision_height(closing_speed_m_s))
+        return gear_height_m > self.rules.go_around_min_height_m and \
+            (committed or gear_height_m < self.decision_height(closing_speed_m_s))
 
     def going_around(self, t: float, reason: str) -> None:
         """Book a go-around; the second one with a deck that never moved switches the
@@ -199,7 +193,7 @@ class Supervisor:
         r = self.deck.report
         pitch = r.pitch if r is not None else 0.0
         if self.go_arounds >= 2 and abs(pitch) < 0.02 and \
-                abs(pitch - self._pitch_at_go_around) < DECK_LEVEL_RAD:
+                abs(pitch - self._pitch_at_go_around) < self.rules.deck_level_rad:
             self.level_fallback = True
         self._pitch_at_go_around = pitch
         self.to(t, Phase.GO_AROUND, reason + ("; next: level touchdown"

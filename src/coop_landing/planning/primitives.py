@@ -25,8 +25,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from coop_landing.planning.plan import Feasibility  # noqa: F401 (its home was here)
-
 GRAVITY = 9.81
 
 
@@ -279,7 +277,7 @@ def check_feasibility(prims: Primitives, f_min: float, f_max: float, omega_max: 
 
     f_min, f_max: mass-normalised thrust limits [m/s**2]; omega_max: roll/pitch rate limit
     [rad/s]; min_section_s: shortest section bisected further [s].
-    Returns Feasibility values, shape (B,).
+    Returns planning.plan.Feasibility values (ints), shape (B,).
     """
     c0 = prims.a0.copy()
     c0[:, 2] += g

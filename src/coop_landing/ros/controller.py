@@ -74,8 +74,7 @@ class ControllerNode:
                                  integral_max_m_s2=c.integral_max_m_s2)
         self.entry = OffboardEntry()
         self.fc_active = False          # the FC armed and in OFFBOARD (mavros/state)
-        self.flight = FlightCommand(self.cfg.quadrotor.gear_height_m, c.jerk_lead_s,
-                                    self.cfg.planner.touchdown_speed_m_s)
+        self.flight = FlightCommand(self.cfg)
         self.plan = None
         self.estimate = None
         self.phase = Phase.IDLE

@@ -32,7 +32,7 @@ class EkfNode:
     def __init__(self) -> None:
         self.cfg = node.start("ekf")
         c = self.cfg
-        self.front = EstimatorFront(c.estimator, c.camera.drone_camera_tilt_rad,
+        self.front = EstimatorFront(c.estimator, c.supervisor, c.camera.drone_camera_tilt_rad,
                                     c.camera.drone.fx_px)
         self.tag_id = c.platform.tag_id
         self.lock = threading.Lock()

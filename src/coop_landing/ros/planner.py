@@ -23,7 +23,6 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.landing import AIM_BELOW_M
 from coop_landing.guidance.reference import window_end
 from coop_landing.guidance.sequencer import (
     closes_window,
@@ -47,9 +46,11 @@ class PlannerNode:
     def __init__(self) -> None:
         self.cfg = node.start("planner")
         gear = self.cfg.quadrotor.gear_height_m
-        self.planners = {False: CooperativePlanner(self.cfg, contact_offset_m=gear - AIM_BELOW_M),
+        self.rules = self.cfg.supervisor
+        offset = gear - self.rules.aim_below_m     # the plan aims a little into the deck
+        self.planners = {False: CooperativePlanner(self.cfg, contact_offset_m=offset),
                          True: CooperativePlanner(level_deck_config(self.cfg),
-                                                  contact_offset_m=gear - AIM_BELOW_M)}
+                                                  contact_offset_m=offset)}
         self.lock = threading.Lock()
         self.od = None
         self.estimate = None
@@ -143,18 +144,18 @@ class PlannerNode:
         self.go_arounds_done = status.go_arounds
         if od is None or est is None or plan is None:
             return
-        self.plan = go_around_plan(self.planner(), t, od, plan, est, status.reason,
+        self.plan = go_around_plan(self.rules, self.planner(), t, od, plan, est, status.reason,
                                    status.level_fallback)
         self.publish(self.plan)
 
     def replan(self, t: float) -> None:
         od, est, status, plan = self.od, self.estimate, self.status, self.plan
         if od is None or est is None or status is None or \
-                not may_replan(t, Phase(status.phase), plan):
+                not may_replan(self.rules, t, Phase(status.phase), plan):
             return
         if status.phase == SupervisorStatus.GO_AROUND and status.go_arounds > self.go_arounds_done:
             return                           # its go-around comes with the status callback
-        start = replan_from(t, plan, od)
+        start = replan_from(self.rules, t, plan, od)
         if start is None:
             rospy.logwarn_throttle(1.0, f"planner: odometry {t - od.t:.2f} s old: no replan")
             return

@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
 from coop_landing.guidance.readiness import landing_refusal
-from coop_landing.guidance.sequencer import PLANNER_SILENT_S, LandingSequencer
+from coop_landing.guidance.sequencer import LandingSequencer
 from coop_landing.guidance.supervisor import DeckReport, Phase
 from coop_landing.msg import (
     DeckState,
@@ -61,8 +61,8 @@ class SupervisorNode:
     def __init__(self) -> None:
         self.cfg = node.start("supervisor")
         c = self.cfg
-        self.seq = LandingSequencer(c.platform, c.deck_control.track_margin_s,
-                                    c.quadrotor.gear_height_m, c.radio.link_timeout_s)
+        self.seq = LandingSequencer(c)
+        self.silent_s = c.supervisor.planner_silent_s
         self.lock = threading.Lock()
         self.estimate = None
         self.next_publish = 0.0
@@ -97,7 +97,7 @@ class SupervisorNode:
                 self.seq.phase.name, f is not None and f.armed, f is not None and f.offboard,
                 None if report is None else t - report.t, self.cfg.radio.link_timeout_s,
                 None if self.planner_tick is None else t - self.planner_tick,
-                PLANNER_SILENT_S, self.odometry_rate.rate_hz(t), self.cfg.controller.rate_hz)
+                self.silent_s, self.odometry_rate.rate_hz(t), self.cfg.controller.rate_hz)
             if refusal is not None:
                 rospy.loginfo(f"supervisor: landing command refused: {refusal}")
                 return LandResponse(accepted=False, reason=refusal)
@@ -167,7 +167,7 @@ class SupervisorNode:
                                go_arounds=seq.sup.go_arounds,
                                level_fallback=seq.sup.level_fallback,
                                ready=self.planner_tick is not None
-                               and t - self.planner_tick <= PLANNER_SILENT_S)
+                               and t - self.planner_tick <= self.silent_s)
         if seq.t_command is not None:
             msg.landing_command = rospy.Time.from_sec(seq.t_command)
         self.pub.publish(msg)
