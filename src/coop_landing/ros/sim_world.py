@@ -15,15 +15,11 @@ What each side's hardware would give goes into that side's namespace:
   deck and AGV state from its encoders and odometry (`/platform/deck/state`, 100 Hz), the
   deck joint command in (`/platform/deck/command`);
 - evaluation only (no landing node reads it): ground truth `/sim/quad/odometry` (every
-  physics step),
-  `/sim/deck/state`, TF, and `/sim/touchdown` (TouchdownReport from physics contacts).
+  physics step), `/sim/deck/state`, TF, and `/sim/touchdown` (the touchdown monitor's).
 
-The operator's landing command (`~landing_command`) is asked for once the drone reports
-OFFBOARD (`/drone/mavros/state`) and its supervisor reports ready (planner warm,
-`/drone/supervisor/status`), as a ground station shows them: the drone's `land` service
-(`/drone/land`) answers; refused (the reason is logged), it is asked again every
-LAND_RETRY_S; accepted, the platform is set at speed (as the in-process runner does) and
-landing times run from the command's stamp.
+The operator's landing command (`~landing_command`: ros/operator.py); accepted, the platform
+is set at speed (sim/harness.py, as in the in-process runner) and landing times run from
+the command's stamp.
 """
 from __future__ import annotations
 
@@ -32,7 +28,7 @@ import time
 from pathlib import Path
 
 import rospy
-from geometry_msgs.msg import PoseStamped, TransformStamped
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
@@ -41,79 +37,34 @@ from tf2_msgs.msg import TFMessage
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
 from coop_landing.control.deck import DeckMode
-from coop_landing.link.frames import rot_to_quat
-from coop_landing.msg import DeckCommand, FlightStatus, SupervisorStatus, TouchdownReport
+from coop_landing.msg import DeckCommand, TouchdownReport
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
 from coop_landing.ros.lockstep_link import LockstepLink
+from coop_landing.ros.operator import LandingOperator
+from coop_landing.ros.sim_messages import (
+    image_msg,
+    info_msg,
+    set_pose,
+    stamp,
+    tf_msg,
+    touchdown_report_msg,
+    truth_odometry_msg,
+)
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.flight_controller import FCMode
 from coop_landing.sim.harness import SimHarness
-from coop_landing.sim.pacer import RealTimePacer
+from coop_landing.sim.pacer import pacer_for
 from coop_landing.sim.touchdown import Outcome
-from coop_landing.srv import Land
 
-OUTCOME_CODES = {o: getattr(TouchdownReport, o.name) for o in Outcome if o is not Outcome.PENDING}
 STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
 TF_RATE_HZ = 50.0
 CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
-LAND_RETRY_S = 0.5           # [s] sim time between two landing commands the drone refused
-# [s] how far the simulation may fall behind the wall clock and still catch up (beyond it
-# the lag is forgiven, counted on ~diagnostics). This machine's virtual CPUs stall for
-# 20-100 ms now and then with nothing else running (a 1.3 ms loop of arithmetic took up to
-# 117 ms): forgiving every lag above 10 ms had cost 4-14 % of real time over a landing,
-# even with the synchronous publishers (docs/RESULTS.md).
-MAX_LAG_S = 0.1
-# How fast sim time may run while catching up (x real time): steps are spaced, not run back
-# to back, so that the drone's nodes get wall time to answer. Unbounded bursts had the
-# simulated FC flying setpoints 0.2 s old (a real FC runs on its own hardware in real time);
-# at 2x the oldest was 0.012-0.063 s over 35 landings (0.2 s: PX4 COM_OF_LOSS_T).
-CATCH_UP_SPEED = 2.0
-# In lockstep nothing runs ahead of its answers, so a lag may be caught up at any speed the
-# answers allow (a bound is needed only for the arithmetic).
-LOCKSTEP_CATCH_UP_SPEED = 100.0
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
 GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "tag_flip",
                 "tag_jump", "radio_loss", "radio_latency", "radio_dead", "mavlink_stall",
                 "odom_jump", "gust", "mass_error", "camera_noise", "window")
-
-
-def stamp(t: float) -> rospy.Time:
-    return rospy.Time.from_sec(t)
-
-
-def image_msg(frame, frame_id: str) -> Image:
-    img = frame.image
-    msg = Image(height=img.shape[0], width=img.shape[1], encoding="mono8", is_bigendian=0,
-                step=img.shape[1], data=img.tobytes())
-    msg.header = Header(stamp=stamp(frame.stamp), frame_id=frame_id)
-    return msg
-
-
-def info_msg(frame, frame_id: str) -> CameraInfo:
-    msg = CameraInfo(**frame.camera.camera_info())
-    msg.header = Header(stamp=stamp(frame.stamp), frame_id=frame_id)
-    return msg
-
-
-def set_pose(pose, p, R) -> None:
-    pose.position.x, pose.position.y, pose.position.z = (float(c) for c in p)
-    q = rot_to_quat(R)
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (
-        float(c) for c in q)
-
-
-def transform(t: float, parent: str, child: str, p, R) -> TransformStamped:
-    tf = TransformStamped()
-    tf.header = Header(stamp=stamp(t), frame_id=parent)
-    tf.child_frame_id = child
-    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = (
-        float(c) for c in p)
-    q = rot_to_quat(R)
-    (tf.transform.rotation.x, tf.transform.rotation.y, tf.transform.rotation.z,
-     tf.transform.rotation.w) = (float(c) for c in q)
-    return tf
 
 
 class SimWorldNode:
@@ -186,14 +137,6 @@ class SimWorldNode:
         rospy.Subscriber("/platform/deck/command", DeckCommand,
                          self.guard.wrap("/platform/deck/command", self.on_deck_command),
                          **node.FAST)
-        # The operator gives the landing command once the ground station shows OFFBOARD.
-        self.drone_offboard = False
-        rospy.Subscriber("/drone/mavros/state", FlightStatus, self.on_flight, queue_size=1)
-        self.drone_ready = False
-        self.land = rospy.ServiceProxy("/drone/land", Land)
-        self._next_land = 0.0
-        rospy.Subscriber("/drone/supervisor/status", SupervisorStatus, self.on_supervisor,
-                         queue_size=1)
         # The pilot's RC mode switch (std_msgs/String: OFFBOARD, HOLD, LAND), as a pilot who
         # took off in another mode flips to OFFBOARD (with sim.launch auto_offboard:=false).
         self._pilot_mode: FCMode | None = None
@@ -201,6 +144,8 @@ class SimWorldNode:
                          self.guard.wrap("/sim/pilot/mode", self.on_pilot_mode), queue_size=1)
         self.link = (LockstepLink(self.vehicle.fc, self.sim.sim, self.world.dt, self.guard)
                      if node.lockstep() else None)
+        frame_steps = max(1, round(1.0 / (self.cfg.camera.drone.rate_hz * self.world.dt)))
+        self.operator = LandingOperator(frame_steps if self.link else None)
         self.set_own_time = node.own_clock()
         self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
 
@@ -224,13 +169,7 @@ class SimWorldNode:
         world, vehicle = self.world, self.vehicle
         t0 = world.t
         wall_start = time.perf_counter()
-        # In lockstep the factor is a ceiling on the average only: waits for answers are
-        # caught up (up to MAX_LAG_S, as fast as the answers come), what is beyond forgiven.
-        pacer = self.pacer = (RealTimePacer(world.dt, self.rtf, MAX_LAG_S,
-                                            LOCKSTEP_CATCH_UP_SPEED, wall_start)
-                              if self.link else
-                              RealTimePacer(world.dt, self.rtf, MAX_LAG_S, CATCH_UP_SPEED,
-                                            wall_start))
+        pacer = self.pacer = pacer_for(world.dt, self.rtf, self.link is not None, wall_start)
         steps = 0
         self.publish_clock()
         while not rospy.is_shutdown():
@@ -281,35 +220,9 @@ class SimWorldNode:
         if command is not None:
             self.harness.command_deck(command["mode"], command["pitch_target"])
 
-    def on_flight(self, msg) -> None:
-        self.drone_offboard = bool(msg.offboard)
-
-    def on_supervisor(self, msg) -> None:
-        self.drone_ready = self.drone_ready or bool(msg.ready)
-
-    def on_command_phase(self, t: float) -> bool:
-        """Lockstep: the landing command only on a drone-camera frame's step, so that it
-        meets the cameras, the odometry and the radio in the same phase in every run (the
-        readiness it waits for arrives over ROS topics, whenever this machine delivers
-        them: one to three steps apart between runs, 1-3 % on the landing time)."""
-        if self.link is None:
-            return True
-        steps = round(t / self.world.dt)
-        return steps % max(1, round(1.0 / (self.cfg.camera.drone.rate_hz * self.world.dt))) == 0
-
     def landing_command(self, t: float) -> None:
-        if self.auto_command and self.t_command is None and self.drone_offboard and \
-                self.drone_ready and self.vehicle.fc.mode is FCMode.OFFBOARD and \
-                t >= self._next_land and self.on_command_phase(t):
-            self._next_land = t + LAND_RETRY_S
-            try:
-                answer = self.land(stamp=stamp(t))
-                accepted, reason = answer.accepted, answer.reason
-            except rospy.ServiceException as exc:
-                accepted, reason = False, f"no answer from /drone/land: {exc}"
-            if not accepted:
-                rospy.loginfo(f"sim_world: landing command refused: {reason}")
-                return
+        if self.auto_command and self.t_command is None and self.operator.command(
+                t, round(t / self.world.dt), self.vehicle.fc.mode is FCMode.OFFBOARD):
             self.t_command = t
             self.forgiven_at_command = self.pacer.forgiven_s
             self.wall_at_command = time.perf_counter()
@@ -347,35 +260,10 @@ class SimWorldNode:
                                     lane, accel)
             self.pub["deck"].publish(msg)
             self.pub["truth_deck"].publish(msg)
-        self.publish_truth(t)             # every physics step: evaluation from a bag
+        # Ground truth every physics step (evaluation from a bag), TF at TF_RATE_HZ.
+        self.pub["truth_quad"].publish(truth_odometry_msg(t, self.world.quad_state()))
         if self.due("tf", t, 1.0 / TF_RATE_HZ):
-            self.publish_tf(t)
-
-    def publish_truth(self, t: float) -> None:
-        q = self.world.quad_state()
-        od = Odometry(header=Header(stamp=stamp(t), frame_id="world"),
-                  child_frame_id="drone/base_link")
-        set_pose(od.pose.pose, q.p, q.R)
-        v_body = q.R.T @ q.v
-        od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.linear.z = (
-            float(c) for c in v_body)
-        (od.twist.twist.angular.x, od.twist.twist.angular.y,
-         od.twist.twist.angular.z) = (float(c) for c in q.omega_body)
-        self.pub["truth_quad"].publish(od)
-
-    def publish_tf(self, t: float) -> None:
-        w, q = self.world, self.world.quad_state()
-        deck = w.deck_truth()
-        R_dc, p_dc = self.rig.pose("drone")
-        R_pc, p_pc = self.rig.pose("platform")
-        p_tag, R_tag = w.link_pose(w.agv, "deck_tag")
-        self.pub["tf"].publish(TFMessage(transforms=[
-            transform(t, "world", "drone/base_link", q.p, q.R),
-            transform(t, "world", "drone/camera_optical", p_dc, R_dc),
-            transform(t, "world", "platform/deck", deck.centre, deck.R),
-            transform(t, "world", "platform/camera_optical", p_pc, R_pc),
-            transform(t, "world", "platform/deck_tag", p_tag, R_tag),
-        ]))
+            self.pub["tf"].publish(tf_msg(t, self.world, self.rig))
 
     def report(self, t: float) -> None:
         if self._report_sent or self.t_command is None:
@@ -384,20 +272,10 @@ class SimWorldNode:
         if not m.done and t - self.t_command < self.time_limit:
             return
         outcome = m.outcome if m.done else Outcome.TIMEOUT
-        msg = TouchdownReport(outcome=OUTCOME_CODES[outcome], outcome_name=outcome.value,
-                              success=outcome is Outcome.LANDED,
-                              reason=m.reason or "no touchdown within the time limit")
-        msg.header = Header(stamp=stamp(t), frame_id="world")
-        f = m.figures
-        if f is not None:
-            msg.landing_time = f.time_s - self.t_command
-            msg.quad_pitch, msg.deck_pitch, msg.pitch_error = (f.quad_pitch, f.deck_pitch,
-                                                               f.pitch_error)
-            msg.normal_speed, msg.tangential_speed, msg.offset = (f.normal_speed,
-                                                                  f.tangential_speed, f.offset)
         h = self.harness
-        msg.desired_pitch = (h.target_at_contact if h.target_at_contact is not None
-                             else h.deck_target)
+        msg = touchdown_report_msg(t, outcome, m.reason or "no touchdown within the time limit",
+                                   m.figures, self.t_command, h.target_at_contact
+                                   if h.target_at_contact is not None else h.deck_target)
         self.pub["touchdown"].publish(msg)
         self._report_sent = True
         fc = self.vehicle.fc

@@ -45,3 +45,28 @@ class RealTimePacer:
             self._wall0 += excess
             ahead = -self.max_lag_s
         return max(0.0, ahead, step_start + self.min_step_wall_s - now)
+
+
+# [s] how far the simulation may fall behind the wall clock and still catch up (beyond it
+# the lag is forgiven, counted on ~diagnostics). This machine's virtual CPUs stall for
+# 20-100 ms now and then with nothing else running (a 1.3 ms loop of arithmetic took up to
+# 117 ms): forgiving every lag above 10 ms had cost 4-14 % of real time over a landing,
+# even with the synchronous publishers (docs/RESULTS.md).
+MAX_LAG_S = 0.1
+# How fast sim time may run while catching up (x real time): steps are spaced, not run back
+# to back, so that the drone's nodes get wall time to answer. Unbounded bursts had the
+# simulated FC flying setpoints 0.2 s old (a real FC runs on its own hardware in real time);
+# at 2x the oldest was 0.012-0.063 s over 35 landings (0.2 s: PX4 COM_OF_LOSS_T).
+CATCH_UP_SPEED = 2.0
+# In lockstep nothing runs ahead of its answers, so a lag may be caught up at any speed the
+# answers allow (a bound is needed only for the arithmetic).
+LOCKSTEP_CATCH_UP_SPEED = 100.0
+
+
+def pacer_for(dt: float, real_time_factor: float, lockstep: bool, wall_start: float
+              ) -> RealTimePacer:
+    """The pacer of sim_world's physics loop. In lockstep the factor is a ceiling on the
+    average only: waits for answers are caught up (up to MAX_LAG_S, as fast as the answers
+    come), what is beyond is forgiven."""
+    return RealTimePacer(dt, real_time_factor, MAX_LAG_S,
+                         LOCKSTEP_CATCH_UP_SPEED if lockstep else CATCH_UP_SPEED, wall_start)
