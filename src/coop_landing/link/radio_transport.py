@@ -2,12 +2,16 @@
 device) and an emulator for simulation with latency, jitter, loss and a bandwidth limit.
 
 Both move bytes; framing and checking are coop_landing.link.radio's. The emulator is
-driven by the caller's clock: `send(data, t)` and `receive(t)` take the time [s].
+driven by the caller's clock: `send(data, t)` and `receive(t)` take the time [s]. The
+radio_link node's two carriers: `UdpEmulated` (the emulator between two processes, UDP on
+localhost) and `SerialRadio` (the modem), both with send/flush/receive.
 """
 from __future__ import annotations
 
+import contextlib
 import heapq
 import math
+import socket
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,3 +97,45 @@ class EmulatedLink:
 
     def next_arrival(self) -> float:
         return self._queue[0][0] if self._queue else math.inf
+
+
+class UdpEmulated:
+    """Bytes to a peer over UDP on localhost, each frame delayed/lost by the link model."""
+
+    def __init__(self, model: LinkModel, seed: int, local_port: int, peer_port: int) -> None:
+        self.link = EmulatedLink(model, seed=seed)
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", local_port))
+        self.sock.setblocking(False)
+        self.peer = ("127.0.0.1", peer_port)
+
+    def send(self, data: bytes, t: float) -> None:
+        self.link.send(data, t)
+
+    def flush(self, t: float) -> None:
+        data = self.link.receive(t)
+        if data:
+            with contextlib.suppress(OSError):   # the other end is not up: the radio loses it
+                self.sock.sendto(data, self.peer)
+
+    def receive(self, t: float) -> bytes:
+        chunks = []
+        while True:
+            try:
+                chunks.append(self.sock.recv(65536))
+            except (BlockingIOError, OSError):
+                return b"".join(chunks)
+
+
+class SerialRadio:
+    def __init__(self, port: str, baudrate: int) -> None:
+        self.serial = SerialTransport(port, baudrate)
+
+    def send(self, data: bytes, t: float) -> None:
+        self.serial.send(data, t)
+
+    def flush(self, t: float) -> None:
+        pass
+
+    def receive(self, t: float) -> bytes:
+        return self.serial.receive(t)

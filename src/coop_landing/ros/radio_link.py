@@ -16,8 +16,6 @@ directions: nothing passes T0 s after the landing command).
 """
 from __future__ import annotations
 
-import contextlib
-import socket
 import threading
 
 import numpy as np
@@ -34,7 +32,7 @@ from coop_landing.link.radio import (
     pack_covariance,
     unpack_covariance,
 )
-from coop_landing.link.radio_transport import EmulatedLink, LinkModel, SerialTransport
+from coop_landing.link.radio_transport import LinkModel, SerialRadio, UdpEmulated
 from coop_landing.msg import (
     DeckCommand,
     DeckState,
@@ -52,48 +50,6 @@ from coop_landing.ros.convert import (
 )
 
 TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
-
-
-class UdpEmulated:
-    """Bytes to a peer over UDP on localhost, each frame delayed/lost by the link model."""
-
-    def __init__(self, model: LinkModel, seed: int, local_port: int, peer_port: int) -> None:
-        self.link = EmulatedLink(model, seed=seed)
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", local_port))
-        self.sock.setblocking(False)
-        self.peer = ("127.0.0.1", peer_port)
-
-    def send(self, data: bytes, t: float) -> None:
-        self.link.send(data, t)
-
-    def flush(self, t: float) -> None:
-        data = self.link.receive(t)
-        if data:
-            with contextlib.suppress(OSError):   # the other end is not up: the radio loses it
-                self.sock.sendto(data, self.peer)
-
-    def receive(self, t: float) -> bytes:
-        chunks = []
-        while True:
-            try:
-                chunks.append(self.sock.recv(65536))
-            except (BlockingIOError, OSError):
-                return b"".join(chunks)
-
-
-class SerialRadio:
-    def __init__(self, port: str, baudrate: int) -> None:
-        self.serial = SerialTransport(port, baudrate)
-
-    def send(self, data: bytes, t: float) -> None:
-        self.serial.send(data, t)
-
-    def flush(self, t: float) -> None:
-        pass
-
-    def receive(self, t: float) -> bytes:
-        return self.serial.receive(t)
 
 
 class RadioLinkNode:
