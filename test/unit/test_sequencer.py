@@ -96,8 +96,9 @@ def test_a_cooperative_plan_starts_the_approach_and_counts_as_a_replan():
     s = approaching()
     assert s.phase is Phase.APPROACH and s.replans == 1
     assert s.reason.startswith("plan 1: touchdown in 3.00 s")
-    # A hold does not replace a cooperative plan; another cooperative plan does.
-    assert not s.on_plan(0.6, plan(0.6, kind=PlanKind.HOLD, reason="infeasible"))
+    # The planner's choice: a hold does not replace a cooperative plan, another one does.
+    assert not takes_plan(plan(0.6, kind=PlanKind.HOLD, reason="infeasible"), s.plan)
+    assert takes_plan(plan(0.7, sequence=2), s.plan)
     assert s.on_plan(0.7, plan(0.7, sequence=2)) and s.replans == 2
 
 
@@ -105,7 +106,7 @@ def test_the_planner_closing_the_window_aborts():
     s = approaching()
     window = plan(0.9, kind=PlanKind.HOLD, reason="landing window closes before the touchdown")
     assert closes_window(window)
-    assert not s.on_plan(0.9, window, window_closing=True)
+    s.window_closing(0.9, window.reason)
     assert s.phase is Phase.ABORT and s.outcome == "aborted"
     assert "landing window closing" in s.reason
 

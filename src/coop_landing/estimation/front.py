@@ -43,7 +43,7 @@ class EstimatorFront:
         self.fx_px = fx_px
         self.bidirectional = bidirectional
         self.report: PlatformReport | None = None
-        self.start(-math.inf)
+        self.start(math.inf)          # nothing starts the EKF before a landing command
 
     def start(self, t_command: float) -> None:
         """A fresh estimate for one landing, from the landing command at t_command [s] (the

@@ -42,6 +42,7 @@ from coop_landing.guidance.sequencer import (
     go_around_plan,
     may_replan,
     replan_from,
+    takes_plan,
 )
 from coop_landing.guidance.supervisor import DeckReport, Phase
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
@@ -209,7 +210,9 @@ class LandingRun:
             est.report_t, est.lane_remaining_m, est.v, self.cfg.platform.deck_size_m)
         new = self.planner().plan(t, start, est.platform_at(t), window_end_s=window,
                                   force_bias_m_s2=self.loop.feedback_bias)
-        if seq.on_plan(t, new, window_closing=closes_window(new)):
+        if closes_window(new):
+            seq.window_closing(t, new.reason)
+        elif takes_plan(new, seq.plan) and seq.on_plan(t, new):
             self.send_plan(t, new)
         return None
 

@@ -181,15 +181,16 @@ class LandingSequencer:
             self.sup.to(t, Phase.ABORT, f"{outcome}: {reason}")
         return self.result()
 
-    def on_plan(self, t: float, plan: Plan, window_closing: bool = False) -> bool:
-        """A plan from the planner: taken (True) or not. A plan computed before the latest
-        go-around is superseded by it; the planner's window-closing answer aborts."""
-        if self.phase in DONE or self.cut:
-            return False
-        if window_closing:
-            self.abort(t, ABORTED, f"landing window closing: {plan.reason}")
-            return False
-        if plan.t0 < self.t_go_around or not takes_plan(plan, self.plan):
+    def window_closing(self, t: float, reason: str) -> None:
+        """The planner's answer that the landing window has closed (closes_window): abort."""
+        if self.phase not in DONE and not self.cut:
+            self.abort(t, ABORTED, f"landing window closing: {reason}")
+
+    def on_plan(self, t: float, plan: Plan) -> bool:
+        """A plan the planner published (its own choice: takes_plan, or a go-around's
+        hold), which the controller flies: taken (True), unless the landing is over, the
+        motors are cut, or it was computed before the latest go-around (superseded)."""
+        if self.phase in DONE or self.cut or plan.t0 < self.t_go_around:
             return False
         self.plan = plan
         if plan.kind is PlanKind.COOPERATIVE:

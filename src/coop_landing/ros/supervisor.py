@@ -19,7 +19,7 @@ from std_msgs.msg import Header
 
 from coop_landing.guidance.readiness import landing_refusal
 from coop_landing.guidance.sequencer import LandingSequencer
-from coop_landing.guidance.supervisor import DeckReport, Phase
+from coop_landing.guidance.supervisor import DeckReport
 from coop_landing.msg import (
     DeckState,
     FlightStatus,
@@ -103,8 +103,9 @@ class SupervisorNode:
                 return LandResponse(accepted=False, reason=refusal)
             stamp = rospy.Time.from_sec(t)
             self.pub_command.publish(Header(stamp=stamp, frame_id="world"))
+            before = len(self.seq.sup.history)
             self.seq.command(t)
-            self.transitioned(t, Phase.IDLE)
+            self.transitioned(t, before)
             return LandResponse(accepted=True, reason="", stamp=stamp)
 
     def on_flight(self, msg) -> None:
@@ -123,9 +124,11 @@ class SupervisorNode:
 
     def on_plan(self, msg) -> None:
         with self.lock:
-            t, before = node.now(), self.seq.phase
-            self.seq.on_plan(t, plan_from_msg(msg),
-                             window_closing=msg.status == LandingPlan.STATUS_WINDOW_MISSED)
+            t, before = node.now(), len(self.seq.sup.history)
+            if msg.status == LandingPlan.STATUS_WINDOW_MISSED:
+                self.seq.window_closing(t, msg.reason)
+            else:
+                self.seq.on_plan(t, plan_from_msg(msg))
             self.transitioned(t, before)
 
     def on_odometry(self, msg) -> None:
@@ -133,7 +136,7 @@ class SupervisorNode:
             od = odometry_from_msg(msg)
             self.odometry_rate.count(od.t)
             with self.lock:
-                t, before = node.control_time(od.t), self.seq.phase
+                t, before = node.control_time(od.t), len(self.seq.sup.history)
                 step = self.seq.step(t, od, self.estimate, self.planner_tick)
                 if step.go_around is not None:
                     rospy.loginfo(f"supervisor: GO_AROUND: {step.go_around}")
@@ -146,22 +149,26 @@ class SupervisorNode:
             self.answer.answered(msg.header.stamp.to_sec())
 
     # -- output ------------------------------------------------------------------------------
-    def transitioned(self, t: float, before: Phase, force: bool = False) -> None:
-        """Log and publish a new phase at once (the controller and planner follow it)."""
-        if self.seq.phase is before and not force:
-            return
-        if self.seq.phase is not before:
-            since = t - (self.seq.t_command or 0.0)
-            rospy.loginfo(f"supervisor: {since:.2f} s {self.seq.phase.name}: {self.seq.reason}")
-        self.publish(t)
+    def transitioned(self, t: float, before: int, force: bool = False) -> None:
+        """Log and publish each transition since history entry `before` at once, one status
+        each (the controller and planner follow the phase; tools read the sequence)."""
+        new = self.seq.sup.history[before:]
+        for tr in new:
+            rospy.loginfo(f"supervisor: {tr.t - (self.seq.t_command or 0.0):.2f} s "
+                          f"{tr.phase.name}: {tr.reason}")
+            self.publish(t, tr)
+        if force and not new:
+            self.publish(t)
 
-    def publish(self, t: float) -> None:
+    def publish(self, t: float, transition=None) -> None:
         self.next_publish = t + 1.0 / STATUS_RATE_HZ
         seq = self.seq
         plan = seq.plan
+        phase = transition.phase if transition is not None else seq.phase
+        reason = transition.reason if transition is not None else seq.reason
         msg = SupervisorStatus(header=Header(stamp=rospy.Time.from_sec(t)),
-                               phase=int(seq.phase), phase_name=seq.phase.name,
-                               reason=seq.reason, replans=seq.replans,
+                               phase=int(phase), phase_name=phase.name,
+                               reason=reason, replans=seq.replans,
                                deck_pitch_error=seq.deck_error,
                                time_to_touchdown=(plan.touchdown_time - t) if plan else -1.0,
                                go_arounds=seq.sup.go_arounds,
