@@ -1,19 +1,14 @@
 """The in-process runner: one landing in the PyBullet world, every part at its own rate in
-one deterministic loop (sim time), the drone and the platform joined only by the emulated
-radio, as in the field. It hosts the library objects the ROS nodes host - the landing
-sequencer, the estimator front and the flight rules on the drone (guidance/sequencer.py,
-estimation/front.py), the deck side on the platform (experiments/platform_host.py) - and
-the same simulated hardware (sim/harness.py); no drone-side decision reads simulator truth,
-which only scores the run (the touchdown monitor).
-
-Drone side: MAVLink odometry (the FC's stream) drives the EKF; the downward camera (30 Hz)
-gives z^b through the real AprilTag detector; the radio brings the platform state and z^p;
-the planner (Eq. 2 + primitives) replans every `replan_period_s` from the estimate; the
-Eq. 8-10 controller flies the plan through MAVLink; the plan summary goes to the platform.
-
-Camera mode `truth` skips images, detection and the EKF: the planner gets the platform's
-true state (the reference the perception runs are compared with). The baselines (falanga,
-hover_descend, ibvs) sense with the drone camera alone and have a passive platform.
+one deterministic loop (sim time), drone and platform joined only by the emulated radio. It
+hosts what the ROS nodes host - the landing sequencer, the estimator front and the flight
+rules (guidance/sequencer.py, estimation/front.py), the deck side (platform_host.py), the
+simulated hardware (sim/harness.py); no drone-side decision reads simulator truth, which
+only scores the run. Drone: MAVLink odometry drives the EKF, the downward camera (30 Hz)
+gives z^b through the AprilTag detector, the radio brings the platform state and z^p, the
+planner (Eq. 2 + primitives) replans every `replan_period_s`, the Eq. 8-10 controller flies
+the plan through MAVLink. Camera mode `truth`: no images, detection or EKF, the planner gets
+the platform's true state (the reference for the perception runs). The baselines (falanga,
+hover_descend, ibvs) sense with the drone camera alone; their platform is passive.
 """
 from __future__ import annotations
 
@@ -84,10 +79,8 @@ class LandingRun:
                                  k_integral_1_s=c.k_integral_1_s,
                                  integral_max_m_s2=c.integral_max_m_s2,
                                  odometry_rate_hz=c.odometry_rate_hz)
-        # proposed: bidirectional (platform state, z^p and deck tilt over the radio).
-        # falanga: unilateral predictive planning to the level deck (Falanga et al. 2017):
-        # the same planner with a zero tilt limit, so the terminal acceleration relative to
-        # the platform is zero; drone-only sensing; the deck never tilts.
+        # proposed: bidirectional (platform state, z^p, deck tilt over the radio); falanga:
+        # the same planner on a level deck, drone-only sensing (guidance/baselines.py).
         self.bidirectional = scenario.method == "proposed"
         self.truth = scenario.camera is CameraMode.TRUTH
         tilt = config.camera.drone_camera_tilt_rad
@@ -114,8 +107,6 @@ class LandingRun:
         self.est: Estimate | None = None
         self.t_command = math.inf
         self._next = {"drone_cam": 0.0, "plan": 0.0}
-        self.trace = {"t": [], "p": [], "deck_p": [], "deck_pitch": [], "quad_pitch": [],
-                      "phi_opt": []}
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -286,15 +277,9 @@ class LandingRun:
 
     # -- the score ------------------------------------------------------------------------
     def record(self) -> None:
-        """One trace sample of the world as it is now (after the tick)."""
-        w, plan = self.harness.world, self.seq.plan
-        deck, q = w.deck_truth(), w.quad_state()
-        self.trace["t"].append(self.vehicle.t - self.t_command)
-        self.trace["p"].append(q.p.tolist())
-        self.trace["deck_p"].append(deck.centre.tolist())
-        self.trace["deck_pitch"].append(deck.pitch)
-        self.trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
-        self.trace["phi_opt"].append(plan.phi_opt if plan is not None else 0.0)
+        plan = self.seq.plan
+        self.harness.record(self.vehicle.t - self.t_command,
+                            plan.phi_opt if plan is not None else 0.0)
 
     def finish(self, outcome: Outcome, reason: str) -> Result:
         """Score the run (truth: the touchdown monitor); the sequencer's phases are the
@@ -310,7 +295,7 @@ class LandingRun:
             deg(f.quad_pitch) if f else None, deg(f.deck_pitch) if f else None,
             deg(f.pitch_error) if f else None, f.normal_speed if f else None,
             f.tangential_speed if f else None, f.offset if f else None, seq.replans,
-            self.detections, self.trace)
+            self.detections, self.harness.trace)
         result.phases = seq.sup.reasons
         return result
 

@@ -13,6 +13,8 @@ would fail:
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
@@ -51,6 +53,8 @@ class SimHarness:
         self.deck_target = 0.0                 # [rad] the deck's last command
         self.deck_mode = DeckMode.LEVEL
         self.target_at_contact: float | None = None
+        self.trace = {"t": [], "p": [], "deck_p": [], "deck_pitch": [], "quad_pitch": [],
+                      "phi_opt": []}
         self.vehicle.step_hooks.append(self._watch_contacts)
 
     @property
@@ -106,6 +110,17 @@ class SimHarness:
         deck = self.world.deck_truth()
         return deck, self.world.landing_lane_remaining_m(), \
             self.deck_imu.update(t, deck.velocity)
+
+    def record(self, t_rel: float, phi_opt: float) -> None:
+        """One trace sample of the world as it is now (truth, for plots and scoring): t_rel
+        [s] from the landing command, the plan's phi_opt [rad]."""
+        deck, q = self.world.deck_truth(), self.world.quad_state()
+        self.trace["t"].append(t_rel)
+        self.trace["p"].append(q.p.tolist())
+        self.trace["deck_p"].append(deck.centre.tolist())
+        self.trace["deck_pitch"].append(deck.pitch)
+        self.trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
+        self.trace["phi_opt"].append(phi_opt)
 
     def _watch_contacts(self, world) -> None:
         if self.t_command is None:
