@@ -54,12 +54,11 @@ HANDSHAKE_LIMIT_S = 5.0
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     if scenario.method not in METHODS:
         raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
-    faults = FaultSet.parse(scenario.faults)
-    harness = SimHarness(config, sim, faults, scenario.camera, seed=scenario.seed)
+    harness = SimHarness(config, sim, FaultSet.parse(scenario.faults), scenario.camera,
+                         seed=scenario.seed)
     twr = harness.sim.sim.selected_airframe.thrust_to_weight
-    # The simulated FC stamps odometry with the same (sim) clock.
     client = MavlinkClient(f"udpout:127.0.0.1:{harness.vehicle.fc.port}", twr * 9.81,
-                           vehicle_clock_offset_s=0.0)
+                           vehicle_clock_offset_s=0.0)     # the FC stamps in sim time too
     try:
         return LandingRun(harness, scenario, client).run()
     finally:
