@@ -28,38 +28,24 @@ import time
 from pathlib import Path
 
 import rospy
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Header, String
-from tf2_msgs.msg import TFMessage
+from std_msgs.msg import String
 
 from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
-from coop_landing.control.deck import DeckMode
-from coop_landing.msg import DeckCommand, TouchdownReport
+from coop_landing.msg import DeckCommand
 from coop_landing.ros import node
-from coop_landing.ros.convert import MessageError, deck_command_from_msg, deck_state_to_msg
+from coop_landing.ros.convert import MessageError, deck_command_from_msg
 from coop_landing.ros.lockstep_link import LockstepLink
 from coop_landing.ros.operator import LandingOperator
 from coop_landing.ros.sim_messages import (
-    image_msg,
-    info_msg,
-    set_pose,
-    stamp,
-    tf_msg,
     touchdown_report_msg,
-    truth_odometry_msg,
 )
+from coop_landing.ros.sim_sensors import CLOCK_EVERY, SimSensors
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.flight_controller import FCMode
 from coop_landing.sim.harness import SimHarness
 from coop_landing.sim.pacer import pacer_for
 from coop_landing.sim.touchdown import Outcome
 
-STATE_RATE_HZ = 100.0        # platform deck/AGV state and ground truth
-TF_RATE_HZ = 50.0
-CLOCK_EVERY = 2              # /clock every 2nd physics step (120 Hz): a dozen nodes read it
 # Faults the graph injects (each where the hardware would fail: world, radio_link,
 # mavlink_bridge, tilt_servo, the drone's tag_detector): the whole catalogue.
 GRAPH_FAULTS = ("deck_delay", "deck_stuck", "deck_slow", "tag_occluded", "tag_flip",
@@ -116,24 +102,6 @@ class SimWorldNode:
         self._deck_command = None
         self._report_sent = False
         self.guard = node.InputGuard()
-        # Small messages at 50-240 Hz go out synchronously from the physics loop (see
-        # node.synchronous_publisher); images keep rospy's queued publisher (newest only).
-        sync = node.synchronous_publisher
-        deck_msg = type(deck_state_to_msg(0.0, self.world.deck_truth(), 0.0, DeckMode.LEVEL))
-        self.pub = {
-            "clock": sync("/clock", Clock),
-            "drone_image": rospy.Publisher("/drone/camera/image_raw", Image, **node.FAST),
-            "drone_info": sync("/drone/camera/camera_info", CameraInfo),
-            "platform_image": rospy.Publisher("/platform/camera/image_raw", Image, **node.FAST),
-            "platform_info": sync("/platform/camera/camera_info", CameraInfo),
-            "platform_pose": sync("/platform/camera/pose", PoseStamped),
-            "deck": sync("/platform/deck/state", deck_msg),
-            "truth_quad": sync("/sim/quad/odometry", Odometry),
-            "truth_deck": sync("/sim/deck/state", deck_msg),
-            "tf": sync("/tf", TFMessage),
-            "touchdown": rospy.Publisher("/sim/touchdown", TouchdownReport, queue_size=1,
-                                         latch=True),
-        }
         rospy.Subscriber("/platform/deck/command", DeckCommand,
                          self.guard.wrap("/platform/deck/command", self.on_deck_command),
                          **node.FAST)
@@ -146,8 +114,7 @@ class SimWorldNode:
                      if node.lockstep() else None)
         frame_steps = max(1, round(1.0 / (self.cfg.camera.drone.rate_hz * self.world.dt)))
         self.operator = LandingOperator(frame_steps if self.link else None)
-        self.set_own_time = node.own_clock()
-        self._next = {"drone_cam": 0.0, "platform_cam": 0.0, "state": 0.0, "tf": 0.0}
+        self.out = SimSensors(self.harness, self.link)
 
     # -- inputs (subscriber threads: stored, applied in the physics loop) ---------------------
     def on_deck_command(self, msg) -> None:
@@ -171,7 +138,7 @@ class SimWorldNode:
         wall_start = time.perf_counter()
         pacer = self.pacer = pacer_for(world.dt, self.rtf, self.link is not None, wall_start)
         steps = 0
-        self.publish_clock()
+        self.out.clock(world.t)
         while not rospy.is_shutdown():
             if self._report_sent and self.stop_after_report:
                 rospy.loginfo("sim_world: the run is over (touchdown report sent): the world "
@@ -188,9 +155,9 @@ class SimWorldNode:
             steps += 1
             t = world.t
             if steps % CLOCK_EVERY == 0:
-                self.publish_clock()
+                self.out.clock(world.t)
             self.landing_command(t)
-            self.sensors(t)
+            self.out.publish(t)
             self.report(t)
             pause = pacer.pause(t - t0, step_start, time.perf_counter())
             if pause > 0:
@@ -204,11 +171,6 @@ class SimWorldNode:
                 if self.link:
                     self.guard.values["lockstep"] = self.link.lockstep.summary()
         vehicle.close()
-
-    def publish_clock(self) -> None:
-        self.pub["clock"].publish(Clock(clock=stamp(self.world.t)))
-        if self.set_own_time is not None:
-            self.set_own_time(self.world.t)
 
     def apply_inputs(self) -> None:
         mode, self._pilot_mode = self._pilot_mode, None
@@ -231,40 +193,6 @@ class SimWorldNode:
                           f"planner ready), platform at {self.speed} m/s")
         self.harness.faults_in_flight(t)
 
-    def due(self, name: str, t: float, period: float) -> bool:
-        if t + 1e-9 >= self._next[name]:
-            self._next[name] = max(self._next[name] + period, t)
-            return True
-        return False
-
-    def sensors(self, t: float) -> None:
-        cams = self.cfg.camera
-        if self.due("drone_cam", t, 1.0 / cams.drone.rate_hz):
-            frame = self.harness.capture("drone", t)
-            self.pub["drone_image"].publish(image_msg(frame, "drone/camera_optical"))
-            if self.link:
-                self.link.frame_sent("drone", frame.stamp)
-            self.pub["drone_info"].publish(info_msg(frame, "drone/camera_optical"))
-        if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
-            frame = self.harness.capture("platform", t)
-            pose = PoseStamped(header=Header(stamp=stamp(frame.stamp), frame_id="world"))
-            set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
-            self.pub["platform_pose"].publish(pose)
-            self.pub["platform_image"].publish(image_msg(frame, "platform/camera_optical"))
-            if self.link:
-                self.link.frame_sent("platform", frame.stamp)
-            self.pub["platform_info"].publish(info_msg(frame, "platform/camera_optical"))
-        if self.due("state", t, 1.0 / STATE_RATE_HZ):
-            deck, lane, accel = self.harness.deck_state(t)
-            msg = deck_state_to_msg(t, deck, self.harness.deck_target, self.harness.deck_mode,
-                                    lane, accel)
-            self.pub["deck"].publish(msg)
-            self.pub["truth_deck"].publish(msg)
-        # Ground truth every physics step (evaluation from a bag), TF at TF_RATE_HZ.
-        self.pub["truth_quad"].publish(truth_odometry_msg(t, self.world.quad_state()))
-        if self.due("tf", t, 1.0 / TF_RATE_HZ):
-            self.pub["tf"].publish(tf_msg(t, self.world, self.rig))
-
     def report(self, t: float) -> None:
         if self._report_sent or self.t_command is None:
             return
@@ -276,7 +204,7 @@ class SimWorldNode:
         msg = touchdown_report_msg(t, outcome, m.reason or "no touchdown within the time limit",
                                    m.figures, self.t_command, h.target_at_contact
                                    if h.target_at_contact is not None else h.deck_target)
-        self.pub["touchdown"].publish(msg)
+        self.out.pub["touchdown"].publish(msg)
         self._report_sent = True
         fc = self.vehicle.fc
         wall = time.perf_counter() - self.wall_at_command
