@@ -38,9 +38,11 @@ from coop_landing.msg import FlightStatus
 
 MAX_PITCH_ERROR_DEG = 2.0
 MAX_NORMAL_SPEED_M_S = 0.5
-# Graph vs runner. The issue asks 2 % in lockstep; measured +0.2 to +1.5 % in 12 runs, but
-# +2.8 % once (landing_0_8 3.067 s against 2.983 s, clean-clone CI run, session 7): 2 % does
-# not hold, so the bound stays at the 5 % it was (docs/RESULTS.md).
+# Graph vs runner. The issue asks 2 % in lockstep. Session 7 (the old runner): +0.2 to
+# +1.5 % in 12 runs, but +2.8 % once. Session 8 (one sequencer in both): +0.1 to +1.7 % over
+# 3 runs of the five compared scenarios; the 1.3 m/s row sits at +1.7 % every time, 10 ms
+# from 2 % (docs/RESULTS.md). Too thin a margin to assert 2 %: the bound stays the 5 % it
+# has been since session 1; the phase sequence is asserted exactly.
 RUNNER_TIME_TOLERANCE = 0.05
 REPLAY_PHI_TOLERANCE_DEG = 1.0
 # [s] wall-clock guards against a hang, not figures: in lockstep a slow machine only runs

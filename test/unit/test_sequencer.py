@@ -9,7 +9,7 @@ import pytest
 
 from coop_landing.config import load_config
 from coop_landing.control.offboard import Reference
-from coop_landing.estimation.estimate import Estimate
+from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.guidance.sequencer import (
     FlightCommand,
     LandingSequencer,
@@ -18,7 +18,7 @@ from coop_landing.guidance.sequencer import (
     replan_from,
     takes_plan,
 )
-from coop_landing.guidance.supervisor import DeckReport, Phase
+from coop_landing.guidance.supervisor import Phase
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.planning.plan import Feasibility, Plan, PlanKind
 
@@ -49,6 +49,11 @@ def odometry(t, height, v=None, dx=-1.0):
 def estimate(t, sigma=0.01, report_t=None, lane=None, pitch=0.0):
     return Estimate(t, deck_at(t), V.copy(), 0.0, sigma, 0.02,
                     t if report_t is None else report_t, pitch, 0.0, pitch, lane)
+
+
+def report(t, pitch, rate, target):
+    """The platform's radio report with this deck (pitch [rad], rate [rad/s], target)."""
+    return PlatformReport(t, deck_at(t), V.copy(), 0.0, pitch, rate, target, None)
 
 
 def plan(t0, t_f=3.0, kind=PlanKind.COOPERATIVE, reason="ok", target=TARGET, sequence=1):
@@ -151,7 +156,7 @@ def test_a_silent_planner_aborts_in_the_approach_and_in_a_go_around(go_around_fi
 def test_commit_with_a_matched_deck_and_a_known_position():
     s = approaching(t_f=3.0)                        # touchdown at 3.5 s
     t = 3.5 - COMMIT_S + 0.05
-    s.on_deck_report(DeckReport(t, TARGET, 0.0, TARGET))
+    s.on_deck_report(report(t, TARGET, 0.0, TARGET))
     step = s.step(t, odometry(t, 0.5, v=[1.0, 0.0, -0.5]), estimate(t, pitch=TARGET), t)
     assert step.phase is Phase.COMMIT and step.go_around is None
     assert not may_replan(RULES, t, step.phase, s.plan)
@@ -177,7 +182,7 @@ def test_an_uncertain_position_below_the_decision_height_goes_around_and_replans
 def test_a_deck_that_cannot_reach_its_target_goes_around():
     s = approaching(t_f=3.0)
     t = 3.5 - COMMIT_S + 0.05
-    s.on_deck_report(DeckReport(t, 0.0, 0.0, 0.0))          # still level, no target taken
+    s.on_deck_report(report(t, 0.0, 0.0, 0.0))          # still level, no target taken
     step = s.step(t, odometry(t, 0.5, v=[1.0, 0.0, -0.5]), estimate(t), t)
     assert step.phase is Phase.GO_AROUND
     assert "cannot reach its target" in step.go_around or "not tracking" in step.go_around
@@ -186,13 +191,13 @@ def test_a_deck_that_cannot_reach_its_target_goes_around():
 def test_a_deck_that_never_moves_goes_around_twice_then_plans_level():
     s = approaching(t_f=3.0)
     t = 3.5 - COMMIT_S + 0.05
-    s.on_deck_report(DeckReport(t - 1.0, 0.0, 0.0, TARGET))   # took the target 1 s ago
-    s.on_deck_report(DeckReport(t, 0.0, 0.0, TARGET))
+    s.on_deck_report(report(t - 1.0, 0.0, 0.0, TARGET))   # took the target 1 s ago
+    s.on_deck_report(report(t, 0.0, 0.0, TARGET))
     step = s.step(t, odometry(t, 0.5, v=V), estimate(t), t)
     assert "deck not moving" in step.go_around and not s.sup.level_fallback
     t2 = t + 3.0
     assert s.on_plan(t2 - 2.9, plan(t2 - 2.9, t_f=3.0, sequence=2))
-    s.on_deck_report(DeckReport(t2, 0.0, 0.0, TARGET))
+    s.on_deck_report(report(t2, 0.0, 0.0, TARGET))
     step = s.step(t2 + 0.1, odometry(t2 + 0.1, 0.5, v=V), estimate(t2 + 0.1),
                   t2 + 0.1)
     assert step.go_around is not None and s.sup.level_fallback
@@ -211,7 +216,7 @@ def test_unilateral_sequencing_has_no_commit_checks():
 def test_motors_cut_at_the_deck_then_landed_after_the_dwell():
     s = approaching(t_f=3.0)
     t = 3.5
-    s.on_deck_report(DeckReport(t, TARGET, 0.0, TARGET))
+    s.on_deck_report(report(t, TARGET, 0.0, TARGET))
     step = s.step(t, odometry(t, CUT_HEIGHT_M / 2, v=V), estimate(t), t)
     assert step.phase is Phase.TOUCHDOWN and step.motors_cut
     assert "motors to idle" in step.reason

@@ -39,7 +39,7 @@ from coop_landing.guidance.sequencer import (
     replan_from,
     takes_plan,
 )
-from coop_landing.guidance.supervisor import DeckReport, Phase
+from coop_landing.guidance.supervisor import Phase
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import MessageType, unpack_covariance
 from coop_landing.perception.tags import TagDetector
@@ -238,8 +238,7 @@ class LandingRun:
             if message.kind is MessageType.PLATFORM_STATE:
                 report = PlatformReport.from_radio(message.stamp_s, f)
                 self.front.on_platform_report(report)
-                self.seq.on_deck_report(DeckReport(report.t, report.pitch, report.pitch_rate,
-                                                   report.pitch_target))
+                self.seq.on_deck_report(report)
             elif message.kind is MessageType.RELATIVE_OBSERVATION:
                 self.front.on_relative(message.stamp_s, f["p_rel"],
                                        unpack_covariance(f["covariance"]))

@@ -25,7 +25,7 @@ import numpy as np
 from coop_landing.config import Config, SupervisorConfig
 from coop_landing.control.offboard import Reference
 from coop_landing.control.offboard_entry import yaw_of
-from coop_landing.estimation.estimate import Estimate
+from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.guidance.landing import motors_to_idle
 from coop_landing.guidance.reference import go_around_goal, plan_reference, replan_start
 from coop_landing.guidance.supervisor import DeckReport, Phase, Supervisor
@@ -34,10 +34,6 @@ from coop_landing.planning.plan import DroneState, Plan, PlanKind
 DONE = (Phase.LANDED, Phase.ABORT)
 CUT_PHASES = (Phase.TOUCHDOWN, Phase.LANDED)
 PLANNING_PHASES = (Phase.ACQUIRE, Phase.PLAN, Phase.APPROACH, Phase.GO_AROUND)
-# The planner must stay alive through a go-around too: once the go-around's hold is flown
-# the controller follows the last plan onto the deck (a planner killed mid-approach had the
-# drone go around, then touch down on the hold's end with no plan, session 7).
-PLANNER_NEEDED = PLANNING_PHASES
 
 ABORTED, WINDOW_MISSED, TARGET_LOST = "aborted", "window_missed", "target_lost"
 
@@ -171,8 +167,10 @@ class LandingSequencer:
         self.t_command = t
         self.sup.to(t, Phase.ACQUIRE, "landing command")
 
-    def on_deck_report(self, report: DeckReport) -> None:
-        self.sup.deck.update(report)
+    def on_deck_report(self, report: PlatformReport) -> None:
+        """The platform's radio report: its deck, for the commit's deck checks."""
+        self.sup.deck.update(DeckReport(report.t, report.pitch, report.pitch_rate,
+                                        report.pitch_target))
 
     def abort(self, t: float, outcome: str, reason: str) -> Step:
         """End the attempt: climb and hold (FlightCommand). Also the baselines' own aborts."""
@@ -221,7 +219,10 @@ class LandingSequencer:
             return self.abort(t, ABORTED, f"radio link stale: no platform state for "
                               f"{t - est.report_t:.2f} s > {self.link_timeout_s} s")
         silent = t - (planner_alive_t if planner_alive_t is not None else self.t_command)
-        if self.phase in PLANNER_NEEDED and silent > rules.planner_silent_s:
+        # Through a go-around too: once its hold is flown the controller follows the last
+        # plan onto the deck (a planner killed mid-approach had the drone touch down on the
+        # hold's end with no plan, session 7).
+        if self.phase in PLANNING_PHASES and silent > rules.planner_silent_s:
             return self.abort(t, ABORTED, f"planner silent for {silent:.2f} s > "
                               f"{rules.planner_silent_s} s")
         if est is None:
@@ -252,10 +253,9 @@ class LandingSequencer:
         normal = est.deck_normal
         est_height = float((od.p - p_deck) @ normal) - self.gear_m
         closing = -float((od.v - v_deck) @ normal)
-        drop = None
-        if self._closing_prev is not None and od.t > self._closing_prev[0]:
-            drop = self._closing_prev[1] - closing
-        if self._closing_prev is None or od.t > self._closing_prev[0]:
+        drop, prev = None, self._closing_prev      # per odometry sample, not per step
+        if prev is None or od.t > prev[0]:
+            drop = None if prev is None else prev[1] - closing
             self._closing_prev = (od.t, closing)
         planned = plan.touchdown_time if cooperative else None
         if not self.cut and motors_to_idle(rules, est_height, closing, t, planned, drop):

@@ -164,6 +164,13 @@ def deck_state_from_msg(msg) -> dict:
     return out
 
 
+def platform_report_from_msg(msg) -> PlatformReport:
+    """The radio's PLATFORM_STATE as the drone got it (radio/platform_state, checked)."""
+    d = deck_state_from_msg(msg)
+    return PlatformReport(d["t"], d["p"], d["v"], d["heading"], d["pitch"], d["pitch_rate"],
+                          d["pitch_target"], d["lane_remaining_m"])
+
+
 def deck_command_from_msg(msg) -> dict:
     kind = "DeckCommand"
     if msg.mode not in tuple(int(m) for m in DeckMode):

@@ -15,14 +15,13 @@ import rospy
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
-from coop_landing.estimation.estimate import PlatformReport
 from coop_landing.estimation.front import EstimatorFront
 from coop_landing.msg import DeckState, PlatformEstimate, RelativeObservation, TagDetectionArray
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
-    deck_state_from_msg,
     estimate_to_msg,
     odometry_from_msg,
+    platform_report_from_msg,
     relative_observation_from_msg,
     tag_detections_from_msg,
 )
@@ -61,11 +60,9 @@ class EkfNode:
             self.publish(od.t)
 
     def on_platform_state(self, msg) -> None:
-        d = deck_state_from_msg(msg)
+        report = platform_report_from_msg(msg)
         with self.lock:
-            self.front.on_platform_report(PlatformReport(
-                d["t"], d["p"], d["v"], d["heading"], d["pitch"], d["pitch_rate"],
-                d["pitch_target"], d["lane_remaining_m"]))
+            self.front.on_platform_report(report)
 
     def on_relative(self, msg) -> None:
         t, _, p_rel, C = relative_observation_from_msg(msg)

@@ -19,7 +19,6 @@ from std_msgs.msg import Header
 
 from coop_landing.guidance.readiness import landing_refusal
 from coop_landing.guidance.sequencer import LandingSequencer
-from coop_landing.guidance.supervisor import DeckReport
 from coop_landing.msg import (
     DeckState,
     FlightStatus,
@@ -29,10 +28,10 @@ from coop_landing.msg import (
 )
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
-    deck_state_from_msg,
     estimate_from_msg,
     odometry_from_msg,
     plan_from_msg,
+    platform_report_from_msg,
 )
 from coop_landing.srv import Land, LandResponse
 
@@ -118,9 +117,7 @@ class SupervisorNode:
         self.estimate = estimate_from_msg(msg)
 
     def on_deck(self, msg) -> None:
-        d = deck_state_from_msg(msg)
-        self.seq.on_deck_report(DeckReport(d["t"], d["pitch"], d["pitch_rate"],
-                                           d["pitch_target"]))
+        self.seq.on_deck_report(platform_report_from_msg(msg))
 
     def on_plan(self, msg) -> None:
         with self.lock:
