@@ -1,4 +1,7 @@
 # Baseline guidance laws of Table II (all drone-only sensing, passive level deck).
+# The drone camera of the baselines' papers looks (nearly) straight down, not forward as the
+# proposed method's (camera.yaml): 40 deg forward of straight down, for every baseline.
+drone_camera_tilt_rad: 0.70        # [rad] camera tilted forward from straight down (40 deg)
 # Unilateral acquisition, shared by falanga, hover_descend and ibvs:
 acquired_velocity_sigma_m_s: 0.2   # [m/s] plan/servo once the platform velocity is known this well
 lost_position_sigma_m: 0.5         # [m] target lost beyond this relative-position sigma (worst axis)

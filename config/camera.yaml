@@ -23,6 +23,7 @@ platform:
   exposure_s: 0.008             # [s] exposure time: motion blur length (fast mode)
   near_m: 0.05                  # [m] near clipping distance
   far_m: 60.0                   # [m] far clipping distance
-drone_camera_tilt_rad: 0.70     # [rad] drone camera tilted forward from straight down (40 deg)
+drone_camera_tilt_rad: 1.25     # [rad] drone camera tilted forward from straight down (72 deg: the
+                                #  sprint-then-brake glide is shallow; docs/RESULTS.md, camera mount)
 drone_tag_id: 1                 # [-] tag36h11 id under the drone, seen by the upward camera
 drone_tag_size_m: 0.16          # [m] black-square edge of the drone's tag

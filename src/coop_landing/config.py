@@ -264,7 +264,7 @@ class CamerasConfig:
 
     drone: CameraConfig
     platform: CameraConfig
-    drone_camera_tilt_rad: float = spec("rad", 0.0, 1.2)
+    drone_camera_tilt_rad: float = spec("rad", 0.0, 1.4)
     drone_tag_id: int = spec("", 0, 586)
     drone_tag_size_m: float = spec("m", 0.02, 1.0)
 
@@ -395,6 +395,7 @@ class BaselinesConfig:
     """Gains and thresholds of the baseline guidance laws (config/baselines.yaml):
     unilateral acquisition (shared), hover-then-descend and IBVS."""
 
+    drone_camera_tilt_rad: float = spec("rad", 0.0, 1.4)
     acquired_velocity_sigma_m_s: float = spec("m/s", 0.01, 5.0)
     lost_position_sigma_m: float = spec("m", 0.05, 10.0)
     approach_speed_m_s: float = spec("m/s", 0.1, 10.0)

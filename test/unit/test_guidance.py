@@ -13,7 +13,7 @@ from coop_landing.sim.cameras import drone_camera_rotation
 
 CONFIG = load_config()
 B = CONFIG.baselines
-TILT = CONFIG.camera.drone_camera_tilt_rad
+TILT = CONFIG.baselines.drone_camera_tilt_rad       # the baselines fly the downward mount
 GEAR = CONFIG.quadrotor.gear_height_m
 K = np.array([[615.0, 0, 320.0], [0, 615.0, 240.0], [0, 0, 1]])
 

@@ -26,7 +26,7 @@ from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.faults.detection import DetectionFaults
 from coop_landing.faults.spec import FaultSet
 from coop_landing.guidance import METHODS
-from coop_landing.guidance.baselines import BaselineStep
+from coop_landing.guidance.baselines import BaselineStep, with_method_camera
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.reference import window_end
 from coop_landing.guidance.sequencer import (
@@ -54,6 +54,7 @@ HANDSHAKE_LIMIT_S = 5.0
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     if scenario.method not in METHODS:
         raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
+    config = with_method_camera(config, scenario.method)
     harness = SimHarness(config, sim, FaultSet.parse(scenario.faults), scenario.camera,
                          seed=scenario.seed)
     twr = harness.sim.sim.selected_airframe.thrust_to_weight

@@ -10,6 +10,8 @@ Aborts go through the sequencer (its ABORT: climb and hold).
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from coop_landing.config import Config
@@ -20,6 +22,16 @@ from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
 from coop_landing.guidance.sequencer import ABORTED, TARGET_LOST
 from coop_landing.perception.extrinsics import drone_camera_rotation
+
+
+def with_method_camera(config: Config, method: str) -> Config:
+    """The configuration a method flies with: the baselines' papers look (nearly) straight
+    down (baselines.yaml drone_camera_tilt_rad), the proposed method forward (camera.yaml)."""
+    if method == "proposed":
+        return config
+    camera = dataclasses.replace(config.camera,
+                                 drone_camera_tilt_rad=config.baselines.drone_camera_tilt_rad)
+    return dataclasses.replace(config, camera=camera)
 
 
 class BaselineStep:
