@@ -1,0 +1,108 @@
+"""Platform-side messages: deck state and commands, the radio's platform report, the
+relative observation z^p."""
+from __future__ import annotations
+
+import numpy as np
+from genpy import Time
+
+from coop_landing.control.deck import DeckMode
+from coop_landing.estimation.estimate import PlatformReport
+from coop_landing.msg import DeckCommand, DeckState, RelativeObservation
+from coop_landing.ros.convert.checks import (
+    PITCH_LIMIT_RAD,
+    MessageError,
+    number,
+    stamp,
+    vector,
+    xyz,
+)
+
+
+# -- DeckState / DeckCommand -----------------------------------------------------------------
+def deck_state_from_msg(msg) -> dict:
+    kind = "DeckState"
+    out = {name: number(kind, name, getattr(msg, name)) for name in
+           ("pitch", "roll", "pitch_rate", "roll_rate", "pitch_target", "heading")}
+    for name in ("pitch", "roll", "pitch_target"):
+        if abs(out[name]) > PITCH_LIMIT_RAD:
+            raise MessageError(f"{kind}.{name}: {out[name]} rad is beyond +-pi/2")
+    if msg.mode not in tuple(int(m) for m in DeckMode):
+        raise MessageError(f"{kind}.mode: {msg.mode} is not a DeckCommand mode")
+    lane = number(kind, "lane_remaining", msg.lane_remaining) if msg.lane_known else None
+    accel = number(kind, "accel_norm", msg.accel_norm)
+    if accel < 0.0 or accel > 1e3:
+        raise MessageError(f"{kind}.accel_norm: {accel} m/s^2 not in [0, 1000]")
+    out.update(t=stamp(kind, "header.stamp", msg.header.stamp),
+               p=xyz(kind, "position", msg.position), v=xyz(kind, "velocity", msg.velocity),
+               mode=DeckMode(msg.mode), lane_remaining_m=lane, accel_norm=accel)
+    return out
+
+
+def platform_report_from_msg(msg) -> PlatformReport:
+    """The radio's PLATFORM_STATE as the drone got it (radio/platform_state, checked)."""
+    d = deck_state_from_msg(msg)
+    return PlatformReport(d["t"], d["p"], d["v"], d["heading"], d["pitch"], d["pitch_rate"],
+                          d["pitch_target"], d["lane_remaining_m"])
+
+
+def deck_command_from_msg(msg) -> dict:
+    kind = "DeckCommand"
+    if msg.mode not in tuple(int(m) for m in DeckMode):
+        raise MessageError(f"{kind}.mode: {msg.mode} is not a DeckCommand mode")
+    out = {name: number(kind, name, getattr(msg, name)) for name in ("pitch_target",
+                                                                   "roll_target")}
+    for name, value in out.items():
+        if abs(value) > PITCH_LIMIT_RAD:
+            raise MessageError(f"{kind}.{name}: {value} rad is beyond +-pi/2")
+    out.update(t=stamp(kind, "header.stamp", msg.header.stamp), mode=DeckMode(msg.mode),
+               needed_by=stamp(kind, "needed_by", msg.needed_by),
+               plan_sequence=int(msg.plan_sequence))
+    return out
+
+
+def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float,
+                        sequence: int) -> DeckCommand:
+    msg = DeckCommand()
+    msg.header.stamp = Time.from_sec(t)
+    msg.mode, msg.pitch_target, msg.roll_target = int(mode), float(pitch), 0.0
+    msg.needed_by = Time.from_sec(max(needed_by, 0.0))
+    msg.plan_sequence = int(sequence) & 0xFFFFFFFF
+    return msg
+
+
+def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
+                      lane_remaining_m: float | None = None, accel_norm: float = 0.0
+                      ) -> DeckState:
+    msg = DeckState()
+    msg.header.stamp = Time.from_sec(t)
+    msg.pitch, msg.roll = float(deck.pitch), float(deck.roll)
+    msg.pitch_rate, msg.roll_rate = float(deck.pitch_rate), float(deck.roll_rate)
+    msg.pitch_target = float(target)
+    msg.position.x, msg.position.y, msg.position.z = (float(c) for c in deck.centre)
+    msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in
+                                                      deck.platform_velocity)
+    msg.heading, msg.mode = float(deck.heading), int(mode)
+    msg.lane_known = lane_remaining_m is not None
+    msg.lane_remaining = float(lane_remaining_m) if lane_remaining_m is not None else 0.0
+    msg.accel_norm = float(accel_norm)
+    return msg
+
+
+# -- RelativeObservation ---------------------------------------------------------------------
+def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarray]:
+    """(stamp, source, p_rel, covariance 3x3)."""
+    kind = "RelativeObservation"
+    if msg.source not in (RelativeObservation.SOURCE_DRONE_CAMERA,
+                          RelativeObservation.SOURCE_PLATFORM_CAMERA):
+        raise MessageError(f"{kind}.source: {msg.source} is not a camera")
+    p = xyz(kind, "p_rel", msg.p_rel)
+    if float(np.linalg.norm(p)) > 500.0:
+        raise MessageError(f"{kind}.p_rel: {np.linalg.norm(p):.1f} m is implausibly far")
+    C = vector(kind, "covariance", msg.covariance, 9).reshape(3, 3)
+    if not np.allclose(C, C.T, atol=1e-9 + 1e-6 * float(np.max(np.abs(C)))):
+        raise MessageError(f"{kind}.covariance: not symmetric")
+    eig = np.linalg.eigvalsh(0.5 * (C + C.T))
+    if eig[0] <= 0.0 or eig[-1] > 1e4:
+        raise MessageError(f"{kind}.covariance: eigenvalues {eig[0]:.3g}..{eig[-1]:.3g} m^2 "
+                           f"not in (0, 1e4]")
+    return stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C
