@@ -14,8 +14,9 @@ CONFIG = load_config()
 
 
 def front(bidirectional=True):
-    c = CONFIG
-    return EstimatorFront(c.estimator, c.supervisor, c.camera.drone_camera_tilt_rad,
+    c = CONFIG          # the unilateral front is the baselines': their camera mount
+    tilt = c.camera.drone_camera_tilt_rad if bidirectional else c.baselines.drone_camera_tilt_rad
+    return EstimatorFront(c.estimator, c.supervisor, tilt,
                           c.camera.drone.fx_px, bidirectional=bidirectional)
 
 

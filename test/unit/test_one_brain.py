@@ -45,7 +45,7 @@ def test_the_planner_node_and_the_runner_gate_replans_with_the_same_rules():
 
 
 def test_no_node_holds_landing_rules_or_imports_the_experiments():
-    for path in (SRC / "ros").glob("*.py"):
+    for path in (SRC / "ros").rglob("*.py"):
         text = path.read_text()
         assert "coop_landing.experiments" not in text, path.name
         assert "motors_to_idle" not in text and "commit_blocker" not in text, path.name

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 from genpy import Time
-from geometry_msgs.msg import Quaternion
+from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Odometry
 
 from coop_landing.config import load_config
@@ -20,6 +20,7 @@ from coop_landing.ros.convert import (
     odometry_from_msg,
     plan_from_msg,
     plan_to_msg,
+    pose_from_msg,
     quaternion_matrix,
     relative_observation_from_msg,
 )
@@ -50,6 +51,17 @@ def test_quaternion_round_trip_and_rejection():
         assert np.allclose(q2, q) or np.allclose(q2, -q)
     with pytest.raises(MessageError, match="quaternion norm"):
         quaternion_matrix("Odometry", Quaternion(0.0, 0.0, 0.0, 2.0))
+
+
+def test_pose_of_the_platform_camera_is_checked():
+    msg = PoseStamped()
+    msg.header.stamp = Time.from_sec(2.5)
+    msg.pose.position.x, msg.pose.orientation.w = 1.5, 1.0
+    t, p, R = pose_from_msg(msg)
+    assert t == 2.5 and np.allclose(p, [1.5, 0.0, 0.0]) and np.allclose(R, np.eye(3))
+    msg.pose.position.z = float("nan")
+    with pytest.raises(MessageError, match="PoseStamped.pose.position: not finite"):
+        pose_from_msg(msg)
 
 
 def test_odometry_body_twist_goes_to_the_world():

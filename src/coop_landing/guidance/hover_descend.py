@@ -2,7 +2,7 @@
 point above the platform, align within thresholds for a hold time, then descend while
 aligned; the descent stops and alignment restarts when the error grows.
 
-The drone camera looks 40 deg forward of straight down (the same camera for every method):
+The baselines' drone camera looks 40 deg forward of straight down (baselines.yaml):
 straight above the deck the tag is out of view. The hover point is therefore on the
 camera's line of sight through the deck, h tan(tilt) behind it at height h, and the
 descent follows that line, keeping the tag centred. Below `final_height_m` the last step

@@ -7,7 +7,8 @@ import math
 import numpy as np
 
 # Drone camera: under the body, looking down, image top towards the nose; the mount tilts
-# it forward by `drone_camera_tilt_rad` (config/camera.yaml).
+# it forward by `drone_camera_tilt_rad` (config/camera.yaml: 72 deg for the proposed method;
+# config/baselines.yaml: 40 deg for the baselines).
 R_BODY_DRONE_OPTICAL_DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 T_BODY_DRONE_CAMERA = np.array([0.06, 0.0, -0.04])    # [m] camera in the body frame (FLU)
 DRONE_TAG_IN_BODY = np.array([0.0, 0.0, -0.0355])     # [m] the drone's tag (under the body)

@@ -21,10 +21,8 @@ from coop_landing.platform.reports import relative_observation
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     MessageError,
-    _stamp,
-    _xyz,
     deck_state_from_msg,
-    quaternion_matrix,
+    pose_from_msg,
     tag_detections_from_msg,
 )
 
@@ -50,10 +48,7 @@ class PlatformObserverNode:
                          self.guard.wrap("tag_detections", self.on_detections), queue_size=10)
 
     def on_pose(self, msg) -> None:
-        kind = "PoseStamped"
-        self.poses.append((_stamp(kind, "header.stamp", msg.header.stamp),
-                           _xyz(kind, "pose.position", msg.pose.position),
-                           quaternion_matrix(kind, msg.pose.orientation)))
+        self.poses.append(pose_from_msg(msg))
 
     def on_deck(self, msg) -> None:
         self.decks.append(deck_state_from_msg(msg))

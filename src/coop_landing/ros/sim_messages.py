@@ -1,6 +1,6 @@
 """The simulated hardware's outgoing messages (sim_world): camera images and their info,
 the platform camera's pose, ground truth (odometry, TF) and the touchdown report. Only the
-simulator sends these; the library's own types go through ros/convert.py."""
+simulator sends these; the library's own types go through ros/convert/."""
 from __future__ import annotations
 
 import rospy

@@ -22,12 +22,13 @@ from coop_landing.ros.convert.platform import (
     deck_state_from_msg,
     deck_state_to_msg,
     platform_report_from_msg,
+    pose_from_msg,
     relative_observation_from_msg,
 )
 
 __all__ = [
     "MessageError", "deck_command_from_msg", "deck_command_to_msg", "deck_state_from_msg",
     "deck_state_to_msg", "estimate_from_msg", "estimate_to_msg", "odometry_from_msg",
-    "plan_from_msg", "plan_to_msg", "platform_report_from_msg", "quaternion_matrix",
-    "relative_observation_from_msg", "tag_detections_from_msg",
+    "plan_from_msg", "plan_to_msg", "platform_report_from_msg", "pose_from_msg",
+    "quaternion_matrix", "relative_observation_from_msg", "tag_detections_from_msg",
 ]

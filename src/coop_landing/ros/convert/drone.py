@@ -94,7 +94,6 @@ def plan_from_msg(msg) -> Plan:
         feasibility=Feasibility.FEASIBLE, deck_target_rad=phi)
 
 
-
 # -- TagDetectionArray ---------------------------------------------------------------------
 def tag_detections_from_msg(msg) -> tuple[float, list[tuple[int, np.ndarray, np.ndarray]]]:
     """(stamp, [(id, p_cam_tag [m], centre [px])]) of a TagDetectionArray."""
