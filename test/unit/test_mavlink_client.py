@@ -76,3 +76,54 @@ def test_foreign_system_and_non_finite_odometry_are_ignored(pair):
             break
     assert client.odometry is None
     assert client.foreign_messages == 1 and client.bad_messages == 1
+
+
+def drain(client, until, t=1.0):
+    for _ in range(200):
+        client.poll(t)
+        if until():
+            return
+    raise AssertionError("not received")
+
+
+def test_odometry_in_other_frames_is_dropped_and_named_once(pair):
+    vehicle, client, _ = pair
+    for _ in range(3):       # pose in MAV_FRAME_LOCAL_FRD (20): an arbitrary heading
+        vehicle.mav.odometry_send(1000, 20, 12, 1.0, 2.0, -3.0, [1.0, 0, 0, 0], 0, 0, 0, 0,
+                                  0, 0, NAN21, NAN21)
+    drain(client, lambda: sum(client.rejected.values()) == 3)
+    assert client.odometry is None
+    (reason, count), = client.rejected.items()
+    assert count == 3 and "MAV_FRAME_LOCAL_FRD" in reason
+    notices = [n for n in client.notices if "LOCAL_FRD" in n.text]
+    assert len(notices) == 1 and notices[0].severity == 3            # MAV_SEVERITY_ERROR
+
+
+def test_twist_in_the_local_frame_is_read_as_such(pair):
+    vehicle, client, _ = pair
+    yaw = math.pi / 2        # nose east; moving north at 4 m/s, given in LOCAL_NED (1)
+    q = [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    vehicle.mav.odometry_send(1000, 1, 1, 0.0, 0.0, -3.0, q, 4.0, 0.0, 0.0, 0, 0, 0,
+                              NAN21, NAN21)
+    drain(client, lambda: client.odometry is not None)
+    np.testing.assert_allclose(client.odometry.v, [0.0, 4.0, 0.0], atol=1e-6)
+
+
+def test_reset_counter_change_is_counted_and_said(pair):
+    vehicle, client, _ = pair
+    for counter in (4, 4, 5):
+        vehicle.mav.odometry_send(1000, 1, 12, 0.0, 0.0, -3.0, [1.0, 0, 0, 0], 0, 0, 0, 0, 0,
+                                  0, NAN21, NAN21, counter)
+    drain(client, lambda: client.odometry_resets == 1)
+    (notice,) = [n for n in client.notices if "reset_counter" in n.text]
+    assert "4 -> 5" in notice.text and notice.severity == 4          # MAV_SEVERITY_WARNING
+
+
+def test_statustext_and_command_acks_become_named_notices(pair):
+    vehicle, client, _ = pair
+    vehicle.mav.statustext_send(4, b"Arming denied: throttle above center")
+    vehicle.mav.command_ack_send(176, 1)      # MAV_CMD_DO_SET_MODE, MAV_RESULT_TEMPORARILY_REJECTED
+    drain(client, lambda: len(client.notices) == 2)
+    texts = [(n.severity, n.text) for n in client.notices]
+    assert (4, "FCU: Arming denied: throttle above center") in texts
+    assert (4, "MAV_CMD_DO_SET_MODE: MAV_RESULT_TEMPORARILY_REJECTED") in texts

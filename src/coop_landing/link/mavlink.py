@@ -14,6 +14,7 @@ from __future__ import annotations
 import enum
 import math
 import os
+from collections import Counter, deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +23,12 @@ os.environ.setdefault("MAVLINK20", "1")
 from pymavlink import mavutil  # noqa: E402  (MAVLINK20 must be set first)
 
 from coop_landing.link import frames  # noqa: E402
+from coop_landing.link.fc_notices import (  # noqa: E402
+    Notice,
+    ack_notice,
+    enum_name,
+    odometry_frame_problem,
+)
 
 mav = mavutil.mavlink
 # PX4's custom_mode: main mode in bits 16-23, sub mode in bits 24-31 (both ends use these).
@@ -89,6 +96,11 @@ class MavlinkClient:
         self.acks: dict[int, int] = {}
         self.foreign_messages = 0
         self.bad_messages = 0
+        self.rejected: Counter[str] = Counter()     # odometry not read, by reason
+        self.odometry_resets = 0                    # ODOMETRY.reset_counter changes
+        self._reset_counter: int | None = None
+        # For the operator (the ROS bridge logs them): STATUSTEXT, COMMAND_ACK, resets.
+        self.notices: deque[Notice] = deque(maxlen=200)
         self._next_heartbeat = -math.inf
         # Called with each new VehicleOdometry (the ROS bridge publishes every one).
         self.odometry_listeners: list = []
@@ -120,19 +132,35 @@ class MavlinkClient:
                 self.status.landed_state = msg.landed_state
             elif kind == "COMMAND_ACK":
                 self.acks[msg.command] = msg.result
+                self.notices.append(ack_notice(t, msg.command, msg.result))
             elif kind == "STATUSTEXT":
                 self.status.statustext.append((t, msg.text))
+                self.notices.append(Notice(t, msg.severity, f"FCU: {msg.text}"))
 
     def _odometry(self, msg, t: float) -> None:
         q = msg.q       # (w, x, y, z): NED <- FRD
         values = [msg.x, msg.y, msg.z, *q, msg.vx, msg.vy, msg.vz, msg.rollspeed,
                   msg.pitchspeed, msg.yawspeed]
-        if not all(math.isfinite(v) for v in values):
+        problem = odometry_frame_problem(msg.frame_id, msg.child_frame_id)
+        if problem is None and not all(math.isfinite(v) for v in values):
+            problem = "ODOMETRY with a non-finite value"
+        if problem is not None:
             self.bad_messages += 1
+            if not self.rejected[problem]:
+                self.notices.append(Notice(t, mav.MAV_SEVERITY_ERROR,
+                                           f"{problem}: odometry dropped"))
+            self.rejected[problem] += 1
             return
+        if self._reset_counter is not None and msg.reset_counter != self._reset_counter:
+            self.odometry_resets += 1
+            self.notices.append(Notice(t, mav.MAV_SEVERITY_WARNING,
+                                       f"ODOMETRY reset_counter {self._reset_counter} -> "
+                                       f"{msg.reset_counter}: the FC's estimate was reset"))
+        self._reset_counter = msg.reset_counter
         R_ned_frd = frames.quat_to_rot([q[1], q[2], q[3], q[0]])
         R = frames.rot_ned_frd_to_enu_flu(R_ned_frd)
-        v_ned = R_ned_frd @ np.array([msg.vx, msg.vy, msg.vz])    # twist is in FRD
+        v = np.array([msg.vx, msg.vy, msg.vz])
+        v_ned = R_ned_frd @ v if msg.child_frame_id == mav.MAV_FRAME_BODY_FRD else v
         # With a known offset the vehicle's stamp is used as it is: in the ROS graph the FC
         # runs on the sim clock, which the companion's ROS clock may trail by a few steps.
         stamp = t if self.clock_offset is None else msg.time_usec * 1e-6 + self.clock_offset
@@ -243,8 +271,7 @@ class OffboardHandshake:
 
 def result_name(result: int) -> str:
     """MAV_RESULT_ACCEPTED, MAV_RESULT_DENIED, ... for a COMMAND_ACK result code."""
-    entry = mav.enums["MAV_RESULT"].get(result)
-    return entry.name if entry is not None else f"MAV_RESULT {result}"
+    return enum_name("MAV_RESULT", result)
 
 
 class RateRequest:

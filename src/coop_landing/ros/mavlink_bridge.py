@@ -6,9 +6,11 @@ does it. Everything on the ROS side is ENU/FLU; NED/FRD stays on the wire.
 - in: `mavros/setpoint_raw/rates_thrust` (RatesThrust) -> SET_ATTITUDE_TARGET.
 It asks the FC for ODOMETRY at `controller/odometry_rate_hz` (SET_MESSAGE_INTERVAL; PX4
 streams 30 Hz on an Onboard link unless asked; `~request_odometry_rate: false` does not
-ask) and logs the COMMAND_ACK's result by name. With `~auto_offboard` (simulation) it arms
-and switches to OFFBOARD once setpoints stream; in the field the pilot does that.
-Non-finite setpoints are dropped and counted;
+ask). What the FC says goes to rosout (link/fc_notices.py): STATUSTEXT as `FCU: ...` lines at
+their severity, every COMMAND_ACK by command and result name, estimator resets and odometry
+in frames the client does not read (dropped, counted on ~diagnostics). With
+`~auto_offboard` (simulation) it arms and switches to OFFBOARD once setpoints stream; in
+the field the pilot does that. Non-finite setpoints are dropped and counted;
 so are MAVLink messages from another system id (the client's count, on ~diagnostics).
 Fault `mavlink_stall=T0`: setpoints stop reaching the FC T0 s after the landing command
 (`landing_command`), as in the in-process runner.
@@ -24,6 +26,7 @@ import rospy
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
+from coop_landing.link.fc_notices import log_level
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.link.mavlink import (
     HandshakePhase,
@@ -37,6 +40,8 @@ from coop_landing.ros.convert import MessageError
 
 STATUS_RATE_HZ = 20.0
 LANDED_ON_GROUND = 1       # MAV_LANDED_STATE_ON_GROUND
+LOG = {"error": rospy.logerr, "warn": rospy.logwarn, "info": rospy.loginfo,
+       "debug": rospy.logdebug}
 
 
 class MavlinkBridgeNode:
@@ -128,6 +133,14 @@ class MavlinkBridgeNode:
         twist.angular.x, twist.angular.y, twist.angular.z = (float(c) for c in od.omega_body)
         self.pub_odom.publish(msg)
 
+    def log_notices(self) -> None:
+        while self.client.notices:
+            n = self.client.notices.popleft()
+            text = n.text if n.text.startswith("FCU: ") else f"mavlink_bridge: {n.text}"
+            LOG[log_level(n.severity)](text)
+        self.guard.values.update({f"dropped: {k}": str(v) for k, v in self.client.rejected.items()})
+        self.guard.values["odometry resets"] = str(self.client.odometry_resets)
+
     def run(self) -> None:
         sock = self.client.conn.port if hasattr(self.client.conn, "port") else None
         while not rospy.is_shutdown():
@@ -139,6 +152,7 @@ class MavlinkBridgeNode:
             with self.lock:
                 self.client.heartbeat(t)
                 self.client.poll(t)
+                self.log_notices()
                 if self.rates is not None and self.rates.outcome is None and \
                         math.isfinite(self.client.status.last_heartbeat_t):   # FC heard
                     outcome = self.rates.tick(t)
