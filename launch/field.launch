@@ -8,6 +8,8 @@
   <arg name="camera_info_topic" default="/camera/infra1/camera_info"/>
   <arg name="thrust_to_weight" default="2.33"/>          <!-- PX4's hover thrust model -->
   <arg name="config_dir" default="$(find coop_landing)/config"/>   <!-- radio/serial_port there -->
+  <arg name="record" default="false"/>                   <!-- rosbag of the drone side -->
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing_field.bag"/>
 
   <include file="$(find coop_landing)/launch/drone.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>
@@ -18,4 +20,13 @@
     <arg name="image_topic" value="$(arg image_topic)"/>
     <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
   </include>
+
+  <!-- The drone side's record of a landing, for replay.launch and offline tuning (no ground
+       truth in the field: /rosout keeps the FCU: lines and every transition's reason). -->
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
+        args="-O $(arg bag) /tf /tf_static /rosout /drone/landing_command /drone/mavros/odometry
+              /drone/mavros/state /drone/tag_detections /drone/camera/camera_info
+              /drone/radio/platform_state /drone/radio/relative_observation
+              /drone/platform_estimate /drone/landing_plan /drone/supervisor/status
+              /drone/mavros/setpoint_raw/rates_thrust"/>
 </launch>
