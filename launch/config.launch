@@ -1,7 +1,8 @@
 <launch>
   <!-- Load every subsystem's YAML into `config/<subsystem>` relative to the enclosing
        namespace; every node of that namespace reads it from there. -->
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
   <group ns="config">
     <rosparam command="load" file="$(arg config_dir)/quadrotor.yaml" ns="quadrotor"/>
     <rosparam command="load" file="$(arg config_dir)/platform.yaml" ns="platform"/>

@@ -1,7 +1,8 @@
 <launch>
   <!-- Validate a configuration folder before flight: the node publishes ~status with the
        loaded values, or exits naming the bad key. -->
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
   <include file="$(find coop_landing)/launch/config.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>
   </include>

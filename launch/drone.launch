@@ -7,24 +7,37 @@
        with them, 10 % without (docs/RESULTS.md). -->
   <env name="OPENBLAS_NUM_THREADS" value="1"/>
   <env name="OMP_NUM_THREADS" value="1"/>
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
-  <arg name="fcu_url"/>
-  <arg name="simulation" default="false"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
+  <arg name="fcu_url"
+       doc="pymavlink connection string to the FC (udpout:HOST:PORT, /dev/ttyX,BAUD)"/>
+  <arg name="simulation" default="false"
+       doc="true: against sim_world (sim time, the simulated FC)"/>
   <!-- the bridge arms and enters OFFBOARD itself (simulation); in the field the pilot does -->
-  <arg name="auto_offboard" default="$(arg simulation)"/>
+  <arg name="auto_offboard" default="$(arg simulation)"
+       doc="true: the bridge arms and switches to OFFBOARD itself (simulation); false: the pilot's switch does"/>
   <!-- ask the FC for ODOMETRY at controller/odometry_rate_hz (false: PX4's 30 Hz default) -->
-  <arg name="request_odometry_rate" default="true"/>
-  <arg name="faults" default=""/>
-  <arg name="seed" default="0"/>
-  <arg name="radio_transport" default="serial"/>
-  <arg name="radio_port" default="14600"/>
-  <arg name="thrust_to_weight" default="2.33"/>
-  <arg name="image_topic" default="camera/image_raw"/>
-  <arg name="camera_info_topic" default="camera/camera_info"/>
+  <arg name="request_odometry_rate" default="true"
+       doc="true: ask the FC for ODOMETRY at controller/odometry_rate_hz; false: its default rate (PX4: 30 Hz)"/>
+  <arg name="faults" default=""
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation)"/>
+  <arg name="seed" default="0"
+       doc="random seed of the simulated noise and faults"/>
+  <arg name="radio_transport" default="serial"
+       doc="serial (the LoRa modem of config/radio.yaml) or emulated (UDP, simulation)"/>
+  <arg name="radio_port" default="14600"
+       doc="UDP port of the emulated radio's platform end (the drone end is one above)"/>
+  <arg name="thrust_to_weight" default="2.33"
+       doc="linear thrust model of the body-rate setpoints: hover at 1 / thrust_to_weight (README, In the field)"/>
+  <arg name="image_topic" default="camera/image_raw"
+       doc="the drone camera's image topic"/>
+  <arg name="camera_info_topic" default="camera/camera_info"
+       doc="the drone camera's CameraInfo topic"/>
   <!-- The control path (bridge, controller) runs at real-time priority ahead of the rest
        (scripts/control_priority; normal priority, with a warning, where that is not
        allowed). On 2 cores at nice -5 its setpoints reached the FC up to 0.2 s late. -->
-  <arg name="control_prefix" default="$(find coop_landing)/scripts/control_priority"/>
+  <arg name="control_prefix" default="$(find coop_landing)/scripts/control_priority"
+       doc="launch prefix of mavlink_bridge and controller (real-time priority, scripts/control_priority)"/>
 
   <!-- No drone node is `required`: one that dies must not take the controller and the
        bridge down with it (the supervisor aborts on a silent planner or stale inputs). -->

@@ -3,13 +3,20 @@
        RealSense driver's images, the LoRa radio on a serial port.
        roslaunch coop_landing field.launch fcu_url:=/dev/ttyACM0,921600
        PX4 must have COM_OF_LOSS_T = 0.2 s (docs/FAULTS.md, mavlink_stall). -->
-  <arg name="fcu_url" default="/dev/ttyACM0,921600"/>   <!-- any pymavlink connection string -->
-  <arg name="image_topic" default="/camera/infra1/image_rect_raw"/>
-  <arg name="camera_info_topic" default="/camera/infra1/camera_info"/>
-  <arg name="thrust_to_weight" default="2.33"/>          <!-- PX4's hover thrust model -->
-  <arg name="config_dir" default="$(find coop_landing)/config"/>   <!-- radio/serial_port there -->
-  <arg name="record" default="false"/>                   <!-- rosbag of the drone side -->
-  <arg name="bag" default="$(env HOME)/.ros/coop_landing_field.bag"/>
+  <arg name="fcu_url" default="/dev/ttyACM0,921600"
+       doc="any pymavlink connection string"/>
+  <arg name="image_topic" default="/camera/infra1/image_rect_raw"
+       doc="the drone camera's image topic"/>
+  <arg name="camera_info_topic" default="/camera/infra1/camera_info"
+       doc="the drone camera's CameraInfo topic"/>
+  <arg name="thrust_to_weight" default="2.33"
+       doc="PX4's hover thrust model"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="radio/serial_port there"/>
+  <arg name="record" default="false"
+       doc="rosbag of the drone side"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing_field.bag"
+       doc="rosbag file written with record:=true"/>
 
   <include file="$(find coop_landing)/launch/drone.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>

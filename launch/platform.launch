@@ -5,9 +5,12 @@
        the mount), /platform/deck/state (DeckState from the joint encoders and odometry) and
        take /platform/deck/command (DeckCommand).
        roslaunch coop_landing platform.launch -->
-  <arg name="config_dir" default="$(find coop_landing)/config"/>   <!-- radio/serial_port there -->
-  <arg name="record" default="false"/>                   <!-- rosbag of the platform side -->
-  <arg name="bag" default="$(env HOME)/.ros/coop_landing_platform.bag"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="radio/serial_port there"/>
+  <arg name="record" default="false"
+       doc="rosbag of the platform side"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing_platform.bag"
+       doc="rosbag file written with record:=true"/>
   <include file="$(find coop_landing)/launch/platform_nodes.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>
     <arg name="radio_transport" value="serial"/>

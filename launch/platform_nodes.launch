@@ -7,11 +7,16 @@
        with them, 10 % without (docs/RESULTS.md). -->
   <env name="OPENBLAS_NUM_THREADS" value="1"/>
   <env name="OMP_NUM_THREADS" value="1"/>
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
-  <arg name="faults" default=""/>
-  <arg name="seed" default="0"/>
-  <arg name="radio_transport" default="serial"/>
-  <arg name="radio_port" default="14600"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
+  <arg name="faults" default=""
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation)"/>
+  <arg name="seed" default="0"
+       doc="random seed of the simulated noise and faults"/>
+  <arg name="radio_transport" default="serial"
+       doc="serial (the LoRa modem of config/radio.yaml) or emulated (UDP, simulation)"/>
+  <arg name="radio_port" default="14600"
+       doc="UDP port of the emulated radio's platform end (the drone end is one above)"/>
 
   <group ns="platform">
     <include file="$(find coop_landing)/launch/config.launch">

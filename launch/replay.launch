@@ -9,11 +9,16 @@
        with them, 10 % without (docs/RESULTS.md). -->
   <env name="OPENBLAS_NUM_THREADS" value="1"/>
   <env name="OMP_NUM_THREADS" value="1"/>
-  <arg name="bag"/>
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
-  <arg name="rate" default="1.0"/>
-  <arg name="ns" default="replay"/>
-  <arg name="delay" default="8.0"/>   <!-- [s] before playing: the planner loads and warms its solver -->
+  <arg name="bag"
+       doc="the bag to replay (sim.launch record:=true or a field bag)"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
+  <arg name="rate" default="1.0"
+       doc="rosbag play rate"/>
+  <arg name="ns" default="replay"
+       doc="namespace of the replayed nodes"/>
+  <arg name="delay" default="8.0"
+       doc="[s] before playing: the planner loads and warms its solver"/>
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="play" required="true" output="screen"

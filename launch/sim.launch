@@ -8,30 +8,51 @@
        with them, 10 % without (docs/RESULTS.md). -->
   <env name="OPENBLAS_NUM_THREADS" value="1"/>
   <env name="OMP_NUM_THREADS" value="1"/>
-  <arg name="platform_speed" default="1.0"/>       <!-- [m/s] -->
-  <arg name="start" default="-5.0, 0.0, 5.0"/>     <!-- [m] drone relative to the deck centre -->
-  <arg name="method" default="proposed"/>          <!-- only proposed in the graph (baselines: coop-landing simulate) -->
-  <arg name="camera" default="fast"/>              <!-- fast | render -->
-  <arg name="gui" default="false"/>
-  <arg name="seed" default="0"/>
-  <arg name="faults" default=""/>                  <!-- "deck_delay=1.5 radio_loss=0.2" -->
+  <arg name="platform_speed" default="1.0"
+       doc="[m/s]"/>
+  <arg name="start" default="-5.0, 0.0, 5.0"
+       doc="[m] drone relative to the deck centre"/>
+  <arg name="method" default="proposed"
+       doc="only proposed in the graph (baselines: coop-landing simulate)"/>
+  <arg name="camera" default="fast"
+       doc="camera images: fast (warped tag images) or render (PyBullet's renderer)"/>
+  <arg name="gui" default="false"
+       doc="true: PyBullet's window"/>
+  <arg name="seed" default="0"
+       doc="random seed of the simulated noise and faults"/>
+  <arg name="faults" default=""
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md, e.g. 'deck_delay=1.5 radio_loss=0.2'"/>
   <!-- lockstep: the world steps on only once the control path has answered (tests: the same
        run on any machine; real_time_factor is then a ceiling). false: paced against the
        wall clock (the demo, a rehearsal of the field's timing). -->
-  <arg name="lockstep" default="true"/>
-  <arg name="real_time_factor" default="1.0"/>
-  <arg name="start_yaw" default="0.0"/>            <!-- [rad] the drone's heading at the start -->
-  <arg name="auto_offboard" default="true"/>       <!-- false: OFFBOARD by the pilot's switch, /sim/pilot/mode -->
-  <arg name="landing_command" default="true"/>     <!-- false: no landing command is given -->
-  <arg name="request_odometry_rate" default="true"/>  <!-- false: the FC's 30 Hz ODOMETRY -->
-  <arg name="stop_after_report" default="false"/>  <!-- true: the world stops at the touchdown report -->
-  <arg name="time_limit" default="20.0"/>          <!-- [s] from the landing command -->
-  <arg name="record" default="false"/>
-  <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"/>
-  <arg name="record_images" default="false"/>      <!-- images make the bag ~18 MB/s -->
-  <arg name="config_dir" default="$(find coop_landing)/config"/>
-  <arg name="mavlink_port" default="14580"/>
-  <arg name="radio_port" default="14600"/>         <!-- platform end; the drone end is +1 -->
+  <arg name="lockstep" default="true"
+       doc="true: the world steps only once the control path has answered (README, Lockstep); false: paced against the wall clock"/>
+  <arg name="real_time_factor" default="1.0"
+       doc="ceiling on sim seconds per wall second"/>
+  <arg name="start_yaw" default="0.0"
+       doc="[rad] the drone's heading at the start"/>
+  <arg name="auto_offboard" default="true"
+       doc="false: OFFBOARD by the pilot's switch, /sim/pilot/mode"/>
+  <arg name="landing_command" default="true"
+       doc="false: no landing command is given"/>
+  <arg name="request_odometry_rate" default="true"
+       doc="false: the FC's 30 Hz ODOMETRY"/>
+  <arg name="stop_after_report" default="false"
+       doc="true: the world stops at the touchdown report"/>
+  <arg name="time_limit" default="20.0"
+       doc="[s] from the landing command"/>
+  <arg name="record" default="false"
+       doc="true: rosbag record of this side's topics (bag:=FILE)"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing.bag"
+       doc="rosbag file written with record:=true"/>
+  <arg name="record_images" default="false"
+       doc="images make the bag ~18 MB/s"/>
+  <arg name="config_dir" default="$(find coop_landing)/config"
+       doc="directory of the subsystem YAML files (config/)"/>
+  <arg name="mavlink_port" default="14580"
+       doc="UDP port of the simulated FC's MAVLink"/>
+  <arg name="radio_port" default="14600"
+       doc="platform end; the drone end is +1"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="/lockstep" value="$(arg lockstep)" type="bool"/>
