@@ -34,6 +34,9 @@ install(PROGRAMS scripts/control_priority
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  find_package(roslaunch REQUIRED)
+  # every launch file, its required args (fcu_url, bag) unset (test_launch_files.py does too)
+  roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)
   # Every rostest file is registered; `catkin_make run_tests` runs them.
   file(GLOB COOP_ROSTESTS ${PROJECT_SOURCE_DIR}/test/rostest/*.test)
   foreach(T ${COOP_ROSTESTS})

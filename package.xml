@@ -31,10 +31,15 @@
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-apriltag</exec_depend>
   <exec_depend>python3-serial</exec_depend>
-  <!-- casadi, pybullet, pymavlink, opencv-python-headless: PyPI, pinned in requirements.txt -->
+  <exec_depend>rosgraph_msgs</exec_depend>   <!-- /clock from sim_world -->
+  <exec_depend>rviz</exec_depend>            <!-- rviz/landing.rviz -->
+  <!-- python3-apriltag is Debian's package, not a rosdep key (ROS's apriltag is the C
+       library without these bindings): setup/apt-debian12.txt installs it. casadi, numba,
+       pybullet, pymavlink, opencv-python-headless, matplotlib: PyPI, pinned in
+       requirements.txt (`make setup` installs both). -->
 
   <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>       <!-- roslaunch_add_file_check -->
   <test_depend>python3-pytest</test_depend>
 </package>
