@@ -23,6 +23,12 @@ def test_hover_10_s_drifts_less_than_5_cm(flight_at, airframe):
     assert drift < 0.05, f"drift {drift:.4f} m"
     # What the client sees over MAVLink is the truth, converted back to ENU.
     np.testing.assert_allclose(f.client.odometry.p, f.world.quad_state().p, atol=0.02)
+    # TIMESYNC against the simulated FC, which runs on the same (sim) clock: offset 0 to
+    # within half a round trip (the FC answers at once, the client reads it at its next
+    # 100 Hz tick: a round trip of 1-2 physics steps).
+    ts = f.client.timesync
+    assert ts.answers >= 10 and ts.rtt_s <= 0.0105
+    assert abs(ts.offset_s) <= ts.rtt_s / 2 + 1e-6
 
 
 def test_tracks_a_5_m_s2_min_jerk_primitive(flight_at):

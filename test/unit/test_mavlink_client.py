@@ -127,3 +127,48 @@ def test_statustext_and_command_acks_become_named_notices(pair):
     texts = [(n.severity, n.text) for n in client.notices]
     assert (4, "FCU: Arming denied: throttle above center") in texts
     assert (4, "MAV_CMD_DO_SET_MODE: MAV_RESULT_TEMPORARILY_REJECTED") in texts
+
+
+def request_sent_at(vehicle, t):
+    """The client's TIMESYNC request of time t (the fixture's heartbeat at 0 sent one too)."""
+    for _ in range(10):
+        req = vehicle.recv_match(type="TIMESYNC", blocking=True, timeout=2.0)
+        assert req is not None and req.tc1 == 0
+        if req.ts1 == int(round(t * 1e9)):
+            return req
+    raise AssertionError(f"no TIMESYNC request of {t} s")
+
+
+def test_timesync_stamps_odometry_on_our_clock(pair):
+    """The vehicle's clock is 100 s behind ours: once TIMESYNC has answered, odometry
+    carries the vehicle's measurement time on our clock, not its arrival time."""
+    vehicle, client, _ = pair
+    behind = 100.0
+    t = 200.0
+    for _ in range(5):
+        client.heartbeat(t)                    # sends TIMESYNC(0, t) while no offset
+        req = request_sent_at(vehicle, t)
+        vehicle.mav.timesync_send(int((t + 0.002 - behind) * 1e9), req.ts1)
+        answers = client.timesync.answers
+        drain(client, lambda n=answers: client.timesync.answers > n, t=t + 0.004)
+        t += 0.1
+    assert client.timesync.offset_s == pytest.approx(behind, abs=1e-6)
+    measured = t - 0.030                           # 30 ms before it arrives
+    vehicle.mav.odometry_send(int((measured - behind) * 1e6), 1, 12, 0.0, 0.0, -3.0,
+                              [1.0, 0, 0, 0], 0, 0, 0, 0, 0, 0, NAN21, NAN21)
+    drain(client, lambda: client.odometry is not None, t=t)
+    assert client.odometry.t == pytest.approx(measured, abs=1e-5)
+
+
+def test_timesync_ignores_slow_and_foreign_answers_and_answers_the_vehicle(pair):
+    vehicle, client, _ = pair
+    client.heartbeat(10.0)
+    req = request_sent_at(vehicle, 10.0)
+    vehicle.mav.timesync_send(123, req.ts1)                 # answered 0.5 s later: too slow
+    vehicle.mav.timesync_send(456, req.ts1 + 17)            # not one of our requests
+    vehicle.mav.timesync_send(0, 777)                       # the vehicle syncing to us
+    drain(client, lambda: client.timesync.answers == 1 and client.timesync.too_slow == 1,
+          t=10.5)
+    assert client.timesync.offset_s is None
+    answer = vehicle.recv_match(type="TIMESYNC", blocking=True, timeout=2.0)
+    assert answer.ts1 == 777 and answer.tc1 == int(10.5e9)

@@ -29,6 +29,7 @@ from coop_landing.link.fc_notices import (  # noqa: E402
     enum_name,
     odometry_frame_problem,
 )
+from coop_landing.link.timesync import TimeSync  # noqa: E402
 
 mav = mavutil.mavlink
 # PX4's custom_mode: main mode in bits 16-23, sub mode in bits 24-31 (both ends use these).
@@ -40,7 +41,8 @@ ATTITUDE_IGNORE = 128      # SET_ATTITUDE_TARGET type_mask: rates + thrust only
 @dataclass(frozen=True)
 class VehicleOdometry:
     """The vehicle's state from ODOMETRY, in ENU/FLU, valid at t [s] (caller's clock: the
-    message's own stamp when the clock offset is known, else its arrival time)."""
+    message's own stamp on our clock when the clock offset is known or TIMESYNC has
+    estimated it, else its arrival time)."""
 
     t: float
     p: np.ndarray
@@ -82,13 +84,14 @@ class MavlinkClient:
                  own_system_id: int = 1, own_component_id: int = 191,
                  vehicle_clock_offset_s: float | None = None) -> None:
         """vehicle_clock_offset_s: our clock minus the vehicle's (ODOMETRY.time_usec), when
-        known (the simulated FC runs on the same clock: 0); None stamps odometry with its
-        arrival time (what is left without a TIMESYNC estimate)."""
+        known (the simulated FC runs on the same clock: 0); None: estimated by TIMESYNC
+        (link/timesync.py), odometry stamped with its arrival time until the first answer."""
         self.conn = mavutil.mavlink_connection(url, source_system=own_system_id,
                                                source_component=own_component_id,
                                                dialect="common")
         self.thrust_max = thrust_max_m_s2
         self.clock_offset = vehicle_clock_offset_s
+        self.timesync = TimeSync()
         self.target_system = vehicle_system_id
         self.target_component = 1
         self.odometry: VehicleOdometry | None = None
@@ -133,6 +136,11 @@ class MavlinkClient:
             elif kind == "COMMAND_ACK":
                 self.acks[msg.command] = msg.result
                 self.notices.append(ack_notice(t, msg.command, msg.result))
+            elif kind == "TIMESYNC":
+                if msg.tc1 == 0:             # the FC syncing to us (PX4 does): answer
+                    self.conn.mav.timesync_send(int(round(t * 1e9)), msg.ts1)
+                else:
+                    self.timesync.on_answer(t, msg.tc1, msg.ts1)
             elif kind == "STATUSTEXT":
                 self.status.statustext.append((t, msg.text))
                 self.notices.append(Notice(t, msg.severity, f"FCU: {msg.text}"))
@@ -163,7 +171,11 @@ class MavlinkClient:
         v_ned = R_ned_frd @ v if msg.child_frame_id == mav.MAV_FRAME_BODY_FRD else v
         # With a known offset the vehicle's stamp is used as it is: in the ROS graph the FC
         # runs on the sim clock, which the companion's ROS clock may trail by a few steps.
-        stamp = t if self.clock_offset is None else msg.time_usec * 1e-6 + self.clock_offset
+        # TIMESYNC's estimate is good to half a round trip: never later than the arrival.
+        offset = self.clock_offset if self.clock_offset is not None else self.timesync.offset_s
+        stamp = t if offset is None else msg.time_usec * 1e-6 + offset
+        if self.clock_offset is None:
+            stamp = min(stamp, t)
         self.odometry = VehicleOdometry(
             stamp, frames.ned_to_enu([msg.x, msg.y, msg.z]), frames.ned_to_enu(v_ned), R,
             frames.frd_to_flu([msg.rollspeed, msg.pitchspeed, msg.yawspeed]))
@@ -172,11 +184,15 @@ class MavlinkClient:
 
     # -- out ------------------------------------------------------------------------------
     def heartbeat(self, t: float) -> None:
-        """Our own 1 Hz heartbeat (PX4 and mavros expect one from a companion computer)."""
+        """Our own 1 Hz heartbeat (PX4 and mavros expect one from a companion computer), and
+        the TIMESYNC requests while the vehicle's clock offset is not known."""
         if t >= self._next_heartbeat:
             self._next_heartbeat = t + 1.0
             self.conn.mav.heartbeat_send(mav.MAV_TYPE_ONBOARD_CONTROLLER,
                                          mav.MAV_AUTOPILOT_INVALID, 0, 0, mav.MAV_STATE_ACTIVE)
+        ts1 = self.timesync.request(t) if self.clock_offset is None else None
+        if ts1 is not None:
+            self.conn.mav.timesync_send(0, ts1)
 
     def send_rates_thrust(self, t: float, omega_flu: np.ndarray, thrust_m_s2: float) -> None:
         """Body rates [rad/s] FLU and mass-normalised collective thrust [m/s**2]. A

@@ -164,6 +164,7 @@ class SimFlightController:
         self._next_ext_state = 0.0
         self._state = None
         self._peer_known = False     # telemetry starts once a companion has spoken
+        self._service_t = 0.0        # [s] the clock of the messages being handled
         # [m] added to the reported position (fault injection: an estimator reset jump)
         self.position_offset = np.zeros(3)
 
@@ -173,8 +174,10 @@ class SimFlightController:
         return self.conn.port.getsockname()[1]
 
     # -- MAVLink in -----------------------------------------------------------------------
-    def service(self) -> int:
-        """Handle every pending message; returns how many were read."""
+    def service(self, t: float | None = None) -> int:
+        """Handle every pending message at time t [s] (the world's clock, for TIMESYNC's
+        answer; None: the last step's); returns how many were read."""
+        self._service_t = self.t if t is None else t
         count = 0
         while True:
             msg = self.conn.recv_match(blocking=False)
@@ -210,6 +213,8 @@ class SimFlightController:
                 listener(stamp)
         elif kind == "COMMAND_LONG":
             self._command(msg)
+        elif kind == "TIMESYNC" and msg.tc1 == 0:     # as PX4: answer with our clock [ns]
+            self.conn.mav.timesync_send(int(round(self._service_t * 1e9)), msg.ts1)
 
     def _apply_setpoint(self, rates: np.ndarray, thrust: float) -> None:
         self.setpoint_rates, self.setpoint_thrust, self.setpoint_time = rates, thrust, self.t

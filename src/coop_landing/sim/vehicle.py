@@ -42,7 +42,7 @@ class SimulatedVehicle:
 
     def _run(self, steps: int) -> None:
         for _ in range(steps):
-            self.fc.service()
+            self.fc.service(self.world.t)
             commands = self.fc.step(self.world.t, self.world.dt, self.world.quad_state())
             self.world.set_rotor_commands(commands)
             self.world.step()
