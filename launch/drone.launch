@@ -20,7 +20,7 @@
   <arg name="request_odometry_rate" default="true"
        doc="true: ask the FC for ODOMETRY at controller/odometry_rate_hz; false: its default rate (PX4: 30 Hz)"/>
   <arg name="faults" default=""
-       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation)"/>
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation; empty: none)"/>
   <arg name="seed" default="0"
        doc="random seed of the simulated noise and faults"/>
   <arg name="radio_transport" default="serial"

@@ -15,8 +15,8 @@
        doc="radio/serial_port there"/>
   <arg name="record" default="false"
        doc="rosbag of the drone side"/>
-  <arg name="bag" default="$(env HOME)/.ros/coop_landing_field.bag"
-       doc="rosbag file written with record:=true"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing_field"
+       doc="bag name prefix with record:=true (rosbag record -o: the start time is appended)"/>
 
   <include file="$(find coop_landing)/launch/drone.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>
@@ -31,8 +31,9 @@
   <!-- The drone side's record of a landing, for replay.launch and offline tuning (no ground
        truth in the field: /rosout keeps the FCU: lines and every transition's reason). -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
-        args="-O $(arg bag) /tf /tf_static /rosout /drone/landing_command /drone/mavros/odometry
-              /drone/mavros/state /drone/tag_detections /drone/camera/camera_info
+        args="-o $(arg bag) /tf /tf_static /rosout /drone/landing_command /drone/mavros/odometry
+              /drone/mavros/state /drone/tag_detections $(arg camera_info_topic)
+              /drone/mavlink_bridge/diagnostics
               /drone/radio/platform_state /drone/radio/relative_observation
               /drone/platform_estimate /drone/landing_plan /drone/supervisor/status
               /drone/mavros/setpoint_raw/rates_thrust"/>

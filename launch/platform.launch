@@ -9,14 +9,14 @@
        doc="radio/serial_port there"/>
   <arg name="record" default="false"
        doc="rosbag of the platform side"/>
-  <arg name="bag" default="$(env HOME)/.ros/coop_landing_platform.bag"
-       doc="rosbag file written with record:=true"/>
+  <arg name="bag" default="$(env HOME)/.ros/coop_landing_platform"
+       doc="bag name prefix with record:=true (rosbag record -o: the start time is appended)"/>
   <include file="$(find coop_landing)/launch/platform_nodes.launch">
     <arg name="config_dir" value="$(arg config_dir)"/>
     <arg name="radio_transport" value="serial"/>
   </include>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
-        args="-O $(arg bag) /rosout /platform/deck/state /platform/deck/command
+        args="-o $(arg bag) /rosout /platform/deck/state /platform/deck/command
               /platform/radio/plan_summary /platform/relative_observation
               /platform/tag_detections /platform/camera/pose /platform/camera/camera_info"/>
 </launch>

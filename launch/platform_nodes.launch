@@ -10,7 +10,7 @@
   <arg name="config_dir" default="$(find coop_landing)/config"
        doc="directory of the subsystem YAML files (config/)"/>
   <arg name="faults" default=""
-       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation)"/>
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md (simulation; empty: none)"/>
   <arg name="seed" default="0"
        doc="random seed of the simulated noise and faults"/>
   <arg name="radio_transport" default="serial"

@@ -21,7 +21,7 @@
   <arg name="seed" default="0"
        doc="random seed of the simulated noise and faults"/>
   <arg name="faults" default=""
-       doc="space-separated NAME=VALUE faults of docs/FAULTS.md, e.g. 'deck_delay=1.5 radio_loss=0.2'"/>
+       doc="space-separated NAME=VALUE faults of docs/FAULTS.md, e.g. 'deck_delay=1.5 radio_loss=0.2' (empty: none)"/>
   <!-- lockstep: the world steps on only once the control path has answered (tests: the same
        run on any machine; real_time_factor is then a ceiling). false: paced against the
        wall clock (the demo, a rehearsal of the field's timing). -->

@@ -5,7 +5,7 @@ from coop_landing.link.fc_notices import ack_notice, log_level, odometry_frame_p
 
 
 @pytest.mark.parametrize("severity, level", [(0, "error"), (3, "error"), (4, "warn"),
-                                             (5, "info"), (6, "info"), (7, "debug")])
+                                             (5, "warn"), (6, "info"), (7, "debug")])
 def test_severity_maps_to_rosout_levels(severity, level):
     assert log_level(severity) == level
 

@@ -172,3 +172,27 @@ def test_timesync_ignores_slow_and_foreign_answers_and_answers_the_vehicle(pair)
     assert client.timesync.offset_s is None
     answer = vehicle.recv_match(type="TIMESYNC", blocking=True, timeout=2.0)
     assert answer.ts1 == 777 and answer.tc1 == int(10.5e9)
+
+
+def test_timesync_follows_a_clock_step():
+    from coop_landing.link.timesync import TimeSync
+    ts = TimeSync()
+    for k in range(5):                          # vehicle 100 s behind, 2 ms round trips
+        t = 10.0 + k
+        ts1 = ts.request(t)
+        assert ts.on_answer(t + 0.002, int((t + 0.001 - 100.0) * 1e9), ts1)
+    assert ts.offset_s == pytest.approx(100.0, abs=1e-6) and ts.steps == 0
+    t = 20.0                                    # our clock stepped 3 s forward (NTP)
+    ts1 = ts.request(t)
+    assert ts.on_answer(t + 0.002, int((t + 0.001 - 103.0) * 1e9), ts1)
+    assert ts.offset_s == pytest.approx(103.0, abs=1e-6) and ts.steps == 1
+    assert ts.request(5.0) is not None           # and back: requests go on at once
+
+
+def test_acks_meant_for_another_station_are_not_ours(pair):
+    vehicle, client, _ = pair
+    vehicle.mav.command_ack_send(176, 4, 0, 0, 255, 190)    # for a ground station (255)
+    vehicle.mav.command_ack_send(176, 0)                    # broadcast: ours
+    drain(client, lambda: 176 in client.acks)
+    assert client.acks[176] == 0
+    assert [n.text for n in client.notices] == ["MAV_CMD_DO_SET_MODE: MAV_RESULT_ACCEPTED"]

@@ -18,6 +18,9 @@ POSE_FRAMES = (mav.MAV_FRAME_LOCAL_NED,)
 TWIST_FRAMES = (mav.MAV_FRAME_BODY_FRD, mav.MAV_FRAME_LOCAL_NED)
 
 
+REPEAT_S = 5.0       # [s] the same text again within this is not said again
+
+
 @dataclass(frozen=True)
 class Notice:
     t: float          # [s] caller's clock, when it arrived
@@ -31,10 +34,11 @@ def enum_name(enum: str, value: int) -> str:
 
 
 def log_level(severity: int) -> str:
-    """rosout level of a MAV_SEVERITY: error (emergency..error), warn, info, debug."""
+    """rosout level of a MAV_SEVERITY as mavros maps it: error (emergency..error), warn
+    (warning, notice), info, debug."""
     if severity <= mav.MAV_SEVERITY_ERROR:
         return "error"
-    if severity == mav.MAV_SEVERITY_WARNING:
+    if severity <= mav.MAV_SEVERITY_NOTICE:
         return "warn"
     return "debug" if severity >= mav.MAV_SEVERITY_DEBUG else "info"
 

@@ -24,6 +24,7 @@ from pymavlink import mavutil  # noqa: E402  (MAVLINK20 must be set first)
 
 from coop_landing.link import frames  # noqa: E402
 from coop_landing.link.fc_notices import (  # noqa: E402
+    REPEAT_S,
     Notice,
     ack_notice,
     enum_name,
@@ -58,7 +59,7 @@ class VehicleStatus:
     sub_mode: int = 0
     landed_state: int = mav.MAV_LANDED_STATE_UNDEFINED
     last_heartbeat_t: float = -math.inf
-    statustext: list = field(default_factory=list)
+    statustext: deque = field(default_factory=lambda: deque(maxlen=100))   # (t, text)
 
     @property
     def offboard(self) -> bool:
@@ -93,6 +94,7 @@ class MavlinkClient:
         self.clock_offset = vehicle_clock_offset_s
         self.timesync = TimeSync()
         self.target_system = vehicle_system_id
+        self.own_system, self.own_component = own_system_id, own_component_id
         self.target_component = 1
         self.odometry: VehicleOdometry | None = None
         self.status = VehicleStatus()
@@ -104,6 +106,7 @@ class MavlinkClient:
         self._reset_counter: int | None = None
         # For the operator (the ROS bridge logs them): STATUSTEXT, COMMAND_ACK, resets.
         self.notices: deque[Notice] = deque(maxlen=200)
+        self._said: dict[str, float] = {}
         self._next_heartbeat = -math.inf
         # Called with each new VehicleOdometry (the ROS bridge publishes every one).
         self.odometry_listeners: list = []
@@ -134,16 +137,27 @@ class MavlinkClient:
             elif kind == "EXTENDED_SYS_STATE":
                 self.status.landed_state = msg.landed_state
             elif kind == "COMMAND_ACK":
+                # PX4 sends its ACKs on every link: one for a ground station is not ours.
+                if getattr(msg, "target_system", 0) not in (0, self.own_system) or \
+                        getattr(msg, "target_component", 0) not in (0, self.own_component):
+                    continue
                 self.acks[msg.command] = msg.result
-                self.notices.append(ack_notice(t, msg.command, msg.result))
-            elif kind == "TIMESYNC":
+                self._notice(ack_notice(t, msg.command, msg.result))
+            elif kind == "TIMESYNC" and msg.get_srcComponent() == self.target_component:
                 if msg.tc1 == 0:             # the FC syncing to us (PX4 does): answer
                     self.conn.mav.timesync_send(int(round(t * 1e9)), msg.ts1)
                 else:
                     self.timesync.on_answer(t, msg.tc1, msg.ts1)
             elif kind == "STATUSTEXT":
                 self.status.statustext.append((t, msg.text))
-                self.notices.append(Notice(t, msg.severity, f"FCU: {msg.text}"))
+                self._notice(Notice(t, msg.severity, f"FCU: {msg.text}"))
+
+    def _notice(self, notice: Notice) -> None:
+        """Queue a notice for the operator, unless the same text was said under REPEAT_S ago
+        (a refused command retried every half second)."""
+        if notice.t - self._said.get(notice.text, -math.inf) >= REPEAT_S:
+            self._said[notice.text] = notice.t
+            self.notices.append(notice)
 
     def _odometry(self, msg, t: float) -> None:
         q = msg.q       # (w, x, y, z): NED <- FRD
@@ -155,15 +169,14 @@ class MavlinkClient:
         if problem is not None:
             self.bad_messages += 1
             if not self.rejected[problem]:
-                self.notices.append(Notice(t, mav.MAV_SEVERITY_ERROR,
-                                           f"{problem}: odometry dropped"))
+                self._notice(Notice(t, mav.MAV_SEVERITY_ERROR, f"{problem}: odometry dropped"))
             self.rejected[problem] += 1
             return
         if self._reset_counter is not None and msg.reset_counter != self._reset_counter:
             self.odometry_resets += 1
-            self.notices.append(Notice(t, mav.MAV_SEVERITY_WARNING,
-                                       f"ODOMETRY reset_counter {self._reset_counter} -> "
-                                       f"{msg.reset_counter}: the FC's estimate was reset"))
+            self._notice(Notice(t, mav.MAV_SEVERITY_WARNING,
+                                f"ODOMETRY reset_counter {self._reset_counter} -> "
+                                f"{msg.reset_counter}: the FC's estimate was reset"))
         self._reset_counter = msg.reset_counter
         R_ned_frd = frames.quat_to_rot([q[1], q[2], q[3], q[0]])
         R = frames.rot_ned_frd_to_enu_flu(R_ned_frd)

@@ -140,6 +140,12 @@ class MavlinkBridgeNode:
             LOG[log_level(n.severity)](text)
         self.guard.values.update({f"dropped: {k}": str(v) for k, v in self.client.rejected.items()})
         self.guard.values["odometry resets"] = str(self.client.odometry_resets)
+        ts = self.client.timesync
+        if self.client.clock_offset is None:         # the field: TIMESYNC stamps odometry
+            self.guard.values["timesync"] = (
+                f"offset {ts.offset_s:.6f} s, round trip {ts.rtt_s * 1e3:.1f} ms"
+                if ts.offset_s is not None else "no usable answer yet: odometry stamped on "
+                "arrival") + f"; {ts.answers} answers, {ts.too_slow} too slow, {ts.steps} steps"
 
     def run(self) -> None:
         sock = self.client.conn.port if hasattr(self.client.conn, "port") else None

@@ -214,7 +214,7 @@ class SimFlightController:
         elif kind == "COMMAND_LONG":
             self._command(msg)
         elif kind == "TIMESYNC" and msg.tc1 == 0:     # as PX4: answer with our clock [ns]
-            self.conn.mav.timesync_send(int(round(self._service_t * 1e9)), msg.ts1)
+            self.conn.mav.timesync_send(max(1, int(round(self._service_t * 1e9))), msg.ts1)
 
     def _apply_setpoint(self, rates: np.ndarray, thrust: float) -> None:
         self.setpoint_rates, self.setpoint_thrust, self.setpoint_time = rates, thrust, self.t
