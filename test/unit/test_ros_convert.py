@@ -204,3 +204,56 @@ def test_deck_message_round_trips():
     state = deck_state_from_msg(deck_state_to_msg(4.0, deck, -0.3, DeckMode.SERVO))
     assert state["pitch"] == pytest.approx(-0.2) and state["pitch_target"] == pytest.approx(-0.3)
     assert np.allclose(state["p"], deck.centre) and state["mode"] is DeckMode.SERVO
+
+
+def image_msg(encoding, pixels, bigendian=False):
+    from sensor_msgs.msg import Image
+    a = np.ascontiguousarray(pixels)
+    if a.dtype == np.uint16:
+        a = a.astype(">u2" if bigendian else "<u2")
+    h, w = a.shape[:2]
+    return Image(height=h, width=w, encoding=encoding, is_bigendian=bigendian,
+                 step=a.nbytes // h, data=a.tobytes())
+
+
+def test_images_in_the_common_encodings_become_the_same_grey_image():
+    from coop_landing.ros.convert import image_from_msg
+    rng = np.random.default_rng(3)
+    grey = rng.integers(0, 256, (12, 16)).astype(np.uint8)
+    rgb = np.repeat(grey[..., None], 3, axis=2)
+    rgba = np.concatenate([rgb, np.full((12, 16, 1), 255, np.uint8)], axis=2)
+    wide = grey.astype(np.uint16) << 8 | 0x7F
+    for msg in (image_msg("mono8", grey), image_msg("rgb8", rgb), image_msg("bgr8", rgb),
+                image_msg("rgba8", rgba), image_msg("bgra8", rgba),
+                image_msg("mono16", wide), image_msg("16UC1", wide, bigendian=True)):
+        out = image_from_msg(msg)
+        assert out.dtype == np.uint8 and out.shape == grey.shape, msg.encoding
+        np.testing.assert_array_equal(out, grey, err_msg=msg.encoding)
+    red = np.zeros((8, 8, 3), np.uint8)
+    red[..., 0] = 200                                   # rgb8 red is bgr8 blue
+    assert image_from_msg(image_msg("rgb8", red))[0, 0] == round(0.299 * 200)
+    assert image_from_msg(image_msg("bgr8", red))[0, 0] == round(0.114 * 200)
+    with pytest.raises(MessageError, match="Image.encoding: 'yuv422'"):
+        image_from_msg(image_msg("yuv422", grey))
+    short = image_msg("rgb8", rgb)
+    short.data = short.data[:-1]
+    with pytest.raises(MessageError, match="do not agree"):
+        image_from_msg(short)
+
+
+def test_camera_info_gives_k_and_the_distortion_it_names():
+    from sensor_msgs.msg import CameraInfo
+
+    from coop_landing.ros.convert import camera_info_from_msg
+    K = [615.0, 0.0, 320.0, 0.0, 615.0, 240.0, 0.0, 0.0, 1.0]
+    k, d = camera_info_from_msg(CameraInfo(K=K, D=[0.0] * 5, distortion_model="plumb_bob"))
+    assert d is None and k[0, 0] == 615.0
+    _, d = camera_info_from_msg(CameraInfo(K=K, D=[-0.2, 0.05, 0, 0, 0],
+                                           distortion_model="plumb_bob"))
+    np.testing.assert_allclose(d, [-0.2, 0.05, 0, 0, 0])
+    with pytest.raises(MessageError, match="fisheye is not supported"):
+        camera_info_from_msg(CameraInfo(K=K, D=[0.1, 0, 0, 0], distortion_model="equidistant"))
+    with pytest.raises(MessageError, match="3 coefficients for plumb_bob"):
+        camera_info_from_msg(CameraInfo(K=K, D=[0.1, 0, 0], distortion_model="plumb_bob"))
+    with pytest.raises(MessageError, match="CameraInfo.K"):
+        camera_info_from_msg(CameraInfo(K=[0.0] * 9, D=[], distortion_model=""))

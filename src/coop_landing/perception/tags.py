@@ -78,9 +78,11 @@ class TagDetector:
                                            decimate=cfg.decimate, blur=cfg.blur_px,
                                            refine_edges=cfg.refine_edges)
 
-    def detect(self, image: np.ndarray, K: np.ndarray
+    def detect(self, image: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None
                ) -> tuple[list[TagObservation], list[Rejection]]:
-        """All expected tags in a mono8 image, with the camera matrix K."""
+        """All expected tags in a mono8 image, with the camera matrix K and the distortion
+        coefficients `dist` (OpenCV's order, CameraInfo.D of plumb_bob or
+        rational_polynomial; None: none) of the image's lens."""
         if image is None or image.ndim != 2 or image.dtype != np.uint8 or min(image.shape) < 8:
             shape = None if image is None else (image.shape, image.dtype)
             return [], [Rejection(-1, f"not a mono8 image: {shape}")]
@@ -93,7 +95,7 @@ class TagDetector:
             tag_id = int(d["id"])
             reason = self._screen(d)
             if reason is None:
-                obs, reason = self._pose(d, K)
+                obs, reason = self._pose(d, K, dist)
                 if obs is not None:
                     accepted.append(obs)
                     continue
@@ -110,19 +112,19 @@ class TagDetector:
             return f"decision margin {d['margin']:.1f} < {self.cfg.min_decision_margin}"
         return None
 
-    def _pose(self, d, K) -> tuple[TagObservation | None, str]:
+    def _pose(self, d, K, dist=None) -> tuple[TagObservation | None, str]:
         cfg = self.cfg
         size = self.expected[int(d["id"])]
         lb, rb, rt, lt = np.asarray(d["lb-rb-rt-lt"], dtype=float)
         image_pts = np.array([lt, rt, rb, lb])
         object_pts = square_object_points(size)
-        ok, rvec, tvec = cv2.solvePnP(object_pts, image_pts, K, None,
+        ok, rvec, tvec = cv2.solvePnP(object_pts, image_pts, K, dist,
                                       flags=cv2.SOLVEPNP_IPPE_SQUARE)
         if not ok or not np.all(np.isfinite(tvec)):
             return None, "no pose solution"
         R, _ = cv2.Rodrigues(rvec)
         p = tvec.ravel()
-        projected, _ = cv2.projectPoints(object_pts, rvec, tvec, K, None)
+        projected, _ = cv2.projectPoints(object_pts, rvec, tvec, K, dist)
         reprojection = float(np.max(np.linalg.norm(projected.reshape(-1, 2) - image_pts,
                                                    axis=1)))
         rng = float(np.linalg.norm(p))
@@ -136,6 +138,9 @@ class TagDetector:
         f = float(K[0, 0])
         lateral = (self.noise.sigma_px * p[2] / f) ** 2
         cov = np.diag([lateral, lateral, self.noise.k_z * p[2] ** 2])
+        centre = np.asarray(d["center"], float)
+        if dist is not None:     # the pinhole pixel the estimator's projection model expects
+            centre = cv2.undistortPoints(centre.reshape(1, 1, 2), K, dist, P=K).reshape(2)
         return TagObservation(int(d["id"]), int(d["hamming"]), float(d["margin"]),
-                              np.array([lb, rb, rt, lt]), np.asarray(d["center"], float), R,
+                              np.array([lb, rb, rt, lt]), centre, R,
                               p, cov, reprojection, view), ""

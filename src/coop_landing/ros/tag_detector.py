@@ -2,8 +2,10 @@
 corners on one camera's images. The drone runs it for the deck tag (`~target: deck`), the
 platform for the drone's tag (`~target: drone`).
 
-in: `camera/image_raw` (mono8), `camera/camera_info`; out: `tag_detections`
-(TagDetectionArray, header copied from the image: stamp = capture time).
+in: `camera/image_raw` (mono8/16, rgb8, bgr8, rgba8, bgra8: convert/camera.py),
+`camera/camera_info` (K and the plumb_bob or rational_polynomial distortion, used in the
+pose); out: `tag_detections` (TagDetectionArray, header copied from the image: stamp =
+capture time).
 `~faults` (simulation): tag_flip and tag_jump act on the deck tag's detections here,
 where a detector's pose ambiguity or a false corner would (faults/spec.py).
 """
@@ -21,26 +23,7 @@ from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
 from coop_landing.perception.tags import TagDetector
 from coop_landing.ros import node
-from coop_landing.ros.convert import MessageError
-
-ENCODINGS = ("mono8", "8UC1")
-
-
-def image_array(msg) -> np.ndarray:
-    if msg.encoding not in ENCODINGS:
-        raise MessageError(f"Image.encoding: {msg.encoding!r}, expected mono8")
-    h, w, step = int(msg.height), int(msg.width), int(msg.step)
-    if not (8 <= h <= 4096 and 8 <= w <= 4096) or step < w or len(msg.data) != h * step:
-        raise MessageError(f"Image: {w}x{h}, step {step}, {len(msg.data)} bytes do not agree")
-    return np.frombuffer(msg.data, np.uint8).reshape(h, step)[:, :w]
-
-
-def camera_matrix(msg) -> np.ndarray:
-    K = np.asarray(msg.K, float).reshape(3, 3)
-    if not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0 or K[2, 2] != 1.0:
-        raise MessageError("CameraInfo.K: not a finite camera matrix with positive focal "
-                           "lengths")
-    return K
+from coop_landing.ros.convert import MessageError, camera_info_from_msg, image_from_msg
 
 
 def detection_msg(obs) -> TagDetection:
@@ -69,6 +52,7 @@ class TagDetectorNode:
         self.detector = TagDetector(cfg.perception, cfg.estimator, tags)
         self.faults = DetectionFaults(node.faults_param() if target == "deck" else FaultSet())
         self.K: np.ndarray | None = None
+        self.dist: np.ndarray | None = None     # the lens distortion (CameraInfo.D)
         self.guard = node.InputGuard()
         self.images = 0
         self.pending = None
@@ -81,7 +65,7 @@ class TagDetectorNode:
         rospy.Subscriber("camera/image_raw", Image, self.on_image, **node.IMAGE)
 
     def on_info(self, msg) -> None:
-        self.K = camera_matrix(msg)
+        self.K, self.dist = camera_info_from_msg(msg)
 
     def on_image(self, msg) -> None:
         """Subscriber thread: keep the newest image for the main thread (the apriltag
@@ -104,8 +88,8 @@ class TagDetectorNode:
     def process(self, msg) -> None:
         if self.K is None:
             return
-        image = image_array(msg)
-        found, rejected = self.detector.detect(image, self.K)
+        image = image_from_msg(msg)
+        found, rejected = self.detector.detect(image, self.K, self.dist)
         found = [self.faults.apply(msg.header.stamp.to_sec(), o) for o in found]
         out = TagDetectionArray(header=msg.header, detections=[detection_msg(o) for o in found],
                                 rejected=len(rejected),

@@ -1,5 +1,6 @@
 """Messages <-> the library's types, for every topic a node subscribes to: the one place
-(`from coop_landing.ros.convert import ...`), by side in `drone.py` and `platform.py`.
+(`from coop_landing.ros.convert import ...`), by side in `drone.py`, `platform.py` and
+`camera.py`.
 
 Every `*_from_msg` checks what it reads: non-finite numbers, wrong array lengths,
 non-increasing knots, a quaternion far from unit length, a covariance that is not
@@ -7,6 +8,7 @@ symmetric positive semi-definite, out-of-range enums. It raises `MessageError` n
 message type and the field; the node drops the message, counts it by reason and reports
 the counts on its status topic. Nothing malformed reaches the core.
 """
+from coop_landing.ros.convert.camera import camera_info_from_msg, image_from_msg
 from coop_landing.ros.convert.checks import MessageError, quaternion_matrix
 from coop_landing.ros.convert.drone import (
     estimate_from_msg,
@@ -27,8 +29,9 @@ from coop_landing.ros.convert.platform import (
 )
 
 __all__ = [
-    "MessageError", "deck_command_from_msg", "deck_command_to_msg", "deck_state_from_msg",
-    "deck_state_to_msg", "estimate_from_msg", "estimate_to_msg", "odometry_from_msg",
-    "plan_from_msg", "plan_to_msg", "platform_report_from_msg", "pose_from_msg",
-    "quaternion_matrix", "relative_observation_from_msg", "tag_detections_from_msg",
+    "MessageError", "camera_info_from_msg", "deck_command_from_msg", "deck_command_to_msg",
+    "deck_state_from_msg", "deck_state_to_msg", "estimate_from_msg", "estimate_to_msg",
+    "image_from_msg", "odometry_from_msg", "plan_from_msg", "plan_to_msg",
+    "platform_report_from_msg", "pose_from_msg", "quaternion_matrix",
+    "relative_observation_from_msg", "tag_detections_from_msg",
 ]

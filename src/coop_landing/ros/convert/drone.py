@@ -149,3 +149,4 @@ def estimate_from_msg(msg) -> Estimate | None:
                     angles["heading"], sig[0], sig[1],
                     stamp(kind, "report_stamp", msg.report_stamp), angles["deck_pitch"],
                     angles["deck_pitch_rate"], angles["deck_pitch_target"], lane)
+

@@ -1,0 +1,58 @@
+"""Camera messages from any driver: sensor_msgs/Image in the common encodings to the grey
+image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion."""
+from __future__ import annotations
+
+import numpy as np
+
+from coop_landing.ros.convert.checks import MessageError, vector
+
+# -- sensor_msgs/Image and CameraInfo (the cameras, any driver) -------------------------------
+GREY_WEIGHTS = np.array([0.299, 0.587, 0.114])          # ITU-R BT.601 luma from R, G, B
+CHANNELS = {"mono8": 1, "8UC1": 1, "mono16": 1, "16UC1": 1, "rgb8": 3, "bgr8": 3,
+            "rgba8": 4, "bgra8": 4}
+DISTORTION_COEFFICIENTS = {"plumb_bob": (5,), "rational_polynomial": (8,)}
+
+
+def image_from_msg(msg) -> np.ndarray:
+    """A grey uint8 image from mono8/16 or rgb/bgr(a)8 (RealSense infra and colour streams)."""
+    kind = "Image"
+    if msg.encoding not in CHANNELS:
+        raise MessageError(f"{kind}.encoding: {msg.encoding!r} is not one of "
+                           f"{', '.join(CHANNELS)}")
+    n = CHANNELS[msg.encoding]
+    wide = msg.encoding in ("mono16", "16UC1")
+    size = n * (2 if wide else 1)
+    h, w, step = int(msg.height), int(msg.width), int(msg.step)
+    if not (8 <= h <= 4096 and 8 <= w <= 4096) or step < w * size or len(msg.data) != h * step:
+        raise MessageError(f"{kind}: {w}x{h} {msg.encoding}, step {step}, {len(msg.data)} "
+                           f"bytes do not agree")
+    rows = np.frombuffer(msg.data, np.uint8).reshape(h, step)[:, :w * size]
+    if wide:
+        px = rows.reshape(h, w, 2).astype(np.uint16)
+        hi, lo = (px[..., 0], px[..., 1]) if msg.is_bigendian else (px[..., 1], px[..., 0])
+        return (((hi << 8) | lo) >> 8).astype(np.uint8)
+    if n == 1:
+        return rows
+    rgb = rows.reshape(h, w, n)[..., :3].astype(float)
+    if msg.encoding.startswith("bgr"):
+        rgb = rgb[..., ::-1]
+    return np.clip(rgb @ GREY_WEIGHTS + 0.5, 0, 255).astype(np.uint8)
+
+
+def camera_info_from_msg(msg) -> tuple[np.ndarray, np.ndarray | None]:
+    """(K, distortion coefficients or None when there is none) of a CameraInfo."""
+    kind = "CameraInfo"
+    K = vector(kind, "K", msg.K, 9).reshape(3, 3)
+    if K[0, 0] <= 0 or K[1, 1] <= 0 or K[2, 2] != 1.0:
+        raise MessageError(f"{kind}.K: not a camera matrix with positive focal lengths")
+    D = vector(kind, "D", msg.D)
+    if not D.size or not np.any(D):
+        return K, None
+    sizes = DISTORTION_COEFFICIENTS.get(msg.distortion_model)
+    if sizes is None:
+        raise MessageError(f"{kind}.distortion_model: {msg.distortion_model!r} is not "
+                           f"{' or '.join(DISTORTION_COEFFICIENTS)} (fisheye is not supported)")
+    if D.size not in sizes:
+        raise MessageError(f"{kind}.D: {D.size} coefficients for {msg.distortion_model}, "
+                           f"expected {sizes[0]}")
+    return K, D
