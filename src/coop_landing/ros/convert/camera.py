@@ -1,10 +1,11 @@
 """Camera messages from any driver: sensor_msgs/Image in the common encodings to the grey
-image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion."""
+image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion, the
+platform camera's PoseStamped."""
 from __future__ import annotations
 
 import numpy as np
 
-from coop_landing.ros.convert.checks import MessageError, vector
+from coop_landing.ros.convert.checks import MessageError, quaternion_matrix, stamp, vector, xyz
 
 # -- sensor_msgs/Image and CameraInfo (the cameras, any driver) -------------------------------
 GREY_WEIGHTS = np.array([0.299, 0.587, 0.114])          # ITU-R BT.601 luma from R, G, B
@@ -56,3 +57,11 @@ def camera_info_from_msg(msg) -> tuple[np.ndarray, np.ndarray | None]:
         raise MessageError(f"{kind}.D: {D.size} coefficients for {msg.distortion_model}, "
                            f"expected {sizes[0]}")
     return K, D
+
+
+# -- geometry_msgs/PoseStamped (the platform camera's pose in the world) ----------------
+def pose_from_msg(msg) -> tuple[float, np.ndarray, np.ndarray]:
+    """(stamp, position [m], R)."""
+    kind = "PoseStamped"
+    return (stamp(kind, "header.stamp", msg.header.stamp), xyz(kind, "pose.position",
+            msg.pose.position), quaternion_matrix(kind, msg.pose.orientation))

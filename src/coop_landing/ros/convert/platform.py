@@ -12,7 +12,6 @@ from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
     MessageError,
     number,
-    quaternion_matrix,
     stamp,
     vector,
     xyz,
@@ -108,10 +107,3 @@ def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarr
                            f"not in (0, 1e4]")
     return stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C
 
-
-# -- geometry_msgs/PoseStamped (the drone's pose as the platform side sees it) ----------------
-def pose_from_msg(msg) -> tuple[float, np.ndarray, np.ndarray]:
-    """(stamp, position [m], R)."""
-    kind = "PoseStamped"
-    return (stamp(kind, "header.stamp", msg.header.stamp), xyz(kind, "pose.position",
-            msg.pose.position), quaternion_matrix(kind, msg.pose.orientation))
