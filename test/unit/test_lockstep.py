@@ -29,6 +29,21 @@ def test_nothing_owed_before_a_participant_first_answers():
     assert ls.owing(1.0) == []
 
 
+def test_a_participant_of_its_own_latency_is_due_by_it():
+    # The radios answer each /clock before the next step (half a step, 1/480 s), the
+    # others their latency after their input.
+    ls = Lockstep(["radio", "a"], LATENCY, 1.0, latencies={"radio": 1 / 480})
+    ls.answered("radio", 0.0)
+    ls.answered("a", 0.0)
+    ls.gave("radio", 0.5)
+    ls.gave("a", 0.5)
+    assert ls.owing(0.5) == []
+    assert ls.owing(0.5 + 1 / 240) == ["radio"]
+    assert ls.owing(0.5 + LATENCY) == ["radio", "a"]
+    ls.answered("radio", 0.5)
+    assert ls.owing(0.5 + LATENCY) == ["a"]
+
+
 def test_an_answer_covers_every_earlier_input_to_within_the_tolerance():
     ls = Lockstep(["a"], LATENCY, 1.0, tolerance_s=1.5e-3)
     ls.answered("a", -1.0)
@@ -86,6 +101,10 @@ def test_bad_settings_and_names_are_named():
         Lockstep(["a"], 0.01, math.nan)
     with pytest.raises(LockstepError, match="at least one"):
         Lockstep([], 0.01, 1.0)
+    with pytest.raises(LockstepError, match="radio: latency must be finite"):
+        Lockstep(["radio"], 0.01, 1.0, latencies={"radio": math.nan})
+    with pytest.raises(LockstepError, match="latencies for unknown participants b"):
+        Lockstep(["a"], 0.01, 1.0, latencies={"b": 0.0})
     ls = Lockstep(["a"], 0.01, 1.0)
     with pytest.raises(LockstepError, match="unknown participant 'b'"):
         ls.answered("b", 0.0)

@@ -79,6 +79,14 @@ def test_state_frames_at_the_rate_and_at_once_on_a_speed_change():
     assert len(sent) == pytest.approx(rate, abs=1)
     t = sent[-1] + 0.01
     assert s.due(t, v + np.array([VELOCITY_CHANGE_M_S + 0.01, 0.0, 0.0]))
+    # The regular frames fall on the clock's grid, whenever the schedule started: a radio
+    # that starts later sends the same frames from then on.
+    late = StateSchedule(rate)
+    period = 1.0 / rate
+    late_sent = [t for t in np.arange(0.37, 1.0, 0.01) if late.due(float(t), v)]
+    assert late_sent[0] == pytest.approx(0.37)               # the first state heard
+    assert late_sent[1:] == pytest.approx([t for t in sent if t > 0.37 + 1e-9])
+    assert all(abs(t / period - round(t / period)) < 1e-6 for t in late_sent[1:])
     fields = platform_state_fields(v, v, 0.0, 0.1, 0.0, 0.0, 0.0, 0.5, None, 0.2)
     assert fields["lane_remaining_m"] >= 1e8 and fields["deck_pitch_target"] == 0.2
 

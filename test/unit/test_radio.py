@@ -1,7 +1,13 @@
-"""The radio frame codec (fuzzed) and the link emulator's statistics."""
+"""The radio frame codec (fuzzed), the link emulator's statistics, the UDP emulator's
+hold until arrival and the outbox's order."""
+import select
+import socket
+import time
+
 import numpy as np
 import pytest
 
+from coop_landing.link.outbox import Outbox, OutboxError
 from coop_landing.link.radio import (
     FrameDecoder,
     MessageType,
@@ -10,7 +16,7 @@ from coop_landing.link.radio import (
     encode,
     unwrap_stamp,
 )
-from coop_landing.link.radio_transport import EmulatedLink, LinkModel
+from coop_landing.link.radio_transport import EmulatedLink, LinkModel, UdpEmulated
 
 STATE = {"p": [1.0, 2.0, 0.6], "v": [1.0, 0.0, 0.0], "heading": 0.1, "deck_pitch": -0.3,
          "deck_roll": 0.0, "deck_pitch_rate": 0.2, "deck_roll_rate": 0.0, "accel_norm": 0.5,
@@ -164,3 +170,86 @@ def test_emulator_latency_jitter_and_loss_match_their_settings():
     for _ in range(10):
         slow.send(b"x" * 50, 0.0)                        # 0.5 s of air time each
     assert slow.delays[-1] == pytest.approx(5.0)
+
+
+def free_udp_ports(n: int) -> list[int]:
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
+    for s in socks:
+        s.bind(("127.0.0.1", 0))
+    ports = [s.getsockname()[1] for s in socks]
+    for s in socks:
+        s.close()
+    return ports
+
+
+def test_udp_emulator_delivers_each_frame_at_its_arrival_in_the_senders_time():
+    # No jitter or loss: a frame sent at t arrives at t + air time + latency, and not a
+    # moment before, however early the receiver asks; the receiver's clock alone decides.
+    model = LinkModel(latency_s=0.05, jitter_s=0.0, loss=0.0, bandwidth_bps=19200.0)
+    a_port, b_port = free_udp_ports(2)
+    a = UdpEmulated(model, 1, a_port, b_port)
+    b = UdpEmulated(model, 2, b_port, a_port)
+    try:
+        sender = Sender()
+        frames = [sender.frame(MessageType.PLATFORM_STATE, t, STATE) for t in (1.0, 1.2)]
+        airtime = len(frames[0]) * 8 / 19200.0
+        for frame, t in zip(frames, (1.0, 1.2), strict=True):
+            a.send(frame, t)
+        assert wait_for(lambda: b.receive(0.0) == b"" and b.held == 2)
+        assert b.receive(1.0 + airtime + 0.05 - 1e-6) == b""
+        assert b.receive(1.0 + airtime + 0.05) == frames[0]
+        assert b.receive(1.25) == b""
+        assert b.receive(1.2 + airtime + 0.05) == frames[1]
+        # A datagram without an arrival time, or with a non-finite one, is counted, dropped.
+        raw = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        raw.sendto(b"\x01\x02", ("127.0.0.1", b_port))
+        raw.sendto(UdpEmulated.ARRIVAL.pack(float("nan")) + frames[0], ("127.0.0.1", b_port))
+        raw.close()
+        assert wait_for(lambda: (b.receive(100.0), b.malformed)[1] == 2)
+    finally:
+        a.sock.close()
+        b.sock.close()
+
+
+def wait_for(condition, timeout_s: float = 2.0) -> bool:
+    """Poll a condition on a socket (the kernel's delivery on loopback) for up to 2 s."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        select.select([], [], [], 0.005)
+    return condition()
+
+
+def test_outbox_sends_in_the_order_of_measurement_not_of_hearing():
+    box = Outbox(hold_s=0.025)
+    box.put(1.00, MessageType.PLATFORM_STATE.value, {"n": "state 1.00"})
+    box.put(0.99, MessageType.RELATIVE_OBSERVATION.value, {"n": "z^p 0.99"})  # heard late
+    box.put(1.01, MessageType.PLATFORM_STATE.value, {"n": "state 1.01"})
+    assert box.due(1.0149) == []                         # nothing is 25 ms old yet
+    assert [o.message["n"] for o in box.due(1.025)] == ["z^p 0.99", "state 1.00"]
+    assert [o.stamp for o in box.due(2.0)] == [1.01]
+    assert len(box) == 0
+    with pytest.raises(OutboxError, match="non-finite stamp"):
+        box.put(float("nan"), 1, {})
+    with pytest.raises(OutboxError, match="hold_s"):
+        Outbox(-0.01)
+
+
+def test_emulator_gives_a_frame_the_same_fate_whatever_went_before():
+    # A graph's platform radio starts at a sim time that differs run to run; the frames
+    # it sent before the landing must not change the jitter or loss of those after.
+    model = LinkModel(latency_s=0.05, jitter_s=0.01, loss=0.3, bandwidth_bps=1e9)
+    sender = Sender()
+    frames = [(1.0 + 0.05 * k, sender.frame(MessageType.PLATFORM_STATE, 1.0 + 0.05 * k,
+                                             STATE)) for k in range(40)]
+    fates = []
+    for warm_up in (0, 7, 23):
+        link = EmulatedLink(model, seed=5)
+        for k in range(warm_up):
+            link.schedule(b"x" * 40, 0.01 * k)
+        fates.append([link.schedule(data, t) for t, data in frames])
+    assert fates[0] == fates[1] == fates[2]
+    assert 3 < sum(f is None for f in fates[0]) < 25        # loss 0.3 of 40 frames
+    other = EmulatedLink(model, seed=6)
+    assert [other.schedule(data, t) for t, data in frames] != fates[0]

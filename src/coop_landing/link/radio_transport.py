@@ -4,7 +4,7 @@ device) and an emulator for simulation with latency, jitter, loss and a bandwidt
 Both move bytes; framing and checking are coop_landing.link.radio's. The emulator is
 driven by the caller's clock: `send(data, t)` and `receive(t)` take the time [s]. The
 radio_link node's two carriers: `UdpEmulated` (the emulator between two processes, UDP on
-localhost) and `SerialRadio` (the modem), both with send/flush/receive.
+localhost) and `SerialRadio` (the modem), both with send/receive.
 """
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import contextlib
 import heapq
 import math
 import socket
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,12 +59,18 @@ class LinkModel:
 
 
 class EmulatedLink:
-    """One direction of an emulated radio. Counts what it sent, lost and delivered."""
+    """One direction of an emulated radio. Counts what it sent, lost and delivered.
+
+    A frame's loss and jitter are drawn from a generator seeded by the link's seed, the
+    send time [us] and the frame's length: the same frame sent at the same time draws the
+    same loss and jitter however many frames went before it (a graph's nodes start at sim
+    times that differ run to run; the in-process runner sends from t = 0). Its arrival
+    still depends on the frames just before it, which hold the air and keep the order."""
 
     def __init__(self, model: LinkModel, seed: int = 0) -> None:
         model.check()
         self.model = model
-        self.rng = np.random.default_rng(seed)
+        self.seed = seed
         self._queue: list[tuple[float, int, bytes]] = []
         self._air_free_at = 0.0
         self._last_delivery = 0.0
@@ -72,21 +79,28 @@ class EmulatedLink:
         self.delays: list[float] = []
 
     def send(self, data: bytes, t: float) -> None:
+        arrival = self.schedule(data, t)
+        if arrival is not None:
+            self._count += 1
+            heapq.heappush(self._queue, (arrival, self._count, data))
+
+    def schedule(self, data: bytes, t: float) -> float | None:
+        """[s] when a frame sent at t arrives at the other end, or None: lost."""
         self.sent += 1
         m = self.model
         # The frame occupies the air for its length at the data rate, after earlier ones.
         start = max(t, self._air_free_at)
         on_air = len(data) * 8.0 / m.bandwidth_bps
         self._air_free_at = start + on_air
-        if self.rng.random() < m.loss:
+        rng = np.random.default_rng((self.seed, round(t * 1e6) % 2 ** 63, len(data)))
+        if rng.random() < m.loss:
             self.lost += 1
-            return
-        jitter = abs(self.rng.normal(0.0, m.jitter_s)) if m.jitter_s > 0 else 0.0
+            return None
+        jitter = abs(rng.normal(0.0, m.jitter_s)) if m.jitter_s > 0 else 0.0
         arrival = max(start + on_air + m.latency_s + jitter, self._last_delivery)
         self._last_delivery = arrival
-        self._count += 1
-        heapq.heappush(self._queue, (arrival, self._count, data))
         self.delays.append(arrival - t)
+        return arrival
 
     def receive(self, t: float) -> bytes:
         out = []
@@ -100,7 +114,14 @@ class EmulatedLink:
 
 
 class UdpEmulated:
-    """Bytes to a peer over UDP on localhost, each frame delayed/lost by the link model."""
+    """Bytes to a peer over UDP on localhost, each frame delayed/lost by the link model.
+
+    The sender works out when a frame arrives (the link model: air time, latency, jitter,
+    loss) and sends it at once, its arrival time [s, the graph's clock] ahead of it; the
+    receiver holds each frame until its own clock reaches that time. Delivery is then
+    fixed in sim time by what was sent as of when, whenever either process ran."""
+
+    ARRIVAL = struct.Struct("<d")
 
     def __init__(self, model: LinkModel, seed: int, local_port: int, peer_port: int) -> None:
         self.link = EmulatedLink(model, seed=seed)
@@ -108,23 +129,41 @@ class UdpEmulated:
         self.sock.bind(("127.0.0.1", local_port))
         self.sock.setblocking(False)
         self.peer = ("127.0.0.1", peer_port)
+        self._held: list[tuple[float, int, bytes]] = []
+        self._count = 0
+        self.malformed = 0                  # datagrams too short to carry an arrival time
 
     def send(self, data: bytes, t: float) -> None:
-        self.link.send(data, t)
-
-    def flush(self, t: float) -> None:
-        data = self.link.receive(t)
-        if data:
+        arrival = self.link.schedule(data, t)
+        if arrival is not None:
             with contextlib.suppress(OSError):   # the other end is not up: the radio loses it
-                self.sock.sendto(data, self.peer)
+                self.sock.sendto(self.ARRIVAL.pack(arrival) + data, self.peer)
 
     def receive(self, t: float) -> bytes:
-        chunks = []
+        """The frames that have arrived by t [s], in order of arrival."""
         while True:
             try:
-                chunks.append(self.sock.recv(65536))
+                datagram = self.sock.recv(65536)
             except (BlockingIOError, OSError):
-                return b"".join(chunks)
+                break
+            if len(datagram) <= self.ARRIVAL.size:
+                self.malformed += 1
+                continue
+            (arrival,) = self.ARRIVAL.unpack_from(datagram)
+            if not math.isfinite(arrival):
+                self.malformed += 1
+                continue
+            self._count += 1
+            heapq.heappush(self._held, (arrival, self._count, datagram[self.ARRIVAL.size:]))
+        out = []
+        while self._held and self._held[0][0] <= t:
+            out.append(heapq.heappop(self._held)[2])
+        return b"".join(out)
+
+    @property
+    def held(self) -> int:
+        """Frames received, not yet arrived."""
+        return len(self._held)
 
 
 class SerialRadio:
@@ -133,9 +172,6 @@ class SerialRadio:
 
     def send(self, data: bytes, t: float) -> None:
         self.serial.send(data, t)
-
-    def flush(self, t: float) -> None:
-        pass
 
     def receive(self, t: float) -> bytes:
         return self.serial.receive(t)

@@ -22,7 +22,9 @@ VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its s
 
 class StateSchedule:
     """PLATFORM_STATE frames at rate_hz, and one at once when the platform's velocity changed
-    by more than VELOCITY_CHANGE_M_S since the last frame sent."""
+    by more than VELOCITY_CHANGE_M_S since the last frame sent. The regular frames fall on
+    the clock's multiples of the period (the first state at or after each), not on the
+    first state heard: a node that starts later sends the same frames from then on."""
 
     def __init__(self, rate_hz: float) -> None:
         self.period_s = 1.0 / rate_hz
@@ -35,8 +37,7 @@ class StateSchedule:
         if t + 1e-9 < self.next_t and not changed:
             return False
         self.last_v = np.asarray(v_platform, float).copy()
-        self.next_t = max(self.next_t + self.period_s, t) if math.isfinite(self.next_t) \
-            else t + self.period_s
+        self.next_t = (math.floor(t / self.period_s + 1e-6) + 1) * self.period_s
         return True
 
 

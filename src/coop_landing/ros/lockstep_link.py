@@ -6,7 +6,13 @@ Who answers what:
 - `supervisor`, `planner`: each odometry (the planner through the EKF's estimate of it),
   on `/lockstep/answers` (ros/node.py LockstepAnswer);
 - `drone_detector`, `platform_detector`: each camera frame, with its `tag_detections`
-  (stamped with the frame's capture time, detections or none).
+  (stamped with the frame's capture time, detections or none);
+- `platform_observer`: each platform camera frame, once its z^p (if any) is out;
+- `tilt_servo`: each `/platform/deck/state`, with its deck command (stamped with the
+  state's time; the world applies it the latency after that) or, sending none, on
+  `/lockstep/answers`;
+- `drone_radio`, `platform_radio`: each /clock, once what the radio brought by then is out.
+`platform_observer` and the radios on `/lockstep/answers`.
 """
 from __future__ import annotations
 
@@ -21,7 +27,9 @@ from coop_landing.sim.flight_controller import SimFlightController
 from coop_landing.sim.lockstep import Lockstep
 
 ODOMETRY_PARTICIPANTS = ("controller", "supervisor", "planner")
-TOPIC_PARTICIPANTS = ("supervisor", "planner")
+CLOCK_PARTICIPANTS = ("drone_radio", "platform_radio")
+TOPIC_PARTICIPANTS = ("supervisor", "planner", "platform_observer", "tilt_servo",
+                      *CLOCK_PARTICIPANTS)
 DETECTORS = {"drone": "/drone/tag_detections", "platform": "/platform/tag_detections"}
 
 
@@ -35,8 +43,12 @@ class LockstepLink:
     def __init__(self, fc: SimFlightController, cfg: WorldConfig, dt: float,
                  guard: InputGuard) -> None:
         latency = latency_in_steps(cfg.lockstep_latency_s, dt)
-        self.lockstep = Lockstep((*ODOMETRY_PARTICIPANTS, *(f"{c}_detector" for c in DETECTORS)),
-                                 latency, cfg.lockstep_grace_s)
+        # A radio's deliveries by a /clock (every other step) must be out before the next
+        # step, which streams the odometry of that instant: the EKF then has them for it.
+        self.lockstep = Lockstep((*ODOMETRY_PARTICIPANTS, *(f"{c}_detector" for c in DETECTORS),
+                                  "platform_observer", "tilt_servo", *CLOCK_PARTICIPANTS),
+                                 latency, cfg.lockstep_grace_s,
+                                 latencies=dict.fromkeys(CLOCK_PARTICIPANTS, 0.0))
         self.fc = fc
         fc.setpoint_latency_s = latency
         fc.setpoint_listeners.append(lambda stamp: self.lockstep.answered("controller", stamp))
@@ -73,3 +85,20 @@ class LockstepLink:
 
     def frame_sent(self, camera: str, stamp: float) -> None:
         self.lockstep.gave(f"{camera}_detector", stamp)
+        if camera == "platform":
+            self.lockstep.gave("platform_observer", stamp)
+
+    def deck_state_sent(self, stamp: float) -> None:
+        self.lockstep.gave("tilt_servo", stamp)
+
+    def clock_sent(self, stamp: float) -> None:
+        for name in CLOCK_PARTICIPANTS:
+            self.lockstep.gave(name, stamp)
+
+    def deck_command(self, stamp: float) -> None:
+        """The tilt servo's command for the deck state at `stamp` [s]: its answer."""
+        self.lockstep.answered("tilt_servo", stamp)
+
+    def due(self, stamp: float, t: float) -> bool:
+        """An input the world got stamped `stamp` [s] takes effect in the step at t [s]."""
+        return stamp + self.lockstep.latency_s <= t + 1e-9

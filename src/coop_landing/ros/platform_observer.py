@@ -5,7 +5,8 @@ time at the platform's velocity) give the deck centre relative to the drone's ta
 world frame, with its covariance R^p (platform/reports.py, the in-process runner's too).
 
 out: `relative_observation` (RelativeObservation, stamp = capture time), sent on by the
-platform's radio_link.
+platform's radio_link. In lockstep it answers each image's detections
+(`platform_observer`) once its observation, if any, is out.
 """
 from __future__ import annotations
 
@@ -40,18 +41,25 @@ class PlatformObserverNode:
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("relative_observation", RelativeObservation, queue_size=10,
                                    tcp_nodelay=True)
+        self.answer = node.LockstepAnswer("platform_observer")
         rospy.Subscriber("camera/pose", PoseStamped,
                          self.guard.wrap("camera/pose", self.on_pose), queue_size=10)
         rospy.Subscriber("deck/state", DeckState, self.guard.wrap("deck/state", self.on_deck),
                          queue_size=10)
         rospy.Subscriber("tag_detections", TagDetectionArray,
-                         self.guard.wrap("tag_detections", self.on_detections), queue_size=10)
+                         self.guard.wrap("tag_detections", self.answering), queue_size=10)
 
     def on_pose(self, msg) -> None:
         self.poses.append(pose_from_msg(msg))
 
     def on_deck(self, msg) -> None:
         self.decks.append(deck_state_from_msg(msg))
+
+    def answering(self, msg) -> None:
+        try:
+            self.on_detections(msg)
+        finally:
+            self.answer.answered(msg.header.stamp.to_sec())
 
     def on_detections(self, msg) -> None:
         t, found = tag_detections_from_msg(msg)

@@ -10,7 +10,10 @@ every `relative_observation` (z^p), and publishes arriving plans as `radio/plan_
 (CRC, version, sequence); the decoder drops and counts malformed or replayed ones
 (~diagnostics). `~transport: serial` uses the modem on `radio/serial_port`; `emulated` (sim)
 sends UDP datagrams to the other end through the link model (latency, jitter, loss,
-bandwidth of config/radio.yaml), timed in ROS time.
+bandwidth of config/radio.yaml), timed in ROS time: each message as of its stamp, in stamp
+order (link/outbox.py), held by the receiver until it arrives. In lockstep each end ticks
+on /clock and answers each tick (`drone_radio`, `platform_radio`), so what arrives by a
+sim time is delivered by it on any machine.
 Faults: radio_loss=P, radio_latency=S (both ends); radio_dead=T0 (drone end, both
 directions: nothing passes T0 s after the landing command).
 """
@@ -18,19 +21,17 @@ from __future__ import annotations
 
 import threading
 
-import numpy as np
 import rospy
-from std_msgs.msg import Header
+from rosgraph_msgs.msg import Clock
 
 from coop_landing.control.deck import DeckMode
 from coop_landing.faults.spec import with_conditions
+from coop_landing.link.outbox import Outbox
 from coop_landing.link.radio import (
-    LANE_UNKNOWN_M,
     FrameDecoder,
     MessageType,
     Sender,
     pack_covariance,
-    unpack_covariance,
 )
 from coop_landing.link.radio_transport import LinkModel, SerialRadio, UdpEmulated
 from coop_landing.msg import (
@@ -46,6 +47,8 @@ from coop_landing.ros.convert import (
     deck_command_to_msg,
     deck_state_from_msg,
     plan_from_msg,
+    radio_relative_to_msg,
+    radio_state_to_msg,
     relative_observation_from_msg,
 )
 
@@ -64,6 +67,11 @@ class RadioLinkNode:
                                  radio_latency_s=self.faults.get("radio_latency"))
         self.cfg = cfg
         r = cfg.radio
+        # The modem sends at once; the emulator in stamp order, half its latency later.
+        self.outbox = None if transport == "serial" else Outbox(0.5 * r.latency_s)
+        if self.outbox is not None and 0.5 * r.latency_s < TICK_S:
+            rospy.logwarn(f"radio_link: latency {r.latency_s} s < {2 * TICK_S} s: a frame "
+                          "may be sent after its arrival tick; deliveries may differ run to run")
         if transport == "serial":
             try:
                 self.transport = SerialRadio(r.serial_port, r.baudrate)
@@ -87,7 +95,8 @@ class RadioLinkNode:
         self.t_command: float | None = None
         self.schedule = StateSchedule(cfg.radio.platform_state_rate_hz)
         if self.side == "drone":
-            self.pub_state = rospy.Publisher("radio/platform_state", DeckState, **node.FAST)
+            self.pub_state = rospy.Publisher("radio/platform_state", DeckState, queue_size=10,
+                                             tcp_nodelay=True)
             self.pub_rel = rospy.Publisher("radio/relative_observation", RelativeObservation,
                                            queue_size=10, tcp_nodelay=True)
             subs = (("landing_plan", LandingPlan, self.on_plan),
@@ -100,7 +109,12 @@ class RadioLinkNode:
         for topic, kind, callback in subs:
             rospy.Subscriber(topic, kind, self.guard.wrap(topic, callback), queue_size=10,
                              tcp_nodelay=True)
-        node.timer(TICK_S, self.on_tick)
+        if node.lockstep():
+            self.answer = node.LockstepAnswer(f"{self.side}_radio")
+            rospy.Subscriber("/clock", Clock, self.guard.wrap("/clock", self.on_clock),
+                             queue_size=50, tcp_nodelay=True)
+        else:
+            node.timer(TICK_S, lambda _: self.tick(node.now()))
         node.timer(1.0, lambda _: self.report())
 
     def dead(self, t: float) -> bool:
@@ -108,11 +122,14 @@ class RadioLinkNode:
         return dead is not None and self.t_command is not None and t - self.t_command >= dead
 
     def send(self, kind: MessageType, stamp: float, fields: dict) -> None:
-        t = node.now()
-        if self.dead(t):
-            return
+        """Send a message measured at `stamp` [s]: the modem at once, the emulator as of
+        the stamp (in lockstep; else as of the later of now and the stamp) at a tick."""
+        t = node.control_time(stamp)
         with self.lock:
-            self.transport.send(self.sender.frame(kind, stamp, fields), t)
+            if self.outbox is not None:
+                self.outbox.put(t, kind.value, (kind, stamp, fields))
+            elif not self.dead(t):
+                self.transport.send(self.sender.frame(kind, stamp, fields), t)
 
     # -- drone end ---------------------------------------------------------------------------
     def on_status(self, msg) -> None:
@@ -123,7 +140,7 @@ class RadioLinkNode:
         if msg.status not in (LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD):
             return
         plan = plan_from_msg(msg)
-        self.send(MessageType.PLAN_SUMMARY, node.now(), {
+        self.send(MessageType.PLAN_SUMMARY, plan.t0, {
             "plan_sequence": plan.sequence, "phi_opt": plan.deck_target_rad, "t_f": plan.t_f,
             "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point})
 
@@ -142,41 +159,39 @@ class RadioLinkNode:
             "source": source, "p_rel": p_rel, "covariance": pack_covariance(C)})
 
     # -- both --------------------------------------------------------------------------------
-    def on_tick(self, _event) -> None:
-        t = node.now()
+    def on_clock(self, msg) -> None:
+        t = msg.clock.to_sec()
+        try:
+            self.tick(t)
+        finally:
+            self.answer.answered(t)
+
+    def tick(self, t: float) -> None:
+        """Put what is due on the air, deliver what has arrived by t [s]."""
         with self.lock:
-            self.transport.flush(t)
+            for out in self.outbox.due(t) if self.outbox is not None else ():
+                kind, stamp, fields = out.message
+                if self.dead(out.stamp):
+                    continue
+                try:
+                    self.transport.send(self.sender.frame(kind, stamp, fields), out.stamp)
+                except (ValueError, OverflowError) as exc:    # a field the frame cannot carry
+                    self.guard.reject("radio", f"{kind.name} not sent: {exc}")
             data = self.transport.receive(t)
         if self.dead(t):
             return
         for message in self.decoder.feed(data, t):
-            self.deliver(message)
+            self.deliver(message, t)
 
-    def deliver(self, message) -> None:
-        f, stamp = message.fields, rospy.Time.from_sec(message.stamp_s)
+    def deliver(self, message, t: float) -> None:
+        f = message.fields
         if self.side == "drone" and message.kind is MessageType.PLATFORM_STATE:
-            lane = float(f["lane_remaining_m"])
-            msg = DeckState(header=Header(stamp=stamp, frame_id="world"),
-                            pitch=float(f["deck_pitch"]), roll=float(f["deck_roll"]),
-                            pitch_rate=float(f["deck_pitch_rate"]),
-                            roll_rate=float(f["deck_roll_rate"]),
-                            pitch_target=float(f["deck_pitch_target"]),
-                            heading=float(f["heading"]), mode=int(DeckMode.LEVEL),
-                            lane_known=lane < LANE_UNKNOWN_M,
-                            lane_remaining=lane if lane < LANE_UNKNOWN_M else 0.0,
-                            accel_norm=float(f["accel_norm"]))
-            msg.position.x, msg.position.y, msg.position.z = (float(c) for c in f["p"])
-            msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in f["v"])
-            self.pub_state.publish(msg)
+            self.pub_state.publish(radio_state_to_msg(message.stamp_s, f))
         elif self.side == "drone" and message.kind is MessageType.RELATIVE_OBSERVATION:
-            msg = RelativeObservation(header=Header(stamp=stamp, frame_id="world"),
-                                      source=int(round(float(f["source"]))))
-            msg.p_rel.x, msg.p_rel.y, msg.p_rel.z = (float(c) for c in f["p_rel"])
-            msg.covariance = [float(c) for c in np.ravel(unpack_covariance(f["covariance"]))]
-            self.pub_rel.publish(msg)
+            self.pub_rel.publish(radio_relative_to_msg(message.stamp_s, f))
         elif self.side == "platform" and message.kind is MessageType.PLAN_SUMMARY:
             self.pub_plan.publish(deck_command_to_msg(
-                node.now(), DeckMode.TRACK, float(f["phi_opt"]), float(f["touchdown_time"]),
+                t, DeckMode.TRACK, float(f["phi_opt"]), float(f["touchdown_time"]),
                 int(round(float(f["plan_sequence"])))))
         else:
             self.guard.reject("radio", f"{message.kind.name} is not for the {self.side} end")

@@ -64,6 +64,8 @@ class SimSensors:
 
     def clock(self, t: float) -> None:
         self.pub["clock"].publish(Clock(clock=stamp(t)))
+        if self.link:
+            self.link.clock_sent(t)
         if self.set_own_time is not None:
             self.set_own_time(t)
 
@@ -88,6 +90,8 @@ class SimSensors:
             deck, lane, accel = h.deck_state(t)
             msg = deck_state_to_msg(t, deck, h.deck_target, h.deck_mode, lane, accel)
             self.pub["deck"].publish(msg)
+            if self.link:
+                self.link.deck_state_sent(t)
             self.pub["truth_deck"].publish(msg)
         # Ground truth every physics step (evaluation from a bag), TF at TF_RATE_HZ.
         self.pub["truth_quad"].publish(truth_odometry_msg(t, h.world.quad_state()))

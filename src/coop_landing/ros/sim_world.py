@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from pathlib import Path
 
 import rospy
@@ -99,7 +100,7 @@ class SimWorldNode:
         self.t_command: float | None = None
         self.forgiven_at_command = 0.0
         self.wall_at_command = 0.0
-        self._deck_command = None
+        self._deck_commands: deque = deque(maxlen=16)     # checked commands, oldest first
         self._report_sent = False
         self.guard = node.InputGuard()
         rospy.Subscriber("/platform/deck/command", DeckCommand,
@@ -118,11 +119,13 @@ class SimWorldNode:
 
     # -- inputs (subscriber threads: stored, applied in the physics loop) ---------------------
     def on_deck_command(self, msg) -> None:
+        if self.link:      # the tilt servo's answer, whether or not the command is good
+            self.link.deck_command(msg.header.stamp.to_sec())
         command = deck_command_from_msg(msg)
         if abs(command["pitch_target"]) > self.cfg.platform.tilt_max_rad + 1e-9:
             raise MessageError(f"DeckCommand.pitch_target: {command['pitch_target']:.3f} rad "
                                f"beyond the deck's {self.cfg.platform.tilt_max_rad} rad")
-        self._deck_command = command
+        self._deck_commands.append(command)
 
     def on_pilot_mode(self, msg) -> None:
         modes = {"OFFBOARD": FCMode.OFFBOARD, "HOLD": FCMode.HOLD, "LAND": FCMode.LAND}
@@ -178,7 +181,11 @@ class SimWorldNode:
             taken = self.vehicle.fc.pilot_switch(mode)
             rospy.loginfo(f"sim_world: pilot switch to {mode.name}: "
                           f"{'taken' if taken else 'refused (no setpoint stream)'}")
-        command, self._deck_command = self._deck_command, None
+        # In lockstep a deck command takes effect the latency after the state it answers.
+        command = None
+        while self._deck_commands and (self.link is None or self.link.due(
+                self._deck_commands[0]["t"], self.world.t)):
+            command = self._deck_commands.popleft()
         if command is not None:
             self.harness.command_deck(command["mode"], command["pitch_target"])
 

@@ -4,11 +4,18 @@ while there is time, TRACK phi_opt once the deck must start moving, level on a s
 before the planned touchdown.
 
 in: `radio/plan_summary` (DeckCommand from the drone's plan), `deck/state`;
-out: `deck/command` (DeckCommand to the deck joints: the sim world or the servo driver).
+out: `deck/command` (DeckCommand to the deck joints: the sim world or the servo driver),
+stamped with the deck state it answers. A plan summary takes effect at the first deck
+state after its stamp. In lockstep each deck state is answered (`tilt_servo`) by its
+command or, when there is none, on `/lockstep/answers`; the world applies a command the
+lockstep latency after its state, on any machine.
 Fault deck_delay=S: the actuation is held back S s after the deck first wanted to move
 (paper Experiment 3).
 """
 from __future__ import annotations
+
+import threading
+from collections import deque
 
 import rospy
 
@@ -16,7 +23,11 @@ from coop_landing.faults.actuation import ActuationHold
 from coop_landing.msg import DeckCommand, DeckState
 from coop_landing.platform.deck_side import DeckSide, PlanSummary
 from coop_landing.ros import node
-from coop_landing.ros.convert import deck_command_from_msg, deck_command_to_msg, deck_state_from_msg
+from coop_landing.ros.convert import (
+    deck_command_from_msg,
+    deck_command_to_msg,
+    deck_state_from_msg,
+)
 
 
 class TiltServoNode:
@@ -26,6 +37,9 @@ class TiltServoNode:
         self.side = DeckSide(self.cfg, ActuationHold(faults.get("deck_delay")))
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("deck/command", DeckCommand, queue_size=5, tcp_nodelay=True)
+        self.answer = node.LockstepAnswer("tilt_servo")
+        self.lock = threading.Lock()
+        self.plans: deque = deque(maxlen=8)      # (stamp [s], PlanSummary) not yet applied
         rospy.Subscriber("radio/plan_summary", DeckCommand,
                          self.guard.wrap("radio/plan_summary", self.on_plan), queue_size=10,
                          tcp_nodelay=True)
@@ -34,17 +48,27 @@ class TiltServoNode:
 
     def on_plan(self, msg) -> None:
         c = deck_command_from_msg(msg)
-        refusal = self.side.on_plan(node.now(), PlanSummary(c["pitch_target"], c["needed_by"],
-                                                            c["plan_sequence"]))
-        if refusal is not None:
-            self.guard.reject("radio/plan_summary", refusal)
+        with self.lock:
+            self.plans.append((node.control_time(c["t"]), PlanSummary(
+                c["pitch_target"], c["needed_by"], c["plan_sequence"])))
 
     def on_state(self, msg) -> None:
-        t = node.now()
-        command = self.side.step(t, deck_state_from_msg(msg)["pitch"])
-        if command is not None:
-            self.pub.publish(deck_command_to_msg(t, command.mode, command.pitch,
-                                                 command.needed_by, command.sequence))
+        command = None
+        try:
+            with self.lock:
+                state = deck_state_from_msg(msg)
+                t = node.control_time(state["t"])
+                while self.plans and self.plans[0][0] < t:
+                    refusal = self.side.on_plan(*self.plans.popleft())
+                    if refusal is not None:
+                        self.guard.reject("radio/plan_summary", refusal)
+                command = self.side.step(t, state["pitch"])
+            if command is not None:
+                self.pub.publish(deck_command_to_msg(t, command.mode, command.pitch,
+                                                     command.needed_by, command.sequence))
+        finally:
+            if command is None:
+                self.answer.answered(msg.header.stamp.to_sec())
 
 
 def main() -> None:

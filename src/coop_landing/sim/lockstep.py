@@ -1,5 +1,6 @@
-"""Lockstep between the simulated world and the nodes on the drone's control path, as PX4
-SITL and AirSim run it: the world steps on only once every participant has answered the
+"""Lockstep between the simulated world and the nodes whose timing shapes the landing (the
+drone's control path, the detectors, the radio, the deck's servo), as PX4 SITL and AirSim
+run it: the world steps on only once every participant has answered the
 inputs it was given, so a run is the same on a slow or loaded machine, only slower.
 
 An input stamped s [s, sim time] given to a participant is due by sim time s + latency_s:
@@ -7,7 +8,9 @@ before the world runs the physics step that begins at t, every participant has a
 each of its inputs with s + latency_s <= t (an answer stamped s covers every input up to
 s; stamps are compared to within `tolerance_s`, the millisecond of MAVLink's
 time_boot_ms). The latency is the answer's place in sim time, the same on every machine:
-the simulated FC applies a setpoint exactly latency_s after the odometry it answers.
+the simulated FC applies a setpoint exactly latency_s after the odometry it answers. A
+participant may have its own latency (`latencies`; the radios answer each /clock before
+the next step).
 
 A participant takes part from its first answer (nodes start at their own pace). One that
 owes an answer for `grace_s` of wall time (a killed node, a stalled link) is dropped,
@@ -24,7 +27,7 @@ import select
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 
@@ -35,6 +38,7 @@ class LockstepError(ValueError):
 @dataclass
 class Participant:
     name: str
+    latency_s: float                      # [s] an input's answer is due this much later
     engaged: bool = False
     answered: float = -math.inf           # [s] the newest input stamp answered
     owed: deque = field(default_factory=deque)   # [s] stamps given, not yet answered
@@ -45,12 +49,22 @@ class Participant:
 class Lockstep:
     def __init__(self, names: Iterable[str], latency_s: float, grace_s: float,
                  tolerance_s: float = 1.5e-3,
-                 wall_clock: Callable[[], float] = time.monotonic) -> None:
-        if not (math.isfinite(latency_s) and latency_s >= 0.0):
-            raise LockstepError(f"lockstep latency_s must be finite and >= 0, got {latency_s}")
+                 wall_clock: Callable[[], float] = time.monotonic,
+                 latencies: Mapping[str, float] | None = None) -> None:
+        """latencies: a participant's own latency [s] where it is not latency_s (one
+        whose answer must reach its own subscribers before the world's next output)."""
+        latencies = dict(latencies or {})
+        for name, value in (("latency_s", latency_s), *latencies.items()):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise LockstepError(f"lockstep {name}: latency must be finite and >= 0, "
+                                    f"got {value}")
         if not (math.isfinite(grace_s) and grace_s > 0.0):
             raise LockstepError(f"lockstep grace_s must be finite and > 0, got {grace_s}")
-        self.participants = {name: Participant(name) for name in names}
+        self.participants = {name: Participant(name, latencies.pop(name, latency_s))
+                             for name in names}
+        if latencies:
+            raise LockstepError(f"lockstep: latencies for unknown participants "
+                                f"{', '.join(latencies)}")
         if not self.participants:
             raise LockstepError("lockstep needs at least one participant")
         self.latency_s = latency_s
@@ -100,7 +114,7 @@ class Lockstep:
             for p in self.participants.values():
                 while p.owed and p.owed[0] <= p.answered + self.tolerance_s:
                     p.owed.popleft()
-                if p.engaged and p.owed and p.owed[0] + self.latency_s <= t + 1e-9:
+                if p.engaged and p.owed and p.owed[0] + p.latency_s <= t + 1e-9:
                     late.append(p.name)
         return late
 

@@ -24,6 +24,8 @@ from coop_landing.ros.convert.platform import (
     deck_state_from_msg,
     deck_state_to_msg,
     platform_report_from_msg,
+    radio_relative_to_msg,
+    radio_state_to_msg,
     relative_observation_from_msg,
 )
 
@@ -32,5 +34,6 @@ __all__ = [
     "deck_state_from_msg", "deck_state_to_msg", "estimate_from_msg", "estimate_to_msg",
     "image_from_msg", "odometry_from_msg", "plan_from_msg", "plan_to_msg",
     "platform_report_from_msg", "pose_from_msg", "quaternion_matrix",
+    "radio_relative_to_msg", "radio_state_to_msg",
     "relative_observation_from_msg", "tag_detections_from_msg",
 ]

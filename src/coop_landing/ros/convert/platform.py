@@ -7,6 +7,7 @@ from genpy import Time
 
 from coop_landing.control.deck import DeckMode
 from coop_landing.estimation.estimate import PlatformReport
+from coop_landing.link.radio import LANE_UNKNOWN_M, unpack_covariance
 from coop_landing.msg import DeckCommand, DeckState, RelativeObservation
 from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
@@ -85,6 +86,30 @@ def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
     msg.lane_known = lane_remaining_m is not None
     msg.lane_remaining = float(lane_remaining_m) if lane_remaining_m is not None else 0.0
     msg.accel_norm = float(accel_norm)
+    return msg
+
+
+def radio_state_to_msg(t: float, f: dict) -> DeckState:
+    """The DeckState a PLATFORM_STATE frame's fields (measured at t [s]) stand for."""
+    lane = float(f["lane_remaining_m"])
+    msg = DeckState(pitch=float(f["deck_pitch"]), roll=float(f["deck_roll"]),
+                    pitch_rate=float(f["deck_pitch_rate"]), roll_rate=float(f["deck_roll_rate"]),
+                    pitch_target=float(f["deck_pitch_target"]), heading=float(f["heading"]),
+                    mode=int(DeckMode.LEVEL), lane_known=lane < LANE_UNKNOWN_M,
+                    lane_remaining=lane if lane < LANE_UNKNOWN_M else 0.0,
+                    accel_norm=float(f["accel_norm"]))
+    msg.header.stamp, msg.header.frame_id = Time.from_sec(t), "world"
+    msg.position.x, msg.position.y, msg.position.z = (float(c) for c in f["p"])
+    msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in f["v"])
+    return msg
+
+
+def radio_relative_to_msg(t: float, f: dict) -> RelativeObservation:
+    """The RelativeObservation a RELATIVE_OBSERVATION frame's fields (at t [s]) stand for."""
+    msg = RelativeObservation(source=int(round(float(f["source"]))))
+    msg.header.stamp, msg.header.frame_id = Time.from_sec(t), "world"
+    msg.p_rel.x, msg.p_rel.y, msg.p_rel.z = (float(c) for c in f["p_rel"])
+    msg.covariance = [float(c) for c in np.ravel(unpack_covariance(f["covariance"]))]
     return msg
 
 
