@@ -2,7 +2,6 @@
 hold until arrival and the outbox's order."""
 import select
 import socket
-import time
 
 import numpy as np
 import pytest
@@ -195,7 +194,7 @@ def test_udp_emulator_delivers_each_frame_at_its_arrival_in_the_senders_time():
         airtime = len(frames[0]) * 8 / 19200.0
         for frame, t in zip(frames, (1.0, 1.2), strict=True):
             a.send(frame, t)
-        assert wait_for(lambda: b.receive(0.0) == b"" and b.held == 2)
+        assert wait_for(b.sock, lambda: b.receive(0.0) == b"" and b.held == 2)
         assert b.receive(1.0 + airtime + 0.05 - 1e-6) == b""
         assert b.receive(1.0 + airtime + 0.05) == frames[0]
         assert b.receive(1.25) == b""
@@ -205,20 +204,19 @@ def test_udp_emulator_delivers_each_frame_at_its_arrival_in_the_senders_time():
         raw.sendto(b"\x01\x02", ("127.0.0.1", b_port))
         raw.sendto(UdpEmulated.ARRIVAL.pack(float("nan")) + frames[0], ("127.0.0.1", b_port))
         raw.close()
-        assert wait_for(lambda: (b.receive(100.0), b.malformed)[1] == 2)
+        assert wait_for(b.sock, lambda: (b.receive(100.0), b.malformed)[1] == 2)
     finally:
         a.sock.close()
         b.sock.close()
 
 
-def wait_for(condition, timeout_s: float = 2.0) -> bool:
-    """Poll a condition on a socket (the kernel's delivery on loopback) for up to 2 s."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        select.select([], [], [], 0.005)
-    return condition()
+def wait_for(sock, condition, timeout_s: float = 2.0) -> bool:
+    """Wake on each datagram at `sock` (the kernel's delivery on loopback) until the
+    condition holds; False if it does not within timeout_s of silence."""
+    while not condition():
+        if not select.select([sock], [], [], timeout_s)[0]:
+            return condition()
+    return True
 
 
 def test_outbox_sends_in_the_order_of_measurement_not_of_hearing():

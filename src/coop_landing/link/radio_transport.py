@@ -58,6 +58,27 @@ class LinkModel:
             raise ValueError(f"invalid radio link model {self}")
 
 
+class ArrivalQueue:
+    """Frames waiting for their arrival time [s], given out in arrival order."""
+
+    def __init__(self) -> None:
+        self._heap: list[tuple[float, int, bytes]] = []
+        self._count = 0
+
+    def push(self, arrival: float, data: bytes) -> None:
+        self._count += 1
+        heapq.heappush(self._heap, (arrival, self._count, data))
+
+    def pop_due(self, t: float) -> list[bytes]:
+        out = []
+        while self._heap and self._heap[0][0] <= t:
+            out.append(heapq.heappop(self._heap)[2])
+        return out
+
+    def __len__(self) -> int:
+        return len(self._heap)
+
+
 class EmulatedLink:
     """One direction of an emulated radio. Counts what it sent, lost and delivered.
 
@@ -71,18 +92,16 @@ class EmulatedLink:
         model.check()
         self.model = model
         self.seed = seed
-        self._queue: list[tuple[float, int, bytes]] = []
+        self._queue = ArrivalQueue()
         self._air_free_at = 0.0
         self._last_delivery = 0.0
-        self._count = 0
         self.sent = self.lost = self.delivered = 0
         self.delays: list[float] = []
 
     def send(self, data: bytes, t: float) -> None:
         arrival = self.schedule(data, t)
         if arrival is not None:
-            self._count += 1
-            heapq.heappush(self._queue, (arrival, self._count, data))
+            self._queue.push(arrival, data)
 
     def schedule(self, data: bytes, t: float) -> float | None:
         """[s] when a frame sent at t arrives at the other end, or None: lost."""
@@ -103,14 +122,9 @@ class EmulatedLink:
         return arrival
 
     def receive(self, t: float) -> bytes:
-        out = []
-        while self._queue and self._queue[0][0] <= t:
-            out.append(heapq.heappop(self._queue)[2])
-            self.delivered += 1
+        out = self._queue.pop_due(t)
+        self.delivered += len(out)
         return b"".join(out)
-
-    def next_arrival(self) -> float:
-        return self._queue[0][0] if self._queue else math.inf
 
 
 class UdpEmulated:
@@ -129,8 +143,7 @@ class UdpEmulated:
         self.sock.bind(("127.0.0.1", local_port))
         self.sock.setblocking(False)
         self.peer = ("127.0.0.1", peer_port)
-        self._held: list[tuple[float, int, bytes]] = []
-        self._count = 0
+        self._held = ArrivalQueue()
         self.malformed = 0                  # datagrams too short to carry an arrival time
 
     def send(self, data: bytes, t: float) -> None:
@@ -153,12 +166,8 @@ class UdpEmulated:
             if not math.isfinite(arrival):
                 self.malformed += 1
                 continue
-            self._count += 1
-            heapq.heappush(self._held, (arrival, self._count, datagram[self.ARRIVAL.size:]))
-        out = []
-        while self._held and self._held[0][0] <= t:
-            out.append(heapq.heappop(self._held)[2])
-        return b"".join(out)
+            self._held.push(arrival, datagram[self.ARRIVAL.size:])
+        return b"".join(self._held.pop_due(t))
 
     @property
     def held(self) -> int:

@@ -127,7 +127,7 @@ class RadioLinkNode:
         t = node.control_time(stamp)
         with self.lock:
             if self.outbox is not None:
-                self.outbox.put(t, kind.value, (kind, stamp, fields))
+                self.outbox.put(t, kind.value, (stamp, fields))
             elif not self.dead(t):
                 self.transport.send(self.sender.frame(kind, stamp, fields), t)
 
@@ -170,7 +170,7 @@ class RadioLinkNode:
         """Put what is due on the air, deliver what has arrived by t [s]."""
         with self.lock:
             for out in self.outbox.due(t) if self.outbox is not None else ():
-                kind, stamp, fields = out.message
+                kind, (stamp, fields) = MessageType(out.kind), out.message
                 if self.dead(out.stamp):
                     continue
                 try:
