@@ -10,3 +10,13 @@ max_reprojection_px: 3.0      # [px] corner reprojection error above this: impla
 min_range_m: 0.15             # [m] closer than this: implausible
 max_range_m: 40.0             # [m] farther than this: implausible
 max_view_angle_rad: 1.50      # [rad] tag normal to line of sight beyond this (86 deg): implausible
+# Region of interest (perception/roi.py): search a crop around the tag the estimate predicts.
+roi: true                     # [bool] use the prediction when there is one (false: always the full frame)
+roi_sigma: 3.0                # [-] standard deviations of the predicted pixel position the crop holds
+roi_margin_px: 16.0           # [px] added around the tag's predicted circle
+roi_max_sigma_m: 0.5          # [m] a prediction more uncertain than this: full frame
+roi_min_tag_px: 16.0          # [px] smallest tag side in the decimated crop (sets the decimation)
+roi_min_short_side_px: 10.0   # [px] and its foreshortened side at the predicted viewing angle
+roi_max_decimate: 4           # [-] coarsest decimation for a near tag
+roi_max_area_fraction: 0.6    # [-] a crop larger than this share of the image: the whole image
+roi_max_prediction_age_s: 0.1  # [s] the ROS detector ignores an EKF prediction older than this

@@ -284,6 +284,15 @@ class PerceptionConfig:
     min_range_m: float = spec("m", 0.05, 10.0)
     max_range_m: float = spec("m", 1.0, 200.0)
     max_view_angle_rad: float = spec("rad", 0.1, 1.55)
+    roi: bool = spec("")
+    roi_sigma: float = spec("", 1.0, 10.0)
+    roi_margin_px: float = spec("px", 0.0, 200.0)
+    roi_max_sigma_m: float = spec("m", 0.01, 10.0)
+    roi_min_tag_px: float = spec("px", 8.0, 200.0)
+    roi_min_short_side_px: float = spec("px", 4.0, 200.0)
+    roi_max_decimate: int = spec("", 1, 8)
+    roi_max_area_fraction: float = spec("", 0.05, 1.0)
+    roi_max_prediction_age_s: float = spec("s", 0.0, 1.0)
 
     def validate(self) -> None:
         if self.accept_hamming > self.max_hamming:

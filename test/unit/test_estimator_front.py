@@ -54,3 +54,27 @@ def test_unilateral_sensing_starts_at_the_first_detection_after_the_command():
     f.on_detection(1.02, np.array([0.0, 0.0, 5.0]))
     est = f.estimate()
     assert est is not None and est.report_t is None and est.deck_pitch == 0.0
+
+
+def test_the_tag_prediction_inverts_the_drone_camera_measurement():
+    f = front()
+    assert f.tag_prediction(1.0, 0) is None                  # no EKF yet
+    f.start(1.0)
+    f.on_platform_report(report(1.05))
+    f.on_odometry(odometry(1.06))
+    pred = f.tag_prediction(1.06, 7)
+    # What on_detection would make of pred.p_cam is the EKF's relative position.
+    od = odometry(1.06)
+    R_wc = od.R @ f.R_body_optical
+    rel, S = f.ekf.relative()
+    from coop_landing.perception.extrinsics import T_BODY_DRONE_CAMERA
+    np.testing.assert_allclose(od.R @ T_BODY_DRONE_CAMERA + R_wc @ pred.p_cam, rel, atol=1e-9)
+    np.testing.assert_allclose(pred.covariance_cam, R_wc.T @ S @ R_wc, atol=1e-12)
+    assert pred.tag_id == 7 and pred.p_cam[2] > 0.0          # the camera looks at the deck
+    # Carried forward at the relative velocity: the drone flying 2 m/s faster than the
+    # platform sees the tag come 0.4 m closer along x (world) in 0.2 s.
+    f.od = VehicleOdometry(1.06, od.p, np.array([3.0, 0.0, 0.0]), od.R, np.zeros(3))
+    v_rel = f.ekf.v_p - f.od.v
+    later = f.tag_prediction(f.ekf.t + 0.2, 7)
+    np.testing.assert_allclose(R_wc @ (later.p_cam - pred.p_cam), 0.2 * v_rel, atol=1e-9)
+    assert v_rel[0] < -1.9

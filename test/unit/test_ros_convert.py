@@ -6,12 +6,13 @@ import math
 import numpy as np
 import pytest
 from genpy import Time
-from geometry_msgs.msg import PoseStamped, Quaternion
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Quaternion
 from nav_msgs.msg import Odometry
 
 from coop_landing.config import load_config
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
+from coop_landing.perception.roi import TagPrediction
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.ros.convert import (
     MessageError,
@@ -23,6 +24,8 @@ from coop_landing.ros.convert import (
     pose_from_msg,
     quaternion_matrix,
     relative_observation_from_msg,
+    tag_prediction_from_msg,
+    tag_prediction_to_msg,
 )
 
 FUZZ = 100_000
@@ -150,6 +153,15 @@ def _random(rng, kind):
         m.pitch_target, m.roll_target = _wild(rng, 2)
         m.plan_sequence = int(rng.integers(0, 2**32))
         return m, deck_command_from_msg
+    if kind == "tag_prediction":
+        m = PoseWithCovarianceStamped()
+        m.header.stamp = _stamp(rng)
+        v = m.pose.pose.position
+        v.x, v.y, v.z = _wild(rng, 3)
+        A = rng.normal(size=(6, 6))
+        m.pose.covariance = ((A @ A.T * 10.0 ** rng.integers(-6, 3)).ravel().tolist()
+                             if rng.random() < 0.5 else _wild(rng, 36))
+        return m, lambda msg: tag_prediction_from_msg(msg, 3)[1]
     m = RelativeObservation()
     m.header.stamp = _stamp(rng)
     m.source = int(rng.integers(0, 4))
@@ -172,7 +184,7 @@ def _finite(out) -> bool:
 
 
 @pytest.mark.parametrize("kind", ["odometry", "plan", "deck_state", "deck_command",
-                                  "relative_observation"])
+                                  "relative_observation", "tag_prediction"])
 def test_fuzz_subscriber_conversions(kind):
     rng = np.random.default_rng(hash(kind) % 2**32)
     accepted = rejected = 0
@@ -187,6 +199,20 @@ def test_fuzz_subscriber_conversions(kind):
         accepted += 1
     assert accepted + rejected == FUZZ
     assert rejected > 0 and accepted > 0        # both paths exercised
+
+
+def test_tag_prediction_round_trip_and_rejection():
+    C = np.array([[0.01, 0.002, 0.0], [0.002, 0.02, 0.0], [0.0, 0.0, 0.04]])
+    msg = tag_prediction_to_msg(12.5, TagPrediction(3, np.array([0.1, -0.2, 4.0]), C),
+                                "drone/camera_optical")
+    assert msg.header.frame_id == "drone/camera_optical"
+    t, back = tag_prediction_from_msg(msg, 3)
+    assert t == pytest.approx(12.5) and back.tag_id == 3
+    np.testing.assert_allclose(back.p_cam, [0.1, -0.2, 4.0])
+    np.testing.assert_allclose(back.covariance_cam, C)
+    msg.pose.covariance[0] = float("nan")
+    with pytest.raises(MessageError, match="PoseWithCovarianceStamped.pose.covariance"):
+        tag_prediction_from_msg(msg, 3)
 
 
 def test_deck_message_round_trips():

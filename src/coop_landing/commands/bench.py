@@ -90,16 +90,24 @@ def _graph_rows(g: dict) -> list[str]:
 
 
 def _perception_rows(p: dict) -> list[str]:
-    rows = ["tag pose (drone camera, deck tag, 1-6 m): mode angle detected max-err median-err"
-            " detect-ms"]
+    rows = ["tag pose (drone camera, deck tag, 1-6 m): camera/search angle detected max-err "
+            "median-err detect-ms median p99"]
     for mode, table in p.items():
+        if mode == "roi_searches":
+            continue
         for angle, r in table.items():
             err = (f"{r['max_position_error_pct_of_range']:.2f} %"
                    if r["max_position_error_pct_of_range"] is not None else "-")
             med = (f"{r['median_position_error_pct_of_range']:.2f} %"
                    if r["median_position_error_pct_of_range"] is not None else "-")
-            rows.append(f"  {mode:6s} {angle:>3s} deg  {100 * r['detection_rate']:5.0f} %  "
-                        f"{err:>8s}  {med:>8s}  {r['median_detect_ms']:6.2f}")
+            rows.append(f"  {mode:11s} {angle:>3s}{' deg' if angle != 'all' else '    '}  "
+                        f"{100 * r['detection_rate']:5.0f} %  {err:>8s}  {med:>8s}  "
+                        f"{r['median_detect_ms']:6.2f} {r['p99_detect_ms']:6.2f}")
+    c = p.get("roi_searches")
+    if c:
+        rows.append(f"  ROI searches: {c['found_in_roi']} found in the crop, "
+                    f"{c['fell_back_to_full_frame']} fell back to the full frame, "
+                    f"{c['no_usable_prediction']} without a usable prediction")
     return rows
 
 

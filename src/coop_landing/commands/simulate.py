@@ -81,4 +81,12 @@ def summary(r: dict) -> str:
             f"  deck {f('deck_pitch_deg', '.2f')}  error {f('pitch_error_deg', '.2f')} deg\n"
             f"touchdown: normal {f('touchdown_normal_speed_mps', '.2f')} m/s  tangential "
             f"{f('touchdown_tangential_speed_mps', '.2f')} m/s  offset "
-            f"{f('touchdown_offset_m', '.3f')} m  replans {r['replans']}")
+            f"{f('touchdown_offset_m', '.3f')} m  replans {r['replans']}" + _searches(r))
+
+
+def _searches(r: dict) -> str:
+    s = r.get("detector_searches")
+    if not s:
+        return ""
+    return (f"\ndrone camera: {r['detections']} detections; frames searched in the ROI "
+            f"{s['roi']}, ROI then full frame {s['fallback']}, full frame only {s['full']}")

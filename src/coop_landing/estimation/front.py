@@ -22,12 +22,18 @@ import numpy as np
 
 from coop_landing.config import EstimatorConfig, SupervisorConfig
 from coop_landing.estimation.ekf import BidirectionalEKF
-from coop_landing.estimation.estimate import Estimate, PlatformReport, largest_sigma
+from coop_landing.estimation.estimate import (
+    Estimate,
+    PlatformReport,
+    deck_normal,
+    largest_sigma,
+)
 from coop_landing.perception.extrinsics import (
     DRONE_TAG_IN_BODY,
     T_BODY_DRONE_CAMERA,
     drone_camera_rotation,
 )
+from coop_landing.perception.roi import TagPrediction
 
 START_SIGMA_M = 0.3              # [m] position sigma of both vehicles at the start
 START_SIGMA_V_RADIO = 0.3        # [m/s] platform velocity sigma, started from a report
@@ -98,6 +104,22 @@ class EstimatorFront:
                                  omega_b=od.R @ od.omega_body)
 
     # -- output ------------------------------------------------------------------------------
+    def tag_prediction(self, t: float, tag_id: int) -> TagPrediction | None:
+        """Where the deck tag should be in the drone camera's optical frame at t [s]: z^b's
+        model inverted, the EKF's relative position carried from its time to t at the
+        relative velocity, the drone's attitude from odometry; the covariance is the
+        relative one rotated into the camera; the tag's normal from the deck's reported
+        pitch and heading (none without a report). None before the EKF has started."""
+        od, ekf, r = self.od, self.ekf, self.report
+        if od is None or not ekf.initialised:
+            return None
+        rel, S = ekf.relative()
+        rel = rel + (ekf.v_p - od.v) * (t - ekf.t)
+        R_wc = od.R @ self.R_body_optical
+        normal = None if r is None else R_wc.T @ deck_normal(r.pitch, r.heading)
+        return TagPrediction(tag_id, R_wc.T @ (rel - od.R @ T_BODY_DRONE_CAMERA),
+                             R_wc.T @ S @ R_wc, normal)
+
     def estimate(self) -> Estimate | None:
         """None until the EKF has started (and, bidirectional, a report has come) or when
         its state is not finite."""

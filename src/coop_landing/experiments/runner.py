@@ -260,7 +260,8 @@ class LandingRun:
 
     def drone_camera(self, t: float, od) -> None:
         frame = self.harness.capture("drone", t)
-        found, _ = self.detector.detect(frame.image, frame.camera.K)
+        found, _ = self.detector.detect(frame.image, frame.camera.K, prediction=(
+            self.front.tag_prediction(frame.stamp, self.cfg.platform.tag_id)))
         if not found:
             return
         obs = self.detection_faults.apply(t, found[0])
@@ -296,5 +297,6 @@ class LandingRun:
             f.tangential_speed if f else None, f.offset if f else None, seq.replans,
             self.detections, self.harness.trace)
         result.phases = seq.sup.reasons
+        result.detector_searches = self.detector.counts.as_dict() if self.detector else {}
         return result
 

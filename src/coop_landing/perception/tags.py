@@ -9,6 +9,11 @@ Sigma_cam(Z) (see estimation.ekf.camera_covariance) in the camera frame.
 Detections are rejected with a reason: an id that is not expected, too many corrected
 bits, a weak decoding margin, or an implausible pose (range, viewing angle, corner
 reprojection error).
+
+Given a prediction of where the tag is (perception/roi.py), the detector first searches a
+crop around it at a decimation suited to the tag's predicted size, corners mapped back to
+the full image; when the crop yields no accepted detection of the predicted tag, or there
+is no usable prediction, it searches the full frame at the configured decimation.
 """
 from __future__ import annotations
 
@@ -20,6 +25,7 @@ import cv2
 import numpy as np
 
 from coop_landing.config import EstimatorConfig, PerceptionConfig
+from coop_landing.perception.roi import Roi, TagPrediction, plan_roi
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,20 @@ class Rejection:
     reason: str
 
 
+@dataclass
+class SearchCounts:
+    """How the frames were searched: `roi` found the tag in its crop, `fallback` searched
+    the full frame after a crop found nothing, `full` had no usable prediction."""
+
+    roi: int = 0
+    fallback: int = 0
+    full: int = 0
+    last_reason: str = ""
+
+    def as_dict(self) -> dict:
+        return {"roi": self.roi, "fallback": self.fallback, "full": self.full}
+
+
 _errno_location = ctypes.CDLL(None).__errno_location
 _errno_location.restype = ctypes.POINTER(ctypes.c_int)
 
@@ -68,34 +88,70 @@ class TagDetector:
 
     def __init__(self, cfg: PerceptionConfig, noise: EstimatorConfig,
                  expected_tags: dict[int, float]) -> None:
-        import apriltag  # Debian's python3-apriltag
-
         self.cfg = cfg
         self.noise = noise
         self.expected = dict(expected_tags)
-        self._detector = apriltag.apriltag("tag36h11", threads=cfg.threads,
-                                           maxhamming=cfg.max_hamming,
-                                           decimate=cfg.decimate, blur=cfg.blur_px,
-                                           refine_edges=cfg.refine_edges)
+        self._detectors: dict[float, object] = {}
+        self.counts = SearchCounts()
 
-    def detect(self, image: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None
+    def _detector(self, decimate: float):
+        """The library's detector at one decimation (built once, kept)."""
+        if decimate not in self._detectors:
+            import apriltag  # Debian's python3-apriltag
+
+            cfg = self.cfg
+            self._detectors[decimate] = apriltag.apriltag(
+                "tag36h11", threads=cfg.threads, maxhamming=cfg.max_hamming,
+                decimate=decimate, blur=cfg.blur_px, refine_edges=cfg.refine_edges)
+        return self._detectors[decimate]
+
+    def detect(self, image: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None,
+               prediction: TagPrediction | None = None
                ) -> tuple[list[TagObservation], list[Rejection]]:
         """All expected tags in a mono8 image, with the camera matrix K and the distortion
         coefficients `dist` (OpenCV's order, CameraInfo.D of plumb_bob or
-        rational_polynomial; None: none) of the image's lens."""
+        rational_polynomial; None: none) of the image's lens; `prediction`: where one of
+        them should be (then its crop is searched first)."""
         if image is None or image.ndim != 2 or image.dtype != np.uint8 or min(image.shape) < 8:
             shape = None if image is None else (image.shape, image.dtype)
             return [], [Rejection(-1, f"not a mono8 image: {shape}")]
+        roi, why = self._plan(prediction, K, image.shape)
+        full = Roi(0, 0, image.shape[1], image.shape[0], self.cfg.decimate)
+        if roi == full:
+            roi, why = None, "the ROI is the full frame"
+        if roi is not None:
+            accepted, rejected = self._search(image, K, dist, roi)
+            if any(o.tag_id == prediction.tag_id for o in accepted):
+                self.counts.roi += 1
+                return accepted, rejected
+            self.counts.fallback += 1
+            why = "nothing accepted in the ROI"
+        else:
+            self.counts.full += 1
+        self.counts.last_reason = why
+        return self._search(image, K, dist, full)
+
+    def _plan(self, prediction, K, shape) -> tuple[Roi | None, str]:
+        if prediction is None or not self.cfg.roi:
+            return None, "no prediction"
+        if prediction.tag_id not in self.expected:
+            return None, f"prediction for tag {prediction.tag_id}, not an expected tag"
+        return plan_roi(prediction, self.expected[prediction.tag_id], K, shape, self.cfg)
+
+    def _search(self, image, K, dist, roi: Roi) -> tuple[list[TagObservation], list[Rejection]]:
+        """Detect in the crop `roi`, corners in the full image's pixels."""
+        crop = np.ascontiguousarray(image[roi.y0:roi.y1, roi.x0:roi.x1])
+        offset = np.array([roi.x0, roi.y0], float)
         accepted, rejected = [], []
         # python3-apriltag reports "Unable to create threads" whenever an image has no
         # detection and errno happens to hold EAGAIN from an earlier call in this thread
         # (a non-blocking socket read, say): clear errno first.
         _clear_errno()
-        for d in self._detector.detect(np.ascontiguousarray(image)):
+        for d in self._detector(float(roi.decimate)).detect(crop):
             tag_id = int(d["id"])
             reason = self._screen(d)
             if reason is None:
-                obs, reason = self._pose(d, K, dist)
+                obs, reason = self._pose(d, K, dist, offset)
                 if obs is not None:
                     accepted.append(obs)
                     continue
@@ -112,10 +168,10 @@ class TagDetector:
             return f"decision margin {d['margin']:.1f} < {self.cfg.min_decision_margin}"
         return None
 
-    def _pose(self, d, K, dist=None) -> tuple[TagObservation | None, str]:
+    def _pose(self, d, K, dist, offset=(0.0, 0.0)) -> tuple[TagObservation | None, str]:
         cfg = self.cfg
         size = self.expected[int(d["id"])]
-        lb, rb, rt, lt = np.asarray(d["lb-rb-rt-lt"], dtype=float)
+        lb, rb, rt, lt = np.asarray(d["lb-rb-rt-lt"], dtype=float) + offset
         image_pts = np.array([lt, rt, rb, lb])
         object_pts = square_object_points(size)
         ok, rvec, tvec = cv2.solvePnP(object_pts, image_pts, K, dist,
@@ -138,7 +194,7 @@ class TagDetector:
         f = float(K[0, 0])
         lateral = (self.noise.sigma_px * p[2] / f) ** 2
         cov = np.diag([lateral, lateral, self.noise.k_z * p[2] ** 2])
-        centre = np.asarray(d["center"], float)
+        centre = np.asarray(d["center"], float) + offset
         if dist is not None:     # the pinhole pixel the estimator's projection model expects
             centre = cv2.undistortPoints(centre.reshape(1, 1, 2), K, dist, P=K).reshape(2)
         return TagObservation(int(d["id"]), int(d["hamming"]), float(d["margin"]),

@@ -5,13 +5,16 @@ in: `landing_command` (the estimate starts there), `mavros/odometry` (drives the
 prediction; position pseudo-measurement at 10 Hz), `tag_detections` (z^b, drone camera),
 `radio/platform_state` (platform velocity, deck report), `radio/relative_observation`
 (z^p from the platform's upward camera);
-out: `platform_estimate` (PlatformEstimate) at the odometry rate.
+out: `platform_estimate` (PlatformEstimate) at the odometry rate; `tag_prediction`
+(PoseWithCovarianceStamped, frame drone/camera_optical: where the deck tag should be in the
+drone camera, for the detector's region of interest) at each odometry once the EKF runs.
 """
 from __future__ import annotations
 
 import threading
 
 import rospy
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
@@ -24,7 +27,10 @@ from coop_landing.ros.convert import (
     platform_report_from_msg,
     relative_observation_from_msg,
     tag_detections_from_msg,
+    tag_prediction_to_msg,
 )
+
+CAMERA_FRAME = "drone/camera_optical"
 
 
 class EkfNode:
@@ -37,6 +43,8 @@ class EkfNode:
         self.lock = threading.Lock()
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("platform_estimate", PlatformEstimate, **node.FAST)
+        self.pub_prediction = rospy.Publisher("tag_prediction", PoseWithCovarianceStamped,
+                                              **node.FAST)
         for topic, kind, callback in (
                 ("mavros/odometry", Odometry, self.on_odometry),
                 ("tag_detections", TagDetectionArray, self.on_detections),
@@ -58,6 +66,9 @@ class EkfNode:
         with self.lock:
             self.front.on_odometry(od)
             self.publish(od.t)
+            prediction = self.front.tag_prediction(od.t, self.tag_id)
+        if prediction is not None:
+            self.pub_prediction.publish(tag_prediction_to_msg(od.t, prediction, CAMERA_FRAME))
 
     def on_platform_state(self, msg) -> None:
         report = platform_report_from_msg(msg)

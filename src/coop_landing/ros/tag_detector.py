@@ -4,17 +4,22 @@ platform for the drone's tag (`~target: drone`).
 
 in: `camera/image_raw` (mono8/16, rgb8, bgr8, rgba8, bgra8: convert/camera.py),
 `camera/camera_info` (K and the plumb_bob or rational_polynomial distortion, used in the
-pose); out: `tag_detections` (TagDetectionArray, header copied from the image: stamp =
-capture time).
+pose), for the deck tag `tag_prediction` (the ekf node's: where the tag should be, for the
+region of interest; the newest one stamped before the image and at most
+roi_max_prediction_age_s older is used, so in lockstep the choice does not depend on which
+of the two messages of one step came first); out: `tag_detections` (TagDetectionArray,
+header copied from the image: stamp = capture time).
 `~faults` (simulation): tag_flip and tag_jump act on the deck tag's detections here,
 where a detector's pose ambiguity or a false corner would (faults/spec.py).
 """
 from __future__ import annotations
 
+import collections
 import threading
 
 import numpy as np
 import rospy
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from sensor_msgs.msg import CameraInfo, Image
 
 from coop_landing.faults.detection import DetectionFaults
@@ -23,7 +28,12 @@ from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
 from coop_landing.perception.tags import TagDetector
 from coop_landing.ros import node
-from coop_landing.ros.convert import MessageError, camera_info_from_msg, image_from_msg
+from coop_landing.ros.convert import (
+    MessageError,
+    camera_info_from_msg,
+    image_from_msg,
+    tag_prediction_from_msg,
+)
 
 
 def detection_msg(obs) -> TagDetection:
@@ -50,6 +60,9 @@ class TagDetectorNode:
         tags = ({cfg.platform.tag_id: cfg.platform.tag_size_m} if target == "deck" else
                 {cfg.camera.drone_tag_id: cfg.camera.drone_tag_size_m})
         self.detector = TagDetector(cfg.perception, cfg.estimator, tags)
+        self.tag_id = next(iter(tags))
+        self.max_age_s = cfg.perception.roi_max_prediction_age_s
+        self.predictions: collections.deque = collections.deque(maxlen=64)
         self.faults = DetectionFaults(node.faults_param() if target == "deck" else FaultSet())
         self.K: np.ndarray | None = None
         self.dist: np.ndarray | None = None     # the lens distortion (CameraInfo.D)
@@ -63,9 +76,23 @@ class TagDetectorNode:
         rospy.Subscriber("camera/camera_info", CameraInfo,
                          self.guard.wrap("camera/camera_info", self.on_info), **node.FAST)
         rospy.Subscriber("camera/image_raw", Image, self.on_image, **node.IMAGE)
+        if target == "deck":
+            rospy.Subscriber("tag_prediction", PoseWithCovarianceStamped,
+                             self.guard.wrap("tag_prediction", self.on_prediction),
+                             queue_size=10, tcp_nodelay=True)
 
     def on_info(self, msg) -> None:
         self.K, self.dist = camera_info_from_msg(msg)
+
+    def on_prediction(self, msg) -> None:
+        self.predictions.append(tag_prediction_from_msg(msg, self.tag_id))
+
+    def prediction_for(self, t: float):
+        """The newest prediction stamped before t [s] and not older than max_age_s."""
+        for stamp, prediction in reversed(list(self.predictions)):
+            if stamp < t - 1e-6:
+                return prediction if t - stamp <= self.max_age_s else None
+        return None
 
     def on_image(self, msg) -> None:
         """Subscriber thread: keep the newest image for the main thread (the apriltag
@@ -74,6 +101,7 @@ class TagDetectorNode:
         self.wake.set()
 
     def run(self) -> None:
+        rospy.on_shutdown(self.say_counts)
         while not rospy.is_shutdown():
             if not self.wake.wait(timeout=0.1):
                 continue
@@ -89,8 +117,10 @@ class TagDetectorNode:
         if self.K is None:
             return
         image = image_from_msg(msg)
-        found, rejected = self.detector.detect(image, self.K, self.dist)
-        found = [self.faults.apply(msg.header.stamp.to_sec(), o) for o in found]
+        t = msg.header.stamp.to_sec()
+        found, rejected = self.detector.detect(image, self.K, self.dist,
+                                               prediction=self.prediction_for(t))
+        found = [self.faults.apply(t, o) for o in found]
         out = TagDetectionArray(header=msg.header, detections=[detection_msg(o) for o in found],
                                 rejected=len(rejected),
                                 reject_reason=rejected[-1].reason if rejected else "")
@@ -98,7 +128,16 @@ class TagDetectorNode:
         self.images += 1
         self.found += bool(found)
         if self.images % 30 == 0:
-            self.guard.values.update(images=str(self.images), with_detection=str(self.found))
+            c = self.detector.counts
+            self.guard.values.update(images=str(self.images), with_detection=str(self.found),
+                                     searched_roi=str(c.roi), roi_then_full=str(c.fallback),
+                                     full_only=str(c.full))
+
+
+    def say_counts(self) -> None:
+        c = self.detector.counts
+        rospy.loginfo(f"{self.images} images, {self.found} with a detection; searched in the "
+                      f"ROI {c.roi}, ROI then full frame {c.fallback}, full frame only {c.full}")
 
 
 def main() -> None:

@@ -8,7 +8,13 @@ symmetric positive semi-definite, out-of-range enums. It raises `MessageError` n
 message type and the field; the node drops the message, counts it by reason and reports
 the counts on its status topic. Nothing malformed reaches the core.
 """
-from coop_landing.ros.convert.camera import camera_info_from_msg, image_from_msg, pose_from_msg
+from coop_landing.ros.convert.camera import (
+    camera_info_from_msg,
+    image_from_msg,
+    pose_from_msg,
+    tag_prediction_from_msg,
+    tag_prediction_to_msg,
+)
 from coop_landing.ros.convert.checks import MessageError, quaternion_matrix
 from coop_landing.ros.convert.drone import (
     estimate_from_msg,
@@ -35,5 +41,6 @@ __all__ = [
     "image_from_msg", "odometry_from_msg", "plan_from_msg", "plan_to_msg",
     "platform_report_from_msg", "pose_from_msg", "quaternion_matrix",
     "radio_relative_to_msg", "radio_state_to_msg",
-    "relative_observation_from_msg", "tag_detections_from_msg",
+    "relative_observation_from_msg", "tag_detections_from_msg", "tag_prediction_from_msg",
+    "tag_prediction_to_msg",
 ]

@@ -1,11 +1,23 @@
 """Camera messages from any driver: sensor_msgs/Image in the common encodings to the grey
 image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion, the
-platform camera's PoseStamped."""
+platform camera's PoseStamped; the EKF's tag prediction for the detector's region of
+interest (geometry_msgs/PoseWithCovarianceStamped in the camera's optical frame, the
+position and its covariance only: the orientation is identity, its covariance -1)."""
 from __future__ import annotations
 
 import numpy as np
+from genpy import Time
+from geometry_msgs.msg import PoseWithCovarianceStamped
 
-from coop_landing.ros.convert.checks import MessageError, quaternion_matrix, stamp, vector, xyz
+from coop_landing.perception.roi import TagPrediction
+from coop_landing.ros.convert.checks import (
+    MessageError,
+    covariance,
+    quaternion_matrix,
+    stamp,
+    vector,
+    xyz,
+)
 
 # -- sensor_msgs/Image and CameraInfo (the cameras, any driver) -------------------------------
 GREY_WEIGHTS = np.array([0.299, 0.587, 0.114])          # ITU-R BT.601 luma from R, G, B
@@ -65,3 +77,26 @@ def pose_from_msg(msg) -> tuple[float, np.ndarray, np.ndarray]:
     kind = "PoseStamped"
     return (stamp(kind, "header.stamp", msg.header.stamp), xyz(kind, "pose.position",
             msg.pose.position), quaternion_matrix(kind, msg.pose.orientation))
+
+
+# -- geometry_msgs/PoseWithCovarianceStamped (the EKF's tag prediction, camera frame) ------
+def tag_prediction_to_msg(t: float, prediction: TagPrediction,
+                          frame_id: str) -> PoseWithCovarianceStamped:
+    msg = PoseWithCovarianceStamped()
+    msg.header.stamp, msg.header.frame_id = Time.from_sec(t), frame_id
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = (float(c) for c in prediction.p_cam)
+    msg.pose.pose.orientation.w = 1.0
+    cov = -np.eye(6)
+    cov[:3, :3] = prediction.covariance_cam
+    msg.pose.covariance = [float(c) for c in cov.ravel()]
+    return msg
+
+
+def tag_prediction_from_msg(msg, tag_id: int) -> tuple[float, TagPrediction]:
+    """(stamp, the prediction for tag_id)."""
+    kind = "PoseWithCovarianceStamped"
+    p = xyz(kind, "pose.pose.position", msg.pose.pose.position)
+    full = vector(kind, "pose.covariance", msg.pose.covariance, 36).reshape(6, 6)
+    C = covariance(kind, "pose.covariance[position]", full[:3, :3], 3)
+    return stamp(kind, "header.stamp", msg.header.stamp), TagPrediction(tag_id, p, C)

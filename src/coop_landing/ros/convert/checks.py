@@ -50,3 +50,15 @@ def quaternion_matrix(kind: str, q) -> np.ndarray:
     if abs(n - 1.0) > QUATERNION_TOLERANCE:
         raise MessageError(f"{kind}.orientation: quaternion norm {n:.4g} is not 1")
     return frames.quat_to_rot(xyzw)
+
+
+def covariance(kind: str, name: str, values, n: int) -> np.ndarray:
+    """An n x n covariance: symmetric, eigenvalues in (0, 1e4] [unit^2]."""
+    C = vector(kind, name, values, n * n).reshape(n, n)
+    if not np.allclose(C, C.T, atol=1e-9 + 1e-6 * float(np.max(np.abs(C)))):
+        raise MessageError(f"{kind}.{name}: not symmetric")
+    eig = np.linalg.eigvalsh(0.5 * (C + C.T))
+    if eig[0] <= 0.0 or eig[-1] > 1e4:
+        raise MessageError(f"{kind}.{name}: eigenvalues {eig[0]:.3g}..{eig[-1]:.3g} "
+                           f"not in (0, 1e4]")
+    return C

@@ -12,9 +12,9 @@ from coop_landing.msg import DeckCommand, DeckState, RelativeObservation
 from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
     MessageError,
+    covariance,
     number,
     stamp,
-    vector,
     xyz,
 )
 
@@ -123,12 +123,6 @@ def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarr
     p = xyz(kind, "p_rel", msg.p_rel)
     if float(np.linalg.norm(p)) > 500.0:
         raise MessageError(f"{kind}.p_rel: {np.linalg.norm(p):.1f} m is implausibly far")
-    C = vector(kind, "covariance", msg.covariance, 9).reshape(3, 3)
-    if not np.allclose(C, C.T, atol=1e-9 + 1e-6 * float(np.max(np.abs(C)))):
-        raise MessageError(f"{kind}.covariance: not symmetric")
-    eig = np.linalg.eigvalsh(0.5 * (C + C.T))
-    if eig[0] <= 0.0 or eig[-1] > 1e4:
-        raise MessageError(f"{kind}.covariance: eigenvalues {eig[0]:.3g}..{eig[-1]:.3g} m^2 "
-                           f"not in (0, 1e4]")
+    C = covariance(kind, "covariance", msg.covariance, 3)
     return stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C
 
