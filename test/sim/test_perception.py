@@ -40,7 +40,12 @@ def view(world, rig, detectors, range_m, angle_rad, yaw):
 @pytest.mark.parametrize("angle_deg", [0, 20, 40])
 def test_pose_within_2_percent_of_range(world, detectors, mode, range_m, angle_deg):
     rig = CameraRig(world, CONFIG.camera, mode, CONFIG.platform.tag_id)
+    before = detectors["roi"].counts.as_dict()
     out = view(world, rig, detectors, range_m, math.radians(angle_deg), 0.4)
+    after = detectors["roi"].counts.as_dict()
+    # Found in the crop (or the crop would have cost as much as the full frame).
+    assert after["fallback"] == before["fallback"], after
+    assert after["roi"] + after["full"] == before["roi"] + before["full"] + 1
     for search in SEARCHES:
         result, _ = out[search]
         assert result is not None, f"tag not detected ({search})"

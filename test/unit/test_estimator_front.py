@@ -4,6 +4,7 @@ the first deck-tag detection after it), and what the estimate carries from the r
 import math
 
 import numpy as np
+import pytest
 
 from coop_landing.config import load_config
 from coop_landing.estimation.estimate import PlatformReport
@@ -62,19 +63,27 @@ def test_the_tag_prediction_inverts_the_drone_camera_measurement():
     f.start(1.0)
     f.on_platform_report(report(1.05))
     f.on_odometry(odometry(1.06))
-    pred = f.tag_prediction(1.06, 7)
-    # What on_detection would make of pred.p_cam is the EKF's relative position.
+    pred = f.tag_prediction(f.ekf.t, 7)
+    assert pred.tag_id == 7 and pred.p_cam[2] > 0.0          # the camera looks at the deck
+    # Detected exactly where predicted: no innovation, the estimate does not move.
+    rel_before = f.ekf.relative()[0]
+    f.on_detection(f.ekf.t, pred.p_cam)
+    np.testing.assert_allclose(f.ekf.relative()[0], rel_before, atol=1e-9)
+    # The covariance is the relative one in the camera; the normal is the deck's.
     od = odometry(1.06)
     R_wc = od.R @ f.R_body_optical
-    rel, S = f.ekf.relative()
-    from coop_landing.perception.extrinsics import T_BODY_DRONE_CAMERA
-    np.testing.assert_allclose(od.R @ T_BODY_DRONE_CAMERA + R_wc @ pred.p_cam, rel, atol=1e-9)
-    np.testing.assert_allclose(pred.covariance_cam, R_wc.T @ S @ R_wc, atol=1e-12)
-    assert pred.tag_id == 7 and pred.p_cam[2] > 0.0          # the camera looks at the deck
+    S = f.ekf.relative()[1]
+    pred = f.tag_prediction(f.ekf.t, 7)
+    np.testing.assert_allclose(np.linalg.eigvalsh(pred.covariance_cam), np.linalg.eigvalsh(S),
+                               rtol=1e-9)
+    normal_world = R_wc @ pred.normal_cam
+    assert math.degrees(math.acos(normal_world[2])) == pytest.approx(10.0)   # deck at -10 deg
     # Carried forward at the relative velocity: the drone flying 2 m/s faster than the
     # platform sees the tag come 0.4 m closer along x (world) in 0.2 s.
-    f.od = VehicleOdometry(1.06, od.p, np.array([3.0, 0.0, 0.0]), od.R, np.zeros(3))
-    v_rel = f.ekf.v_p - f.od.v
+    f.od = VehicleOdometry(f.ekf.t, od.p, np.array([3.0, 0.0, 0.0]), od.R, np.zeros(3))
+    pred = f.tag_prediction(f.ekf.t, 7)
     later = f.tag_prediction(f.ekf.t + 0.2, 7)
+    v_rel = f.ekf.v_p - f.od.v
     np.testing.assert_allclose(R_wc @ (later.p_cam - pred.p_cam), 0.2 * v_rel, atol=1e-9)
+    np.testing.assert_allclose(pred.carried(0.2).p_cam, later.p_cam, atol=1e-9)
     assert v_rel[0] < -1.9

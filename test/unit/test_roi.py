@@ -4,11 +4,18 @@ frontal images: same pose, the crop at the border, and every bad prediction fall
 to the full frame without an exception."""
 import math
 
+import cv2
 import numpy as np
 import pytest
 
 from coop_landing.config import load_config
-from coop_landing.perception.roi import TILE_PX, Roi, TagPrediction, plan_roi
+from coop_landing.perception.roi import (
+    BORDER_FACTOR,
+    TILE_PX,
+    TagPrediction,
+    newest_before,
+    plan_roi,
+)
 from coop_landing.perception.tag_family import tag_texture
 from coop_landing.perception.tags import TagDetector
 
@@ -25,20 +32,51 @@ def prediction(p, cov=EXACT, tag_id=TAG):
     return TagPrediction(tag_id, np.asarray(p, float), np.asarray(cov, float))
 
 
-def test_a_certain_prediction_gives_the_tag_circle_plus_the_margin_on_the_tile_grid():
-    z = 5.0
-    roi, why = plan_roi(prediction([0.0, 0.0, z]), SIZE, K, SHAPE, CFG)
-    assert roi is not None, why
-    r = SIZE / math.sqrt(2.0)
-    half = 600.0 * r / (z - r) + CFG.roi_margin_px
-    d = max(1, min(CFG.roi_max_decimate, math.floor(600.0 * SIZE / z / CFG.roi_min_tag_px)))
-    assert roi.decimate == d
-    grid = TILE_PX * d
-    assert roi.x0 == math.floor((320.0 - half) / grid) * grid
-    assert roi.x1 == math.ceil((320.0 + half) / grid) * grid
-    assert roi.y0 == math.floor((240.0 - half) / grid) * grid
-    assert roi.y1 == math.ceil((240.0 + half) / grid) * grid
-    assert all(c % grid == 0 for c in (roi.x0, roi.y0, roi.x1, roi.y1))
+def corners_with_border(p, R):
+    """The tag's outer corners (black square plus its white border) in the camera frame."""
+    h = BORDER_FACTOR * SIZE / 2.0
+    local = np.array([[-h, -h, 0.0], [h, -h, 0.0], [h, h, 0.0], [-h, h, 0.0]])
+    return p + local @ R.T
+
+
+def test_the_box_holds_the_whole_tag_with_its_border_wherever_it_is_seen():
+    """Random poses 0.8-8 m away, tag facing the camera within 80 deg: every outer corner
+    that is in the image is in the ROI, for an exact prediction and for one off by up to
+    2 sigma per axis with its sigma stated."""
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(3000):
+        z = rng.uniform(0.8, 8.0)
+        p = np.array([rng.uniform(-0.55, 0.55) * z, rng.uniform(-0.4, 0.4) * z, z])
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        tilt = rng.uniform(0.0, math.radians(80.0))
+        R = cv2.Rodrigues(axis * tilt)[0] @ np.diag([1.0, -1.0, -1.0])   # normal to camera
+        sigma = rng.choice([0.0, 0.02, 0.1])
+        error = rng.uniform(-2.0, 2.0, 3) * sigma
+        roi, why = plan_roi(TagPrediction(TAG, p + error, np.eye(3) * sigma**2), SIZE, K,
+                            SHAPE, CFG)
+        if roi is None:
+            continue
+        uv = (corners_with_border(p, R) @ K.T)
+        uv = uv[:, :2] / uv[:, 2:]
+        inside = (uv[:, 0] >= 0) & (uv[:, 0] < 640) & (uv[:, 1] >= 0) & (uv[:, 1] < 480)
+        u, v = uv[inside, 0], uv[inside, 1]
+        assert np.all((u >= roi.x0) & (u <= roi.x1) & (v >= roi.y0) & (v <= roi.y1)), (
+            p, error, sigma, roi, uv)
+        grid = TILE_PX * roi.decimate
+        assert all(c % grid == 0 or c in (640, 480) for c in (roi.x0, roi.y0, roi.x1, roi.y1))
+        checked += 1
+    assert checked > 2000
+
+
+def test_the_decimation_keeps_the_far_side_above_its_pixel_floor():
+    for z in (1.0, 2.0, 4.0, 6.0, 8.0, 12.0):
+        roi, why = plan_roi(prediction([0.0, 0.0, z]), SIZE, K, SHAPE, CFG)
+        assert roi is not None, why
+        side = 600.0 * SIZE / (z + BORDER_FACTOR * SIZE / math.sqrt(2.0))
+        assert roi.decimate == max(1, min(CFG.roi_max_decimate,
+                                          math.floor(side / CFG.roi_min_tag_px)))
 
 
 def test_the_box_grows_with_the_uncertainty_and_a_near_tag_gets_a_coarse_search():
@@ -58,13 +96,15 @@ def test_the_box_grows_with_the_uncertainty_and_a_near_tag_gets_a_coarse_search(
 
 @pytest.mark.parametrize("p, cov, reason", [
     ([0.0, 0.0, -3.0], EXACT, "behind"),
-    ([0.0, 0.0, 0.2], EXACT, "too near"),
+    ([0.0, 0.0, 0.3], EXACT, "too near"),
+    ([1e200, 0.0, 3.0], np.eye(3) * 0.01, "outside the image"),
+    ([1e308, 0.0, 3.0], np.eye(3) * 0.01, "outside the image"),
     ([0.0, 0.0, 3.0], np.full((3, 3), np.nan), "not finite"),
     ([np.nan, 0.0, 3.0], EXACT, "not finite"),
     ([0.0, 0.0, 3.0], np.eye(3) * 4.0, "too uncertain"),
     ([0.0, 0.0, 3.0], -np.eye(3), "not positive"),
     ([40.0, 0.0, 3.0], EXACT, "outside the image"),
-    ([0.0, 0.0], EXACT, "not finite"),
+    ([0.0, 0.0], EXACT, "malformed"),
 ])
 def test_a_bad_prediction_gives_no_roi_and_says_why(p, cov, reason):
     roi, why = plan_roi(prediction(p, cov), SIZE, K, SHAPE, CFG)
@@ -145,24 +185,38 @@ def test_roi_off_in_config_always_searches_the_full_frame():
     assert len(found) == 1 and det.counts.full == 1 and det.counts.roi == 0
 
 
-def test_roi_is_a_value():
-    assert Roi(0, 0, 8, 8, 1) == Roi(0, 0, 8, 8, 1.0)
+def test_a_nan_camera_matrix_gives_no_roi():
+    roi, why = plan_roi(prediction([0.0, 0.0, 4.0]), SIZE, np.full((3, 3), np.nan), SHAPE, CFG)
+    assert roi is None and "not finite" in why
 
 
-def test_an_oblique_tag_gets_a_finer_decimation_than_one_facing_the_camera():
-    p = [0.0, 0.0, 2.0]
-    facing, _ = plan_roi(TagPrediction(TAG, np.array(p), EXACT, np.array([0.0, 0.0, -1.0])),
-                         SIZE, K, SHAPE, CFG)
-    unknown, _ = plan_roi(prediction(p), SIZE, K, SHAPE, CFG)
-    view = math.radians(75.0)
-    oblique, _ = plan_roi(TagPrediction(TAG, np.array(p), EXACT,
-                                        np.array([math.sin(view), 0.0, -math.cos(view)])),
-                          SIZE, K, SHAPE, CFG)
-    assert facing.decimate == unknown.decimate == CFG.roi_max_decimate
-    side_short = 600.0 * SIZE / 2.0 * math.cos(view)
-    assert oblique.decimate == max(1, math.floor(side_short / CFG.roi_min_short_side_px))
-    assert oblique.decimate < facing.decimate
-    # A normal that is not a direction is ignored (the tag taken to face the camera).
-    bad, _ = plan_roi(TagPrediction(TAG, np.array(p), EXACT, np.array([np.nan, 0.0, 1.0])),
-                      SIZE, K, SHAPE, CFG)
-    assert bad.decimate == facing.decimate
+def test_a_costly_roi_is_not_searched_first():
+    # Far and uncertain: a fine decimation over a large crop costs more than the full frame.
+    roi, why = plan_roi(prediction([0.0, 0.0, 8.0], np.eye(3) * 0.45**2), SIZE, K, SHAPE, CFG,
+                        full_decimate=2.0)
+    assert roi is None and "cost" in why
+
+
+def test_the_lens_distortion_moves_the_box_with_the_tag():
+    D = np.array([-0.25, 0.08, 0.0, 0.0, 0.0])
+    p = np.array([1.2, 0.9, 3.0])
+    plain, _ = plan_roi(prediction(p), SIZE, K, SHAPE, CFG)
+    bent, _ = plan_roi(prediction(p), SIZE, K, SHAPE, CFG, D)
+    uv, _ = cv2.projectPoints(p.reshape(1, 3), np.zeros(3), np.zeros(3), K, D)
+    u, v = uv.reshape(2)
+    assert bent.x0 <= u <= bent.x1 and bent.y0 <= v <= bent.y1
+    assert (bent.x0, bent.y0) != (plain.x0, plain.y0)
+
+
+def test_the_prediction_for_an_image_is_the_newest_older_one_within_its_age():
+    def at(z, v=None):
+        return prediction([0.0, 0.0, z]) if v is None else TagPrediction(
+            TAG, np.array([0.0, 0.0, z]), EXACT, None, np.asarray(v, float))
+
+    preds = [(1.000, at(5.0)), (1.010, at(4.0)), (1.020, at(3.0, [0.0, 0.0, -2.0]))]
+    assert newest_before(preds, 1.020, 0.1, 0.001).p_cam[2] == 4.0    # not the same step's
+    # The newest, carried to the image's time at its velocity.
+    assert newest_before(preds, 1.030, 0.1, 0.001).p_cam[2] == pytest.approx(3.0 - 0.02)
+    assert newest_before(preds, 1.200, 0.1, 0.001) is None      # too old
+    assert newest_before(preds, 0.999, 0.1, 0.001) is None      # none before
+    assert newest_before([], 1.0, 0.1, 0.001) is None

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 from genpy import Time
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Quaternion
+from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Odometry
 
 from coop_landing.config import load_config
@@ -154,14 +154,17 @@ def _random(rng, kind):
         m.plan_sequence = int(rng.integers(0, 2**32))
         return m, deck_command_from_msg
     if kind == "tag_prediction":
-        m = PoseWithCovarianceStamped()
+        m = Odometry()
         m.header.stamp = _stamp(rng)
-        v = m.pose.pose.position
-        v.x, v.y, v.z = _wild(rng, 3)
+        for v in (m.pose.pose.position, m.twist.twist.linear):
+            v.x, v.y, v.z = _wild(rng, 3)
+        o = m.pose.pose.orientation
+        o.x, o.y, o.z, o.w = _wild(rng, 4) if rng.random() < 0.5 else (0.0, 0.0, 0.0, 1.0)
         A = rng.normal(size=(6, 6))
         m.pose.covariance = ((A @ A.T * 10.0 ** rng.integers(-6, 3)).ravel().tolist()
                              if rng.random() < 0.5 else _wild(rng, 36))
-        return m, lambda msg: tag_prediction_from_msg(msg, 3)[1]
+        m.twist.covariance[0] = _wild(rng)
+        return m, lambda msg: tag_prediction_from_msg(msg, 3)[2]
     m = RelativeObservation()
     m.header.stamp = _stamp(rng)
     m.source = int(rng.integers(0, 4))
@@ -203,16 +206,25 @@ def test_fuzz_subscriber_conversions(kind):
 
 def test_tag_prediction_round_trip_and_rejection():
     C = np.array([[0.01, 0.002, 0.0], [0.002, 0.02, 0.0], [0.0, 0.0, 0.04]])
-    msg = tag_prediction_to_msg(12.5, TagPrediction(3, np.array([0.1, -0.2, 4.0]), C),
-                                "drone/camera_optical")
-    assert msg.header.frame_id == "drone/camera_optical"
-    t, back = tag_prediction_from_msg(msg, 3)
-    assert t == pytest.approx(12.5) and back.tag_id == 3
-    np.testing.assert_allclose(back.p_cam, [0.1, -0.2, 4.0])
+    normal = np.array([0.3, -0.5, -0.8]) / np.linalg.norm([0.3, -0.5, -0.8])
+    sent = TagPrediction(3, np.array([0.1, -0.2, 4.0]), C, normal, np.array([0.0, 0.5, -2.0]))
+    msg = tag_prediction_to_msg(12.5, sent, "drone/camera_optical")
+    t, frame, back = tag_prediction_from_msg(msg, 3)
+    assert t == pytest.approx(12.5) and frame == "drone/camera_optical" and back.tag_id == 3
+    np.testing.assert_allclose(back.p_cam, sent.p_cam)
     np.testing.assert_allclose(back.covariance_cam, C)
+    np.testing.assert_allclose(back.normal_cam, normal, atol=1e-9)
+    np.testing.assert_allclose(back.v_cam, sent.v_cam)
+    # Without a normal or a velocity: none comes back.
+    _, _, bare = tag_prediction_from_msg(
+        tag_prediction_to_msg(1.0, TagPrediction(3, sent.p_cam, C), "f"), 3)
+    assert bare.normal_cam is None and bare.v_cam is None
     msg.pose.covariance[0] = float("nan")
-    with pytest.raises(MessageError, match="PoseWithCovarianceStamped.pose.covariance"):
+    with pytest.raises(MessageError, match="Odometry.pose.covariance"):
         tag_prediction_from_msg(msg, 3)
+    far = tag_prediction_to_msg(1.0, TagPrediction(3, np.array([0.0, 0.0, 1e6]), C), "f")
+    with pytest.raises(MessageError, match="implausibly far"):
+        tag_prediction_from_msg(far, 3)
 
 
 def test_deck_message_round_trips():

@@ -95,3 +95,13 @@ def rot_zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
     Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
     return Rz @ Ry @ Rx
+
+
+def rotation_with_z(z_axis: np.ndarray) -> np.ndarray:
+    """A rotation whose third column is the unit vector along z_axis (its roll about z is
+    arbitrary)."""
+    z = np.asarray(z_axis, float) / np.linalg.norm(z_axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])

@@ -93,6 +93,8 @@ class TagDetector:
         self.expected = dict(expected_tags)
         self._detectors: dict[float, object] = {}
         self.counts = SearchCounts()
+        # The full frame's detector now: a missing library shows at start-up.
+        self._detector(cfg.decimate)
 
     def _detector(self, decimate: float):
         """The library's detector at one decimation (built once, kept)."""
@@ -115,28 +117,28 @@ class TagDetector:
         if image is None or image.ndim != 2 or image.dtype != np.uint8 or min(image.shape) < 8:
             shape = None if image is None else (image.shape, image.dtype)
             return [], [Rejection(-1, f"not a mono8 image: {shape}")]
-        roi, why = self._plan(prediction, K, image.shape)
-        full = Roi(0, 0, image.shape[1], image.shape[0], self.cfg.decimate)
-        if roi == full:
-            roi, why = None, "the ROI is the full frame"
+        roi, why = self._plan(prediction, K, dist, image.shape)
         if roi is not None:
             accepted, rejected = self._search(image, K, dist, roi)
             if any(o.tag_id == prediction.tag_id for o in accepted):
                 self.counts.roi += 1
+                self.counts.last_reason = ""
                 return accepted, rejected
             self.counts.fallback += 1
             why = "nothing accepted in the ROI"
         else:
             self.counts.full += 1
         self.counts.last_reason = why
+        full = Roi(0, 0, image.shape[1], image.shape[0], self.cfg.decimate)
         return self._search(image, K, dist, full)
 
-    def _plan(self, prediction, K, shape) -> tuple[Roi | None, str]:
+    def _plan(self, prediction, K, dist, shape) -> tuple[Roi | None, str]:
         if prediction is None or not self.cfg.roi:
             return None, "no prediction"
         if prediction.tag_id not in self.expected:
             return None, f"prediction for tag {prediction.tag_id}, not an expected tag"
-        return plan_roi(prediction, self.expected[prediction.tag_id], K, shape, self.cfg)
+        return plan_roi(prediction, self.expected[prediction.tag_id], K, shape, self.cfg,
+                        dist, self.cfg.decimate)
 
     def _search(self, image, K, dist, roi: Roi) -> tuple[list[TagObservation], list[Rejection]]:
         """Detect in the crop `roi`, corners in the full image's pixels."""

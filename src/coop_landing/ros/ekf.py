@@ -6,15 +6,15 @@ prediction; position pseudo-measurement at 10 Hz), `tag_detections` (z^b, drone 
 `radio/platform_state` (platform velocity, deck report), `radio/relative_observation`
 (z^p from the platform's upward camera);
 out: `platform_estimate` (PlatformEstimate) at the odometry rate; `tag_prediction`
-(PoseWithCovarianceStamped, frame drone/camera_optical: where the deck tag should be in the
-drone camera, for the detector's region of interest) at each odometry once the EKF runs.
+(nav_msgs/Odometry in `~camera_frame`, default drone/camera_optical: where the deck tag
+should be in the drone camera, its normal and velocity there, for the detector's region of
+interest; ros/convert/camera.py) at each odometry once the EKF runs.
 """
 from __future__ import annotations
 
 import threading
 
 import rospy
-from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
@@ -30,8 +30,6 @@ from coop_landing.ros.convert import (
     tag_prediction_to_msg,
 )
 
-CAMERA_FRAME = "drone/camera_optical"
-
 
 class EkfNode:
     def __init__(self) -> None:
@@ -40,11 +38,12 @@ class EkfNode:
         self.front = EstimatorFront(c.estimator, c.supervisor, c.camera.drone_camera_tilt_rad,
                                     c.camera.drone.fx_px)
         self.tag_id = c.platform.tag_id
+        self.camera_frame = node.param("camera_frame", "drone/camera_optical", str,
+                                       lambda v: bool(v.strip()), "a frame id")
         self.lock = threading.Lock()
         self.guard = node.InputGuard()
         self.pub = rospy.Publisher("platform_estimate", PlatformEstimate, **node.FAST)
-        self.pub_prediction = rospy.Publisher("tag_prediction", PoseWithCovarianceStamped,
-                                              **node.FAST)
+        self.pub_prediction = rospy.Publisher("tag_prediction", Odometry, **node.FAST)
         for topic, kind, callback in (
                 ("mavros/odometry", Odometry, self.on_odometry),
                 ("tag_detections", TagDetectionArray, self.on_detections),
@@ -68,7 +67,8 @@ class EkfNode:
             self.publish(od.t)
             prediction = self.front.tag_prediction(od.t, self.tag_id)
         if prediction is not None:
-            self.pub_prediction.publish(tag_prediction_to_msg(od.t, prediction, CAMERA_FRAME))
+            self.pub_prediction.publish(tag_prediction_to_msg(od.t, prediction,
+                                                                  self.camera_frame))
 
     def on_platform_state(self, msg) -> None:
         report = platform_report_from_msg(msg)

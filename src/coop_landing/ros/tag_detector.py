@@ -4,11 +4,15 @@ platform for the drone's tag (`~target: drone`).
 
 in: `camera/image_raw` (mono8/16, rgb8, bgr8, rgba8, bgra8: convert/camera.py),
 `camera/camera_info` (K and the plumb_bob or rational_polynomial distortion, used in the
-pose), for the deck tag `tag_prediction` (the ekf node's: where the tag should be, for the
-region of interest; the newest one stamped before the image and at most
-roi_max_prediction_age_s older is used, so in lockstep the choice does not depend on which
-of the two messages of one step came first); out: `tag_detections` (TagDetectionArray,
-header copied from the image: stamp = capture time).
+pose), for the deck tag `tag_prediction` (the ekf node's, nav_msgs/Odometry: where the tag
+should be, for the region of interest; the newest one in the image's frame stamped at least
+PREDICTION_MARGIN_S before the image and at most roi_max_prediction_age_s older, carried to
+the image's stamp at its velocity); out: `tag_detections` (TagDetectionArray, header copied
+from the image: stamp = capture time). In lockstep the margin keeps a prediction of the
+image's own step out, so which of the two came first does not matter; which older
+prediction has arrived still depends on the EKF's pace (it is not a lockstep participant),
+and a prediction changes the crop and its decimation, so the corners may differ by a
+fraction of a pixel from run to run.
 `~faults` (simulation): tag_flip and tag_jump act on the deck tag's detections here,
 where a detector's pose ambiguity or a false corner would (faults/spec.py).
 """
@@ -19,13 +23,14 @@ import threading
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
 
 from coop_landing.faults.detection import DetectionFaults
 from coop_landing.faults.spec import FaultSet
 from coop_landing.link.frames import rot_to_quat
 from coop_landing.msg import TagDetection, TagDetectionArray
+from coop_landing.perception.roi import newest_before
 from coop_landing.perception.tags import TagDetector
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
@@ -34,6 +39,9 @@ from coop_landing.ros.convert import (
     image_from_msg,
     tag_prediction_from_msg,
 )
+
+PREDICTION_MARGIN_S = 1e-3     # [s] a prediction must be this much older than the image
+PREDICTIONS_KEPT = 32          # 0.27 s of them at 120 Hz odometry, above any max age used
 
 
 def detection_msg(obs) -> TagDetection:
@@ -62,7 +70,9 @@ class TagDetectorNode:
         self.detector = TagDetector(cfg.perception, cfg.estimator, tags)
         self.tag_id = next(iter(tags))
         self.max_age_s = cfg.perception.roi_max_prediction_age_s
-        self.predictions: collections.deque = collections.deque(maxlen=64)
+        self.predictions: collections.deque = collections.deque(maxlen=PREDICTIONS_KEPT)
+        self.predictions_lock = threading.Lock()
+        self.frame_mismatch = 0
         self.faults = DetectionFaults(node.faults_param() if target == "deck" else FaultSet())
         self.K: np.ndarray | None = None
         self.dist: np.ndarray | None = None     # the lens distortion (CameraInfo.D)
@@ -77,7 +87,7 @@ class TagDetectorNode:
                          self.guard.wrap("camera/camera_info", self.on_info), **node.FAST)
         rospy.Subscriber("camera/image_raw", Image, self.on_image, **node.IMAGE)
         if target == "deck":
-            rospy.Subscriber("tag_prediction", PoseWithCovarianceStamped,
+            rospy.Subscriber("tag_prediction", Odometry,
                              self.guard.wrap("tag_prediction", self.on_prediction),
                              queue_size=10, tcp_nodelay=True)
 
@@ -85,14 +95,20 @@ class TagDetectorNode:
         self.K, self.dist = camera_info_from_msg(msg)
 
     def on_prediction(self, msg) -> None:
-        self.predictions.append(tag_prediction_from_msg(msg, self.tag_id))
+        t, frame, prediction = tag_prediction_from_msg(msg, self.tag_id)
+        with self.predictions_lock:
+            self.predictions.append((t, frame, prediction))
 
-    def prediction_for(self, t: float):
-        """The newest prediction stamped before t [s] and not older than max_age_s."""
-        for stamp, prediction in reversed(list(self.predictions)):
-            if stamp < t - 1e-6:
-                return prediction if t - stamp <= self.max_age_s else None
-        return None
+    def prediction_for(self, t: float, frame: str):
+        """The prediction for an image at t [s] in `frame` (perception/roi.newest_before)."""
+        with self.predictions_lock:
+            kept = list(self.predictions)
+        same = [(s, p) for s, f, p in kept if f == frame]
+        if len(same) < len(kept):
+            self.frame_mismatch += 1
+            rospy.logwarn_throttle(10.0, f"tag_prediction in frame {kept[-1][1]!r}, the image "
+                                         f"in {frame!r}: not used (ekf ~camera_frame)")
+        return newest_before(same, t, self.max_age_s, PREDICTION_MARGIN_S)
 
     def on_image(self, msg) -> None:
         """Subscriber thread: keep the newest image for the main thread (the apriltag
@@ -119,7 +135,8 @@ class TagDetectorNode:
         image = image_from_msg(msg)
         t = msg.header.stamp.to_sec()
         found, rejected = self.detector.detect(image, self.K, self.dist,
-                                               prediction=self.prediction_for(t))
+                                               prediction=self.prediction_for(
+                                                   t, msg.header.frame_id))
         found = [self.faults.apply(t, o) for o in found]
         out = TagDetectionArray(header=msg.header, detections=[detection_msg(o) for o in found],
                                 rejected=len(rejected),
@@ -131,8 +148,8 @@ class TagDetectorNode:
             c = self.detector.counts
             self.guard.values.update(images=str(self.images), with_detection=str(self.found),
                                      searched_roi=str(c.roi), roi_then_full=str(c.fallback),
-                                     full_only=str(c.full))
-
+                                     full_only=str(c.full),
+                                     prediction_frame_mismatch=str(self.frame_mismatch))
 
     def say_counts(self) -> None:
         c = self.detector.counts

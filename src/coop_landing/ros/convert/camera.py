@@ -1,23 +1,31 @@
 """Camera messages from any driver: sensor_msgs/Image in the common encodings to the grey
 image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion, the
 platform camera's PoseStamped; the EKF's tag prediction for the detector's region of
-interest (geometry_msgs/PoseWithCovarianceStamped in the camera's optical frame, the
-position and its covariance only: the orientation is identity, its covariance -1)."""
+interest (nav_msgs/Odometry: the deck tag in the camera's optical frame, its position with
+covariance, an orientation whose z axis is the tag's normal (orientation covariance -1: not
+known), and the velocity of the tag's centre there (twist covariance[0] -1: not known))."""
 from __future__ import annotations
 
 import numpy as np
 from genpy import Time
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
 
+from coop_landing.link.frames import rot_to_quat, rotation_with_z
 from coop_landing.perception.roi import TagPrediction
 from coop_landing.ros.convert.checks import (
     MessageError,
     covariance,
+    number,
     quaternion_matrix,
     stamp,
     vector,
     xyz,
 )
+
+TAG_FRAME = "deck_tag"          # the prediction's child frame
+MAX_RANGE_M = 500.0             # a tag predicted farther away than this: malformed
+MAX_SPEED_M_S = 100.0           # and faster than this
+
 
 # -- sensor_msgs/Image and CameraInfo (the cameras, any driver) -------------------------------
 GREY_WEIGHTS = np.array([0.299, 0.587, 0.114])          # ITU-R BT.601 luma from R, G, B
@@ -79,24 +87,43 @@ def pose_from_msg(msg) -> tuple[float, np.ndarray, np.ndarray]:
             msg.pose.position), quaternion_matrix(kind, msg.pose.orientation))
 
 
-# -- geometry_msgs/PoseWithCovarianceStamped (the EKF's tag prediction, camera frame) ------
-def tag_prediction_to_msg(t: float, prediction: TagPrediction,
-                          frame_id: str) -> PoseWithCovarianceStamped:
-    msg = PoseWithCovarianceStamped()
+# -- nav_msgs/Odometry (the EKF's tag prediction: the deck tag in the camera frame) --------
+def tag_prediction_to_msg(t: float, prediction: TagPrediction, frame_id: str) -> Odometry:
+    msg = Odometry()
     msg.header.stamp, msg.header.frame_id = Time.from_sec(t), frame_id
+    msg.child_frame_id = TAG_FRAME
     p = msg.pose.pose.position
     p.x, p.y, p.z = (float(c) for c in prediction.p_cam)
-    msg.pose.pose.orientation.w = 1.0
-    cov = -np.eye(6)
+    cov = np.zeros((6, 6))
     cov[:3, :3] = prediction.covariance_cam
+    o = msg.pose.pose.orientation
+    normal = prediction.normal_cam
+    if normal is None or not float(np.linalg.norm(normal)) > 1e-9:
+        o.w, cov[3, 3] = 1.0, -1.0          # -1: orientation not known
+    else:
+        o.x, o.y, o.z, o.w = (float(c) for c in rot_to_quat(rotation_with_z(normal)))
     msg.pose.covariance = [float(c) for c in cov.ravel()]
+    v = prediction.v_cam if prediction.v_cam is not None else np.zeros(3)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (
+        float(c) for c in v)
+    msg.twist.covariance[0] = 0.0 if prediction.v_cam is not None else -1.0
     return msg
 
 
-def tag_prediction_from_msg(msg, tag_id: int) -> tuple[float, TagPrediction]:
-    """(stamp, the prediction for tag_id)."""
-    kind = "PoseWithCovarianceStamped"
+def tag_prediction_from_msg(msg, tag_id: int) -> tuple[float, str, TagPrediction]:
+    """(stamp, frame id, the prediction for tag_id)."""
+    kind = "Odometry"
     p = xyz(kind, "pose.pose.position", msg.pose.pose.position)
+    if float(np.linalg.norm(p)) > MAX_RANGE_M:
+        raise MessageError(f"{kind}.pose.pose.position: {np.linalg.norm(p):.1f} m is "
+                           f"implausibly far")
     full = vector(kind, "pose.covariance", msg.pose.covariance, 36).reshape(6, 6)
     C = covariance(kind, "pose.covariance[position]", full[:3, :3], 3)
-    return stamp(kind, "header.stamp", msg.header.stamp), TagPrediction(tag_id, p, C)
+    normal = None if full[3, 3] < 0.0 else quaternion_matrix(kind, msg.pose.pose.orientation)[:, 2]
+    v = xyz(kind, "twist.twist.linear", msg.twist.twist.linear)
+    if float(np.linalg.norm(v)) > MAX_SPEED_M_S:
+        raise MessageError(f"{kind}.twist.twist.linear: {np.linalg.norm(v):.1f} m/s is "
+                           f"implausibly fast")
+    known_v = number(kind, "twist.covariance[0]", msg.twist.covariance[0]) >= 0.0
+    return (stamp(kind, "header.stamp", msg.header.stamp), msg.header.frame_id,
+            TagPrediction(tag_id, p, C, normal, v if known_v else None))
