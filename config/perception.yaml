@@ -19,4 +19,4 @@ roi_min_tag_px: 16.0          # [px] smallest tag side in the decimated crop (se
 roi_min_short_side_px: 10.0   # [px] and its foreshortened side at the predicted viewing angle
 roi_max_decimate: 4           # [-] coarsest decimation for a near tag
 roi_max_area_fraction: 0.6    # [-] a crop larger than this share of the image: the whole image
-roi_max_prediction_age_s: 0.1  # [s] the ROS detector ignores an EKF prediction older than this
+roi_max_prediction_age_s: 0.05 # [s] the ROS detector ignores an EKF prediction older than this

@@ -33,6 +33,8 @@
        doc="the drone camera's image topic"/>
   <arg name="camera_info_topic" default="camera/camera_info"
        doc="the drone camera's CameraInfo topic"/>
+  <arg name="camera_frame" default="drone/camera_optical"
+       doc="the frame id of the drone camera's images (the ekf's tag prediction is stamped in it)"/>
   <!-- The control path (bridge, controller) runs at real-time priority ahead of the rest
        (scripts/control_priority; normal priority, with a warning, where that is not
        allowed). On 2 cores at nice -5 its setpoints reached the FC up to 0.2 s late. -->
@@ -60,7 +62,9 @@
       <remap from="camera/image_raw" to="$(arg image_topic)"/>
       <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
     </node>
-    <node pkg="coop_landing" type="ekf" name="ekf" output="screen"/>
+    <node pkg="coop_landing" type="ekf" name="ekf" output="screen">
+      <param name="camera_frame" value="$(arg camera_frame)"/>
+    </node>
     <node pkg="coop_landing" type="planner" name="planner" output="screen"/>
     <node pkg="coop_landing" type="controller" name="controller" output="screen"
           launch-prefix="$(arg control_prefix)"/>

@@ -9,6 +9,8 @@
        doc="the drone camera's image topic"/>
   <arg name="camera_info_topic" default="/camera/infra1/camera_info"
        doc="the drone camera's CameraInfo topic"/>
+  <arg name="camera_frame" default="camera_infra1_optical_frame"
+       doc="the frame id of those images (realsense2_camera's infra1 stream)"/>
   <arg name="thrust_to_weight" default="2.33"
        doc="PX4's hover thrust model"/>
   <arg name="config_dir" default="$(find coop_landing)/config"
@@ -26,6 +28,7 @@
     <arg name="thrust_to_weight" value="$(arg thrust_to_weight)"/>
     <arg name="image_topic" value="$(arg image_topic)"/>
     <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
+    <arg name="camera_frame" value="$(arg camera_frame)"/>
   </include>
 
   <!-- The drone side's record of a landing, for replay.launch and offline tuning (no ground

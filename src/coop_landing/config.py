@@ -292,7 +292,7 @@ class PerceptionConfig:
     roi_min_short_side_px: float = spec("px", 4.0, 200.0)
     roi_max_decimate: int = spec("", 1, 8)
     roi_max_area_fraction: float = spec("", 0.05, 1.0)
-    roi_max_prediction_age_s: float = spec("s", 0.0, 1.0)
+    roi_max_prediction_age_s: float = spec("s", 0.005, 1.0)
 
     def validate(self) -> None:
         if self.accept_hamming > self.max_hamming:

@@ -43,9 +43,7 @@ def test_pose_within_2_percent_of_range(world, detectors, mode, range_m, angle_d
     before = detectors["roi"].counts.as_dict()
     out = view(world, rig, detectors, range_m, math.radians(angle_deg), 0.4)
     after = detectors["roi"].counts.as_dict()
-    # Found in the crop (or the crop would have cost as much as the full frame).
-    assert after["fallback"] == before["fallback"], after
-    assert after["roi"] + after["full"] == before["roi"] + before["full"] + 1
+    assert after["roi"] == before["roi"] + 1, (after, detectors["roi"].counts.last_reason)
     for search in SEARCHES:
         result, _ = out[search]
         assert result is not None, f"tag not detected ({search})"

@@ -3,6 +3,7 @@
 the first deck-tag detection after it), and what the estimate carries from the report."""
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -74,8 +75,7 @@ def test_the_tag_prediction_inverts_the_drone_camera_measurement():
     R_wc = od.R @ f.R_body_optical
     S = f.ekf.relative()[1]
     pred = f.tag_prediction(f.ekf.t, 7)
-    np.testing.assert_allclose(np.linalg.eigvalsh(pred.covariance_cam), np.linalg.eigvalsh(S),
-                               rtol=1e-9)
+    np.testing.assert_allclose(pred.covariance_cam, R_wc.T @ S @ R_wc, atol=1e-12)
     normal_world = R_wc @ pred.normal_cam
     assert math.degrees(math.acos(normal_world[2])) == pytest.approx(10.0)   # deck at -10 deg
     # Carried forward at the relative velocity: the drone flying 2 m/s faster than the
@@ -87,3 +87,22 @@ def test_the_tag_prediction_inverts_the_drone_camera_measurement():
     np.testing.assert_allclose(R_wc @ (later.p_cam - pred.p_cam), 0.2 * v_rel, atol=1e-9)
     np.testing.assert_allclose(pred.carried(0.2).p_cam, later.p_cam, atol=1e-9)
     assert v_rel[0] < -1.9
+
+
+def test_the_tag_prediction_velocity_is_the_rate_of_its_position_as_the_drone_turns():
+    f = front()
+    f.start(1.0)
+    f.on_platform_report(report(1.05))
+    f.on_odometry(odometry(1.06))
+    od, t, dt = f.od, f.ekf.t, 1e-5
+    omega = np.array([0.4, -0.8, 0.3])                           # [rad/s] body rates
+    v_b = f.ekf.v_p + np.array([0.7, 0.0, -0.4])                  # and a relative velocity
+
+    def at(seconds):
+        R = od.R @ cv2.Rodrigues(omega * seconds)[0]
+        f.od = VehicleOdometry(od.t, od.p, v_b, R, omega)
+        return f.tag_prediction(t + seconds, 7)
+
+    now, later = at(0.0), at(dt)
+    np.testing.assert_allclose((later.p_cam - now.p_cam) / dt, now.v_cam, atol=1e-4)
+    assert np.linalg.norm(now.v_cam) > 1.0

@@ -99,6 +99,7 @@ def test_the_box_grows_with_the_uncertainty_and_a_near_tag_gets_a_coarse_search(
     ([0.0, 0.0, 0.3], EXACT, "too near"),
     ([1e200, 0.0, 3.0], np.eye(3) * 0.01, "outside the image"),
     ([1e308, 0.0, 3.0], np.eye(3) * 0.01, "outside the image"),
+    ([0.0, 0.0, 1e200], np.eye(3) * 0.01, "beyond the detector's range"),
     ([0.0, 0.0, 3.0], np.full((3, 3), np.nan), "not finite"),
     ([np.nan, 0.0, 3.0], EXACT, "not finite"),
     ([0.0, 0.0, 3.0], np.eye(3) * 4.0, "too uncertain"),
@@ -185,16 +186,27 @@ def test_roi_off_in_config_always_searches_the_full_frame():
     assert len(found) == 1 and det.counts.full == 1 and det.counts.roi == 0
 
 
-def test_a_nan_camera_matrix_gives_no_roi():
-    roi, why = plan_roi(prediction([0.0, 0.0, 4.0]), SIZE, np.full((3, 3), np.nan), SHAPE, CFG)
-    assert roi is None and "not finite" in why
+def test_a_bad_camera_matrix_or_lens_gives_no_roi():
+    p = prediction([0.0, 0.0, 4.0])
+    assert "not finite" in plan_roi(p, SIZE, np.full((3, 3), np.nan), SHAPE, CFG)[1]
+    assert "malformed" in plan_roi(p, SIZE, np.eye(2), SHAPE, CFG)[1]
+    assert "malformed" in plan_roi(p, SIZE, [[1, 2], [3]], SHAPE, CFG)[1]
+    assert "focal" in plan_roi(p, SIZE, np.zeros((3, 3)), SHAPE, CFG)[1]
+    assert "distortion" in plan_roi(p, SIZE, K, SHAPE, CFG, np.ones(3))[1]
+    assert "malformed" in plan_roi(p, SIZE, K, SHAPE, CFG, full_decimate=0.0)[1]
+    assert plan_roi(p, SIZE, K.tolist(), SHAPE, CFG)[0] is not None
 
 
-def test_a_costly_roi_is_not_searched_first():
-    # Far and uncertain: a fine decimation over a large crop costs more than the full frame.
-    roi, why = plan_roi(prediction([0.0, 0.0, 8.0], np.eye(3) * 0.45**2), SIZE, K, SHAPE, CFG,
+def test_a_costly_roi_is_skipped_unless_it_needs_a_finer_decimation():
+    # Uncertain: the whole image at the full frame's decimation is the full frame.
+    near, why = plan_roi(prediction([0.0, 0.0, 4.0], np.eye(3) * 0.45**2), SIZE, K, SHAPE,
+                         CFG, full_decimate=2.0)
+    assert near is None and "cost" in why
+    # Far and uncertain: a large crop at full resolution costs more than the full frame at
+    # decimation 2, but the full frame is too coarse for the tag: it is searched.
+    far, why = plan_roi(prediction([0.0, 0.0, 8.0], np.eye(3) * 0.45**2), SIZE, K, SHAPE, CFG,
                         full_decimate=2.0)
-    assert roi is None and "cost" in why
+    assert far is not None and far.decimate == 1 and far.area_px > SHAPE[0] * SHAPE[1] / 4
 
 
 def test_the_lens_distortion_moves_the_box_with_the_tag():

@@ -2,6 +2,7 @@
 subscriber's conversion (100 000 random messages each): a result is finite or a
 MessageError names the field; no other exception escapes."""
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -189,7 +190,7 @@ def _finite(out) -> bool:
 @pytest.mark.parametrize("kind", ["odometry", "plan", "deck_state", "deck_command",
                                   "relative_observation", "tag_prediction"])
 def test_fuzz_subscriber_conversions(kind):
-    rng = np.random.default_rng(hash(kind) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(kind.encode()))
     accepted = rejected = 0
     for _ in range(FUZZ):
         msg, convert = _random(rng, kind)

@@ -109,8 +109,9 @@ class EstimatorFront:
         model inverted, the EKF's relative position carried from its time to t at the
         relative velocity, the drone's attitude from odometry; the covariance is the
         relative one rotated into the camera; the tag's normal from the deck's reported
-        pitch and heading (none without a report); the velocity is the relative one in the
-        camera (the camera's own rotation left out). None before the EKF has started."""
+        pitch and heading (none without a report); the velocity is the rate of that position
+        in the camera, from the relative velocity and the drone's body rates. None before the
+        EKF has started."""
         od, ekf, r = self.od, self.ekf, self.report
         if od is None or not ekf.initialised:
             return None
@@ -119,8 +120,12 @@ class EstimatorFront:
         rel = rel + v_rel * (t - ekf.t)
         R_wc = od.R @ self.R_body_optical
         normal = None if r is None else R_wc.T @ deck_normal(r.pitch, r.heading)
-        return TagPrediction(tag_id, R_wc.T @ (rel - od.R @ T_BODY_DRONE_CAMERA),
-                             R_wc.T @ S @ R_wc, normal, R_wc.T @ v_rel)
+        p_cam = R_wc.T @ (rel - od.R @ T_BODY_DRONE_CAMERA)
+        # d p_cam/dt = R_wc^T v_rel - omega_cam x (p_cam + R_body_optical^T T_body_camera)
+        omega_cam = self.R_body_optical.T @ od.omega_body
+        v_cam = R_wc.T @ v_rel - np.cross(omega_cam,
+                                          p_cam + self.R_body_optical.T @ T_BODY_DRONE_CAMERA)
+        return TagPrediction(tag_id, p_cam, R_wc.T @ S @ R_wc, normal, v_cam)
 
     def estimate(self) -> Estimate | None:
         """None until the EKF has started (and, bidirectional, a report has come) or when

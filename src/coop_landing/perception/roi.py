@@ -1,6 +1,8 @@
 """Where to look for a tag: the region of interest (ROI) and the decimation for one frame,
 from a predicted tag position and its covariance in the camera's optical frame (z forward,
-x right, y down) projected through the pinhole model.
+x right, y down) projected through the pinhole model (the centre through the lens
+distortion too; the box's size is the pinhole one, which the margin covers for the barrel
+lenses of these cameras; a strong pincushion lens needs a larger margin).
 
 The box holds the circle around the tag with its white border, around the projected centre
 (through the lens distortion when there is one), grown by `roi_sigma` standard deviations
@@ -15,7 +17,7 @@ closer than predicted; off the axis a disc looks wider along that axis (the squa
 the box only grows with uncertainty.
 
 The decimation is the largest integer (up to `roi_max_decimate`) that keeps, in the
-decimated image, the tag's side at its farthest, s = f size / (z + n sigma_z), at least
+decimated image, the tag's side at its farthest, s = f size / (z + r + n sigma_z), at least
 `roi_min_tag_px` pixels and its foreshortened side, s cos(view), at least
 `roi_min_short_side_px`: a near tag is found on a coarse image, a far or oblique one on a
 finer one. The viewing angle comes from the tag's predicted normal when the prediction has
@@ -27,8 +29,9 @@ No ROI (None, with the reason) when the prediction is not finite, behind or too 
 camera, too uncertain (position sigma above `roi_max_sigma_m`) or entirely outside the
 image: then the full frame is searched at the configured decimation. A box that would cover
 more than `roi_max_area_fraction` of the image becomes the whole image, still at the
-decimation chosen for the tag's predicted size; a box whose decimated pixels are as many as
-the full frame's at its decimation is not worth searching first (None).
+decimation chosen for the tag's predicted size. A box searched no finer than the full frame
+whose decimated pixels are as many as the full frame's is not worth searching first (None);
+one that needs a finer decimation is searched, whatever it costs.
 """
 from __future__ import annotations
 
@@ -87,12 +90,18 @@ def plan_roi(prediction: TagPrediction, size_m: float, K: np.ndarray,
     image of image_shape (rows, columns) seen through the camera matrix K and the lens
     distortion `dist` (OpenCV's order; None: none); (None, why) when the full frame, searched
     at full_decimate, must be searched or is the cheaper search."""
-    p = np.asarray(prediction.p_cam, float).reshape(-1)
-    S = np.asarray(prediction.covariance_cam, float)
-    if p.shape != (3,) or S.shape != (3, 3):
+    try:
+        p = np.asarray(prediction.p_cam, float).reshape(-1)
+        S = np.asarray(prediction.covariance_cam, float)
+        K = np.asarray(K, float)
+    except (TypeError, ValueError):
+        return None, "prediction malformed"
+    if p.shape != (3,) or S.shape != (3, 3) or K.shape != (3, 3) or not full_decimate >= 1.0:
         return None, "prediction malformed"
     if not (np.all(np.isfinite(p)) and np.all(np.isfinite(S)) and np.all(np.isfinite(K))):
         return None, "prediction not finite"
+    if not (K[0, 0] > 0.0 and K[1, 1] > 0.0):
+        return None, "camera matrix without positive focal lengths"
     variances = np.diag(S)
     if np.any(variances < 0.0):
         return None, "prediction covariance not positive"
@@ -106,17 +115,22 @@ def plan_roi(prediction: TagPrediction, size_m: float, K: np.ndarray,
     z_near = z - r - n * sigma[2]
     if z <= 0.0:
         return None, "prediction behind the camera"
+    if z > cfg.max_range_m:
+        return None, "prediction beyond the detector's range"
     if z_near < cfg.min_range_m:
         return None, "prediction too near the camera"
     if max(abs(x), abs(y)) > MAX_TAN * z:
         return None, "prediction outside the image"
     fx, fy, cx, cy = float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2])
-    if dist is None:
-        u, v = cx + fx * x / z, cy + fy * y / z
-    else:
-        uv, _ = cv2.projectPoints(p.reshape(1, 3), np.zeros(3), np.zeros(3), K, dist)
+    u, v = cx + fx * x / z, cy + fy * y / z
+    if dist is not None:
+        try:
+            uv, _ = cv2.projectPoints(p.reshape(1, 3), np.zeros(3), np.zeros(3), K,
+                                      np.asarray(dist, float))
+        except (cv2.error, TypeError, ValueError):
+            return None, "lens distortion malformed"
         u, v = (float(c) for c in uv.reshape(2))
-    J = np.array([[fx / z, 0.0, -fx * x / z**2], [0.0, fy / z, -fy * y / z**2]])
+    J = np.array([[fx / z, 0.0, -fx * x / (z * z)], [0.0, fy / z, -fy * y / (z * z)]])
     sigma_uv = np.sqrt(np.maximum(np.diag(J @ S @ J.T), 0.0))
     # Perspective: off the axis a disc looks wider along that axis, by up to this factor.
     stretch_u = math.sqrt(1.0 + ((abs(x) + r + n * sigma[0]) / z_near) ** 2)
@@ -140,20 +154,21 @@ def plan_roi(prediction: TagPrediction, size_m: float, K: np.ndarray,
     roi = Roi(x0, y0, x1, y1, d)
     if roi.area_px > cfg.roi_max_area_fraction * rows * cols:
         roi = Roi(0, 0, cols, rows, d)
-    if roi.area_px / d**2 >= rows * cols / full_decimate**2:
+    if d >= full_decimate and roi.area_px / d**2 >= rows * cols / full_decimate**2:
         return None, "the ROI would cost as much as the full frame"
     return roi, ""
 
 
 def newest_before(predictions, t: float, max_age_s: float, margin_s: float
                   ) -> TagPrediction | None:
-    """Of (stamp [s], prediction) pairs in stamp order, the newest stamped at least margin_s
-    before t [s] (one of the same simulation step as the image would depend on which
-    message came first), carried to t, if it is at most max_age_s older than t."""
-    for stamp, prediction in reversed(predictions):
-        if stamp <= t - margin_s:
-            return prediction.carried(t - stamp) if t - stamp <= max_age_s else None
-    return None
+    """Of (stamp [s], prediction) pairs, the newest stamped at least margin_s before t [s]
+    (one of the same simulation step as the image would depend on which message came
+    first), carried to t, if it is at most max_age_s older than t."""
+    older = [(stamp, prediction) for stamp, prediction in predictions if stamp <= t - margin_s]
+    if not older:
+        return None
+    stamp, prediction = max(older, key=lambda sp: sp[0])
+    return prediction.carried(t - stamp) if t - stamp <= max_age_s else None
 
 
 def _cos_view(normal, p: np.ndarray) -> float:

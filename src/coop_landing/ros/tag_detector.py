@@ -74,8 +74,7 @@ class TagDetectorNode:
         self.predictions_lock = threading.Lock()
         self.frame_mismatch = 0
         self.faults = DetectionFaults(node.faults_param() if target == "deck" else FaultSet())
-        self.K: np.ndarray | None = None
-        self.dist: np.ndarray | None = None     # the lens distortion (CameraInfo.D)
+        self.lens: tuple | None = None          # (K, the distortion of CameraInfo.D)
         self.guard = node.InputGuard()
         self.images = 0
         self.pending = None
@@ -92,7 +91,7 @@ class TagDetectorNode:
                              queue_size=10, tcp_nodelay=True)
 
     def on_info(self, msg) -> None:
-        self.K, self.dist = camera_info_from_msg(msg)
+        self.lens = camera_info_from_msg(msg)         # (K, dist), replaced as one
 
     def on_prediction(self, msg) -> None:
         t, frame, prediction = tag_prediction_from_msg(msg, self.tag_id)
@@ -103,10 +102,12 @@ class TagDetectorNode:
         """The prediction for an image at t [s] in `frame` (perception/roi.newest_before)."""
         with self.predictions_lock:
             kept = list(self.predictions)
-        same = [(s, p) for s, f, p in kept if f == frame]
+        frame = frame.lstrip("/")
+        same = [(s, p) for s, f, p in kept if f.lstrip("/") == frame]
         if len(same) < len(kept):
-            self.frame_mismatch += 1
-            rospy.logwarn_throttle(10.0, f"tag_prediction in frame {kept[-1][1]!r}, the image "
+            other = next(f for _, f, _ in kept if f.lstrip("/") != frame)
+            self.frame_mismatch += 1       # images with some prediction in another frame
+            rospy.logwarn_throttle(10.0, f"tag_prediction in frame {other!r}, the image "
                                          f"in {frame!r}: not used (ekf ~camera_frame)")
         return newest_before(same, t, self.max_age_s, PREDICTION_MARGIN_S)
 
@@ -130,11 +131,12 @@ class TagDetectorNode:
                     self.guard.reject("camera/image_raw", str(exc))
 
     def process(self, msg) -> None:
-        if self.K is None:
+        if self.lens is None:
             return
+        K, dist = self.lens
         image = image_from_msg(msg)
         t = msg.header.stamp.to_sec()
-        found, rejected = self.detector.detect(image, self.K, self.dist,
+        found, rejected = self.detector.detect(image, K, dist,
                                                prediction=self.prediction_for(
                                                    t, msg.header.frame_id))
         found = [self.faults.apply(t, o) for o in found]

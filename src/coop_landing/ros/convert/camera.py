@@ -3,8 +3,11 @@ image the detector reads, sensor_msgs/CameraInfo to K and the lens distortion, t
 platform camera's PoseStamped; the EKF's tag prediction for the detector's region of
 interest (nav_msgs/Odometry: the deck tag in the camera's optical frame, its position with
 covariance, an orientation whose z axis is the tag's normal (orientation covariance -1: not
-known), and the velocity of the tag's centre there (twist covariance[0] -1: not known))."""
+known), and the velocity of the tag's centre there (twist covariance[0] -1: not known). Unlike
+Odometry's convention the twist is in the header's frame (the camera's), not the child's."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from genpy import Time
@@ -25,6 +28,7 @@ from coop_landing.ros.convert.checks import (
 TAG_FRAME = "deck_tag"          # the prediction's child frame
 MAX_RANGE_M = 500.0             # a tag predicted farther away than this: malformed
 MAX_SPEED_M_S = 100.0           # and faster than this
+ROLL_UNKNOWN_RAD2 = 1e6         # the variance said for the tag's roll about its normal
 
 
 # -- sensor_msgs/Image and CameraInfo (the cameras, any driver) -------------------------------
@@ -98,10 +102,12 @@ def tag_prediction_to_msg(t: float, prediction: TagPrediction, frame_id: str) ->
     cov[:3, :3] = prediction.covariance_cam
     o = msg.pose.pose.orientation
     normal = prediction.normal_cam
-    if normal is None or not float(np.linalg.norm(normal)) > 1e-9:
+    norm = float(np.linalg.norm(normal)) if normal is not None else 0.0
+    if not (math.isfinite(norm) and norm > 1e-9):
         o.w, cov[3, 3] = 1.0, -1.0          # -1: orientation not known
     else:
         o.x, o.y, o.z, o.w = (float(c) for c in rot_to_quat(rotation_with_z(normal)))
+        cov[5, 5] = ROLL_UNKNOWN_RAD2        # the roll about the normal is not predicted
     msg.pose.covariance = [float(c) for c in cov.ravel()]
     v = prediction.v_cam if prediction.v_cam is not None else np.zeros(3)
     msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (
