@@ -34,9 +34,9 @@ class Result:
     touchdown_offset_m: float | None
     replans: int
     detections: int = 0
-    detector_searches: dict = field(default_factory=dict)   # roi / fallback / full frames
     trace: dict = field(default_factory=dict)
     phases: list[str] = field(default_factory=list)   # supervisor transitions, with reasons
+    detector_searches: dict = field(default_factory=dict)   # drone camera: roi/fallback/full
 
     @property
     def success(self) -> bool:
