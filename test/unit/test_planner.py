@@ -11,6 +11,7 @@ from coop_landing.planning.planner import (
     CooperativePlanner,
     DroneState,
     PlanKind,
+    PlanStatus,
     PlatformState,
     plane_rotation,
 )
@@ -148,3 +149,40 @@ def test_time_optimal_bound_reported():
     plan = planner.plan(0.0, *states(1.3, (-5.0, 0.0, 5.0)), with_bound=True)
     assert plan.t_f_time_optimal is not None
     assert plan.t_f_time_optimal <= plan.t_f <= 1.10 * plan.t_f_time_optimal
+
+
+def test_a_plan_no_curve_can_fly_is_never_flown():
+    """Stage one knows no thrust or body-rate limit; with body rates capped far below what
+    any approach needs, every stage-two candidate (stage one's own curve included) fails
+    Mueller's test: the planner answers with a named status, never with that curve."""
+    import dataclasses
+    slow = dataclasses.replace(CONFIG, quadrotor=dataclasses.replace(
+        CONFIG.quadrotor, body_rate_max_rad_s=0.01))
+    planner = CooperativePlanner(slow, contact_offset_m=OFFSET)
+    drone, platform = states(1.3, (-5.0, 0.0, 5.0))
+    first = planner.plan(0.0, drone, platform)
+    assert first.kind is PlanKind.HOLD and first.status is PlanStatus.DYNAMICALLY_INFEASIBLE
+    assert "stage two" in first.reason and "INFEASIBLE_RATES" in first.reason
+    p, v, a, _ = first.sample(np.linspace(0.0, first.t_f, 20))
+    assert np.all(p[:, 2] >= drone.p_world[2] - 1e-9)          # the hold never descends
+    assert planner.previous is None and planner.stage_one._last is not None
+
+    # With a flyable plan before it, that plan is kept (not the new, unflyable one) ...
+    planner = CooperativePlanner(CONFIG, contact_offset_m=OFFSET)
+    kept_plan = planner.plan(0.0, drone, platform)
+    planner.config = slow
+
+    def moved(t):
+        return PlatformState(p_deck_world=platform.p_deck_world + platform.v_world * t,
+                             v_world=platform.v_world)
+
+    later = planner.plan(0.1, DroneState(*kept_plan.sample(0.1)[:3]), moved(0.1))
+    assert later.kind is PlanKind.PREVIOUS and later.sequence == kept_plan.sequence
+    assert later.status is PlanStatus.DYNAMICALLY_INFEASIBLE
+    assert planner.previous is kept_plan
+    # ... and the next replan warm-starts from the newest stage-one solution, 0.1 s on.
+    planner.config = CONFIG
+    again = planner.plan(0.2, DroneState(*kept_plan.sample(0.2)[:3]), moved(0.2))
+    assert again.kind is PlanKind.COOPERATIVE and again.status is PlanStatus.OK
+    assert again.touchdown_time == pytest.approx(kept_plan.touchdown_time, abs=0.02)
+    assert again.stage_one.iterations < kept_plan.stage_one.iterations

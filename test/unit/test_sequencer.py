@@ -20,7 +20,7 @@ from coop_landing.guidance.sequencer import (
 )
 from coop_landing.guidance.supervisor import Phase
 from coop_landing.link.mavlink import VehicleOdometry
-from coop_landing.planning.plan import Feasibility, Plan, PlanKind
+from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlanStatus
 
 CONFIG = load_config()
 RULES = CONFIG.supervisor
@@ -56,13 +56,15 @@ def report(t, pitch, rate, target):
     return PlatformReport(t, deck_at(t), V.copy(), 0.0, pitch, rate, target, None)
 
 
-def plan(t0, t_f=3.0, kind=PlanKind.COOPERATIVE, reason="ok", target=TARGET, sequence=1):
+def plan(t0, t_f=3.0, kind=PlanKind.COOPERATIVE, reason="ok", target=TARGET, sequence=1,
+         status=None):
     coeffs = np.zeros((1, 6, 3))
     coeffs[0, 0] = deck_at(t0) + np.array([-3.0, 0.0, 3.0])
     coeffs[0, 1, 0] = 2.0
     return Plan(kind, reason, sequence, t0, t_f, target, 0.0, np.array([0.0, t_f]), coeffs,
                 deck_at(t0 + t_f), V.copy(), np.zeros(3), Feasibility.FEASIBLE,
-                deck_target_rad=target)
+                deck_target_rad=target, status=status or (
+                    PlanStatus.OK if kind is PlanKind.COOPERATIVE else PlanStatus.HOLD))
 
 
 def sequencer(commit_checks=True):
@@ -109,11 +111,30 @@ def test_a_cooperative_plan_starts_the_approach_and_counts_as_a_replan():
 
 def test_the_planner_closing_the_window_aborts():
     s = approaching()
-    window = plan(0.9, kind=PlanKind.HOLD, reason="landing window closes before the touchdown")
+    window = plan(0.9, kind=PlanKind.HOLD, reason="landing window closes before the touchdown",
+                  status=PlanStatus.WINDOW_MISSED)
     assert closes_window(window)
+    # The status decides, not the words of the reason.
+    assert not closes_window(plan(0.9, kind=PlanKind.HOLD, reason="window cleaning"))
     s.window_closing(0.9, window.reason)
     assert s.phase is Phase.ABORT and s.outcome == "aborted"
     assert "landing window closing" in s.reason
+
+
+def test_a_dynamically_infeasible_first_plan_is_held_then_replanned():
+    """No cooperative plan yet and the planner's first answer is a hold because no curve
+    meets the limits: the hold is flown (there is nothing else), the landing stays in
+    ACQUIRE (no approach on a plan that is not flown), and replanning resumes once the
+    hold is flown to within hold_flown_s of its end."""
+    s = sequencer()
+    s.command(0.0)
+    hold = plan(0.5, t_f=1.5, kind=PlanKind.HOLD, reason="stage two: no curve meets the limits",
+                status=PlanStatus.DYNAMICALLY_INFEASIBLE)
+    assert takes_plan(hold, s.plan) and s.on_plan(0.5, hold)
+    assert s.phase is Phase.ACQUIRE and s.replans == 0
+    assert not closes_window(hold)
+    assert not may_replan(RULES, 0.6, s.phase, s.plan)
+    assert may_replan(RULES, 2.0 - HOLD_FLOWN_S + 0.01, s.phase, s.plan)
 
 
 def test_the_lane_running_out_is_window_missed():

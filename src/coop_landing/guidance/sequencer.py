@@ -29,7 +29,7 @@ from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.guidance.landing import motors_to_idle
 from coop_landing.guidance.reference import go_around_goal, plan_reference, replan_start
 from coop_landing.guidance.supervisor import DeckReport, Phase, Supervisor
-from coop_landing.planning.plan import DroneState, Plan, PlanKind
+from coop_landing.planning.plan import DroneState, Plan, PlanKind, PlanStatus
 
 DONE = (Phase.LANDED, Phase.ABORT)
 CUT_PHASES = (Phase.TOUCHDOWN, Phase.LANDED)
@@ -73,7 +73,7 @@ def takes_plan(new: Plan, current: Plan | None) -> bool:
 
 def closes_window(plan: Plan) -> bool:
     """The planner's answer that the landing window has closed (a hold for that reason)."""
-    return plan.kind is PlanKind.HOLD and "window" in plan.reason
+    return plan.kind is PlanKind.HOLD and plan.status is PlanStatus.WINDOW_MISSED
 
 
 def replan_from(rules: SupervisorConfig, t: float, plan: Plan | None, od

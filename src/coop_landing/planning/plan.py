@@ -32,6 +32,24 @@ class PlanKind(enum.Enum):
     HOLD = "hold"
 
 
+class PlanStatus(enum.Enum):
+    """Why a plan is what it is: OK for a fresh cooperative plan, otherwise the cause of a
+    fallback (a PREVIOUS plan kept, or a HOLD). The first five are stage one's own
+    statuses (planning/terminal.py's TerminalStatus, same values);
+    DYNAMICALLY_INFEASIBLE: stage one solved, but no stage-two curve (not even stage one's
+    own, K = N) meets the speed, acceleration, thrust and body-rate limits, so it is never
+    flown; GO_AROUND: the sequencer's climb-away hold; HOLD: a hold for another reason."""
+
+    OK = "ok"
+    INFEASIBLE = "infeasible"
+    WINDOW_MISSED = "window_missed"
+    SOLVER_FAILED = "solver_failed"
+    INVALID_INPUT = "invalid_input"
+    DYNAMICALLY_INFEASIBLE = "dynamically_infeasible"
+    GO_AROUND = "go_around"
+    HOLD = "hold"
+
+
 @dataclass(frozen=True)
 class DroneState:
     """Quadrotor state in the world frame (ENU): [m], [m/s], [m/s**2]."""
@@ -87,6 +105,7 @@ class Plan:
     # [rad] the deck's target: the pitch the controller will command at touchdown, phi_opt
     # plus the tilt of the rotor-drag compensation at the terminal velocity
     deck_target_rad: float = 0.0
+    status: PlanStatus = PlanStatus.OK
 
     @property
     def touchdown_time(self) -> float:

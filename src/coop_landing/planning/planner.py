@@ -8,8 +8,10 @@ centre line with the platform's lateral velocity and a_y(T_f) = 0. The plane-fra
 polynomial is rotated into the world (ENU) by psi.
 
 Replanning starts from the current state, warm-starting stage one from the previous
-solution. If stage one fails, the previous plan is kept while it has not expired, otherwise
-a safe hold (brake to rest, never lower) is returned; no plan ever contains NaN.
+solution. If stage one fails, or no stage-two curve meets the limits (status
+DYNAMICALLY_INFEASIBLE: such a plan is never flown), the previous plan is kept while it has
+not expired, otherwise a safe hold (brake to rest, never lower) is returned; the status
+(plan.py's PlanStatus) names the cause. No plan ever contains NaN.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from coop_landing.planning.plan import (  # noqa: F401 (re-exported)
     Feasibility,
     Plan,
     PlanKind,
+    PlanStatus,
     PlatformState,
     plane_rotation,
 )
@@ -63,6 +66,7 @@ class CooperativePlanner:
         self._bound_solver: TerminalStateSolver | None = None
         self.previous: Plan | None = None
         self.sequence = 0
+        self._stage_one_t0: float | None = None   # [s] time of the last stage-one solution
 
     @property
     def bound_solver(self) -> TerminalStateSolver:
@@ -102,18 +106,23 @@ class CooperativePlanner:
         if not _finite(drone.p_world, drone.v_world, drone.a_world, platform.p_deck_world,
                        platform.v_world, platform.a_world, platform.heading_rad,
                        platform.deck_pitch_rad, now_s):
-            return self._fallback(now_s, drone, "non-finite state given to the planner")
+            return self._fallback(now_s, drone, "non-finite state given to the planner",
+                                  PlanStatus.INVALID_INPUT)
         window_s = NO_WINDOW if window_end_s is None else window_end_s - now_s
         if window_s <= 0.0:
             return self._fallback(now_s, drone, "landing window already closed",
-                                  TerminalStatus.WINDOW_MISSED)
+                                  PlanStatus.WINDOW_MISSED)
         problem = self.problem(drone, platform, window_s)
-        elapsed = now_s - self.previous.t0 if self.previous is not None else 0.0
-        solution = self.stage_one.solve(problem, warm_start=self.previous is not None,
+        # Warm from the last stage-one solution (which a dynamically infeasible plan also
+        # leaves), shifted by the time since it; cold after a hold.
+        warm = self.previous is not None and self._stage_one_t0 is not None
+        elapsed = now_s - self._stage_one_t0 if warm else 0.0
+        solution = self.stage_one.solve(problem, warm_start=warm,
                                         elapsed_s=max(elapsed, 0.0))
         if not solution.ok:
             return self._fallback(now_s, drone, f"stage one {solution.status.value}: "
-                                  f"{solution.reason}", solution.status)
+                                  f"{solution.reason}", PlanStatus(solution.status.value))
+        self._stage_one_t0 = now_s
         bound = None
         if with_bound:
             bound_solution = self.bound_solver.solve(problem, warm_start=False)
@@ -122,7 +131,8 @@ class CooperativePlanner:
         if not _finite(bias):
             bias = np.zeros(3)
         plan = self._stage_two(now_s, drone, platform, problem, solution, bound, bias)
-        self.previous = plan
+        if plan.kind is PlanKind.COOPERATIVE:
+            self.previous = plan
         return plan
 
     def _stage_two(self, now_s, drone, platform, problem, solution, bound, bias) -> Plan:
@@ -177,7 +187,17 @@ class CooperativePlanner:
         batch = generate(p_s, v_s, a_s, p_e, v_e, a_e, t_all[ends] - t_all[starts])
         ok, verdict, speed, accel = self._limits(batch)
         passing = [i for i in range(len(options)) if ok[owner == i].all()]
-        chosen = passing[0] if passing else len(options) - 1
+        if not passing:
+            # Not even stage one's own curve (K = N) meets the limits: never fly it.
+            last = owner == len(options) - 1
+            worst = Feasibility(int(verdict[last].max()))
+            cfg = self.config.planner
+            return self._fallback(
+                now_s, drone, f"stage two: no curve of {options} segments meets the limits "
+                f"(K = {n}: peak speed {speed[last].max():.2f} of {cfg.v_max_m_s} m/s, "
+                f"acceleration {accel[last].max():.2f} of {cfg.a_max_m_s2} m/s^2, "
+                f"thrust and rates {worst.name})", PlanStatus.DYNAMICALLY_INFEASIBLE)
+        chosen = passing[0]
         mine = owner == chosen
         segments = Primitives(*(getattr(batch, name)[mine] for name in
                                 ("p0", "v0", "a0", "alpha", "beta", "gamma", "T")))
@@ -226,13 +246,15 @@ class CooperativePlanner:
             g=self.config.planner.gravity_m_s2))))
 
     def _fallback(self, now_s: float, drone: DroneState, reason: str,
-                  status: TerminalStatus = TerminalStatus.INVALID_INPUT) -> Plan:
+                  status: PlanStatus) -> Plan:
+        """The previous cooperative plan while it has not expired (not when the window
+        closed), else a hold; either way with `status`, the cause."""
         prev = self.previous
         if (prev is not None and prev.kind is PlanKind.COOPERATIVE
-                and now_s < prev.touchdown_time and status is not TerminalStatus.WINDOW_MISSED):
-            return dataclasses.replace(prev, kind=PlanKind.PREVIOUS,
+                and now_s < prev.touchdown_time and status is not PlanStatus.WINDOW_MISSED):
+            return dataclasses.replace(prev, kind=PlanKind.PREVIOUS, status=status,
                                        reason=f"{reason}; keeping plan {prev.sequence}")
-        return self.hold(now_s, drone, reason)
+        return dataclasses.replace(self.hold(now_s, drone, reason), status=status)
 
     def go_around(self, now_s: float, drone: DroneState, target_p: np.ndarray,
                   target_v: np.ndarray, duration_s: float, reason: str) -> Plan:
@@ -254,7 +276,8 @@ class CooperativePlanner:
         plan = Plan(kind=PlanKind.HOLD, reason=reason, sequence=self.sequence, t0=now_s,
                     t_f=T, phi_opt=0.0, heading_rad=0.0, knots=np.array([0.0, T]),
                     coeffs=prim.coefficients(), touchdown_point=pf, terminal_velocity=vp,
-                    terminal_acceleration=np.zeros(3), feasibility=self._check(prim))
+                    terminal_acceleration=np.zeros(3), feasibility=self._check(prim),
+                    status=PlanStatus.GO_AROUND)
         self.previous = None
         return plan
 
@@ -280,6 +303,6 @@ class CooperativePlanner:
                     t_f=T, phi_opt=0.0, heading_rad=0.0, knots=np.array([0.0, T]),
                     coeffs=prim.coefficients(), touchdown_point=pf,
                     terminal_velocity=np.zeros(3), terminal_acceleration=np.zeros(3),
-                    feasibility=self._check(prim))
+                    feasibility=self._check(prim), status=PlanStatus.HOLD)
         self.previous = None
         return plan

@@ -8,7 +8,7 @@ from std_msgs.msg import Header
 from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.link.mavlink import VehicleOdometry
 from coop_landing.msg import LandingPlan, PlatformEstimate
-from coop_landing.planning.plan import Feasibility, Plan, PlanKind
+from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlanStatus
 from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
     MessageError,
@@ -91,7 +91,9 @@ def plan_from_msg(msg) -> Plan:
         touchdown_point=xyz(kind, "touchdown_point", msg.touchdown_point),
         terminal_velocity=xyz(kind, "terminal_velocity", msg.terminal_velocity),
         terminal_acceleration=xyz(kind, "terminal_acceleration", msg.terminal_acceleration),
-        feasibility=Feasibility.FEASIBLE, deck_target_rad=phi)
+        feasibility=Feasibility.FEASIBLE, deck_target_rad=phi,
+        # The cause of a hold travels in `reason` only (the message has no field for it).
+        status=PlanStatus.OK if msg.status == LandingPlan.STATUS_OK else PlanStatus.HOLD)
 
 
 # -- TagDetectionArray ---------------------------------------------------------------------
