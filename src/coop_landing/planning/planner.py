@@ -36,7 +36,6 @@ from coop_landing.planning.terminal import (
     NO_WINDOW,
     TerminalProblem,
     TerminalStateSolver,
-    TerminalStatus,
 )
 
 # Segment counts tried by stage two, smoothest first (1 = the paper's single quintic).
