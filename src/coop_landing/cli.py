@@ -32,6 +32,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
               "the paper's Table I or II reproduced in process, next to the paper's figures"),
     "montecarlo": ("coop_landing.commands.montecarlo",
                    "randomised landings: success rate with 95 percent interval, outcomes, worst"),
+    "sweep": ("coop_landing.commands.sweep",
+              "a grid of conditions x seeds: success rate per cell with its interval, PNGs"),
     "faults": ("coop_landing.commands.faults",
                "the fault catalogue: each fault injected, outcome against docs/FAULTS.md"),
     "figures": ("coop_landing.commands.figures",

@@ -27,13 +27,47 @@ def parse_vector(text: str, length: int, name: str) -> tuple[float, ...]:
 
 
 def add_jobs_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--jobs", type=int, default=2, metavar="J",
-                        help="worker processes (default 2)")
+    """--jobs J (local processes) or --scheduler ADDRESS (a Dask cluster), not both."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=int, default=2, metavar="J",
+                       help="worker processes on this machine (default 2)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the trials on this Dask scheduler (tcp://HOST:PORT)")
 
 
 def check_jobs(args: argparse.Namespace) -> None:
+    """--jobs in range; a --scheduler reachable (checked before anything is written)."""
     if not 1 <= args.jobs <= 64:
         raise UsageError(f"--jobs: {args.jobs} is outside [1, 64]")
+    if getattr(args, "scheduler", None) is not None:
+        from coop_landing.experiments.executor import SchedulerError, connect
+
+        try:
+            connect(args.scheduler).close()
+        except SchedulerError as exc:
+            raise UsageError(str(exc)) from None
+
+
+def add_results_file_options(parser: argparse.ArgumentParser) -> None:
+    stream = parser.add_mutually_exclusive_group()
+    stream.add_argument("--out", metavar="FILE",
+                        help="append each trial's row to FILE (JSON lines) as it finishes")
+    stream.add_argument("--resume", metavar="FILE",
+                        help="continue the run of FILE: its finished trials are not run again")
+
+
+def results_file(args: argparse.Namespace, header: dict):
+    """The ResultsFile of --out / --resume (None without either); UsageError if unusable."""
+    from coop_landing.experiments.results_file import ResultsFile, ResultsFileError
+
+    try:
+        if args.resume is not None:
+            return ResultsFile.resume(args.resume, header)
+        if args.out is not None:
+            return ResultsFile.create(args.out, header)
+    except ResultsFileError as exc:
+        raise UsageError(str(exc)) from None
+    return None
 
 
 def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:

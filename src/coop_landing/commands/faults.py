@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from coop_landing.commands.common import add_jobs_option, check_jobs, write_json
+from coop_landing.commands.progress import ProgressBar
 from coop_landing.config import load_config, load_sim_config
 
 
@@ -12,6 +13,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_jobs_option(parser)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -19,7 +21,8 @@ def run(args: argparse.Namespace) -> int:
     from coop_landing.experiments import catalogue
 
     rows = catalogue.run(load_config(args.config_dir), load_sim_config(args.config_dir),
-                         args.jobs, args.seed)
+                         args.jobs, args.seed, args.scheduler,
+                         ProgressBar.for_args(args, label="not landed"))
     if args.json != "-":
         print(catalogue.format_rows(rows))
     write_json({"seed": args.seed, "rows": rows}, args.json)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from coop_landing.commands.common import UsageError, add_jobs_option, check_jobs, write_json
+from coop_landing.commands.progress import ProgressBar
 from coop_landing.config import load_config, load_sim_config
 
 
@@ -15,6 +16,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     add_jobs_option(parser)
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -28,7 +30,8 @@ def run(args: argparse.Namespace) -> int:
     config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
     build, show = ((tables.table1, tables.format_table1) if args.number == "1"
                    else (tables.table2, tables.format_table2))
-    rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs)
+    rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs,
+                 scheduler=args.scheduler, progress=ProgressBar.for_args(args))
     if args.json != "-":
         print(show(rows))
     write_json({"table": int(args.number), "camera": args.camera, "seed": args.seed,

@@ -14,11 +14,12 @@ SPEED_M_S = 1.0
 START = (-5.0, 0.0, 5.0)
 
 
-def run(config: Config, sim: SimConfig, jobs: int = 2, seed: int = 0) -> list[dict]:
+def run(config: Config, sim: SimConfig, jobs: int = 2, seed: int = 0,
+        scheduler: str | None = None, progress=None) -> list[dict]:
     specs = list(EXPECTED)
     scenarios = [Scenario(SPEED_M_S, START, CameraMode.FAST, seed, 30.0, faults=(spec,))
                  for spec in specs]
-    results = run_many(config, sim, scenarios, jobs)
+    results = run_many(config, sim, scenarios, jobs, progress, scheduler=scheduler)
     rows = []
     for spec, result in zip(specs, results, strict=True):
         kind = classify(result, config.platform.deck_size_m)

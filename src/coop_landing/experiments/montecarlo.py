@@ -23,7 +23,8 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.pool import run_tasks
+from coop_landing.experiments.executor import run_indexed
+from coop_landing.experiments.results_file import ResultsFile, clean, digest
 from coop_landing.experiments.scenario import Result, Scenario
 from coop_landing.faults.spec import EXPECTED, with_conditions
 from coop_landing.sim.camera_mode import CameraMode
@@ -98,24 +99,68 @@ def wilson(successes: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def trial_inputs(trial: Trial) -> dict:
+    """What trial `trial.index` is, in full (its row's inputs; what --resume compares)."""
+    sc = trial.scenario
+    return {"trial": trial.index, "platform_speed_mps": sc.platform_speed_mps,
+            "start": list(sc.start), "camera": sc.camera.value, "scenario_seed": sc.seed,
+            "camera_noise": trial.camera_noise, "radio_latency_s": trial.latency_s,
+            "radio_loss": trial.loss, "gust_std_mps": trial.gust_std_m_s,
+            "faults": list(sc.faults)}
+
+
+def figures(result: Result, deck_size_m: float) -> dict:
+    """What a trial gave (its row's figures)."""
+    return {"outcome": result.outcome.value, "reason": result.reason,
+            "class": classify(result, deck_size_m), "landing_time_s": result.landing_time_s,
+            "pitch_error_deg": result.pitch_error_deg,
+            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "touchdown_offset_m": result.touchdown_offset_m}
+
+
+def header(config: Config, sim: SimConfig, seed: int, faults: tuple[str, ...],
+           random_faults: bool) -> dict:
+    """The run a results file belongs to. The trial count is not in it: trial i is the
+    same for any count, so a resumed run may ask for more trials than the first."""
+    return {"command": "montecarlo", "seed": seed, "faults": list(faults),
+            "random_faults": random_faults, "config": digest(config, sim)}
+
+
 def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 1,
         progress: Callable[[int, int, Result], None] | None = None,
-        faults: tuple[str, ...] = (), random_faults: bool = False) -> dict:
+        faults: tuple[str, ...] = (), random_faults: bool = False,
+        scheduler: str | None = None, out: ResultsFile | None = None) -> dict:
+    """The Monte Carlo report; with `out`, each trial's row is appended to it as the trial
+    finishes, and the trials already in it (a resumed file) are not run again."""
     drawn = draw(seed, trials, faults, random_faults)
     tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
-    results = run_tasks(tasks, jobs, progress)
-    rows = []
-    for trial, result in zip(drawn, results, strict=True):
-        rows.append({
-            "trial": trial.index, "platform_speed_mps": trial.scenario.platform_speed_mps,
-            "start": list(trial.scenario.start), "camera_noise": trial.camera_noise,
-            "radio_latency_s": trial.latency_s, "radio_loss": trial.loss,
-            "gust_std_mps": trial.gust_std_m_s, "faults": list(trial.scenario.faults),
-            "outcome": result.outcome.value,
-            "reason": result.reason, "class": classify(result, config.platform.deck_size_m),
-            "landing_time_s": result.landing_time_s, "pitch_error_deg": result.pitch_error_deg,
-            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
-            "touchdown_offset_m": result.touchdown_offset_m})
+    deck = config.platform.deck_size_m
+    rows: list[dict | None] = [None] * len(drawn)
+    if out is not None:
+        for trial in drawn:
+            known = out.known(f"trial={trial.index}", trial_inputs(trial))
+            if known is not None:
+                rows[trial.index] = {**known["inputs"], **known["figures"]}
+    resumed = sum(r is not None for r in rows)
+
+    def arrived(i: int, result: Result) -> None:
+        inputs, figs = trial_inputs(drawn[i]), figures(result, deck)
+        if out is not None:
+            written = out.append(f"trial={i}", inputs, figs)
+            rows[i] = {**written["inputs"], **written["figures"]}
+        else:
+            rows[i] = clean({**inputs, **figs})
+        if progress:
+            progress(sum(r is not None for r in rows) - resumed, len(drawn) - resumed, result)
+
+    run_indexed(tasks, [i for i, r in enumerate(rows) if r is None], arrived, jobs,
+                scheduler)
+    report = summarise(rows, seed)
+    report["resumed"] = resumed
+    return report
+
+
+def summarise(rows: list[dict], seed: int) -> dict:
     classes = Counter(r["class"] for r in rows)
     lo, hi = wilson(classes["success"], len(rows))
     landed = [r for r in rows if r["class"] == "success"]
@@ -134,7 +179,9 @@ def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 
 
 
 def format_report(report: dict) -> str:
-    lines = [f"trials {report['trials']} (seed {report['seed']}): success "
+    resumed = (f" ({report['resumed']} of them from the resumed file)"
+               if report.get("resumed") else "")
+    lines = [f"trials {report['trials']} (seed {report['seed']}){resumed}: success "
              f"{report['success']} ({100 * report['success_rate']:.1f} %, 95 % CI "
              f"{100 * report['success_ci95'][0]:.1f}-{100 * report['success_ci95'][1]:.1f} %), "
              f"safe aborts {report['safe_abort']}, unsafe {report['unsafe']}",

@@ -1,12 +1,12 @@
-"""Many independent landings, in this process or spread over worker processes.
+"""Many independent landings, results in the order of the scenarios, wherever they run
+(experiments/executor.py: this process, local processes, a Dask cluster).
 
-Each worker builds its own world (PyBullet client, MAVLink port, planner); results come
-back in the order of the scenarios. A run that raises is returned as an error Result
-naming the exception, so one bad run never loses a table or a Monte Carlo batch.
+Each worker builds its own world (PyBullet client, MAVLink port, planner). A run that
+raises is returned as an error Result naming the exception, so one bad run never loses a
+table or a Monte Carlo batch.
 """
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Sequence
 
 from coop_landing.config import Config, SimConfig
@@ -30,33 +30,37 @@ def run_safely(config: Config, sim: SimConfig, scenario: Scenario,
 
 def run_many(config: Config, sim: SimConfig, scenarios: Sequence[Scenario], jobs: int = 1,
              progress: Callable[[int, int, Result], None] | None = None,
-             keep_trace: bool = False) -> list[Result]:
+             keep_trace: bool = False, scheduler: str | None = None) -> list[Result]:
     """Results in the order of `scenarios`; `progress(done, total, result)` after each."""
-    return run_tasks([(config, sim, s) for s in scenarios], jobs, progress, keep_trace)
+    return run_tasks([(config, sim, s) for s in scenarios], jobs, progress, keep_trace,
+                     scheduler)
 
 
 def run_tasks(tasks: Sequence[Task], jobs: int = 1,
               progress: Callable[[int, int, Result], None] | None = None,
-              keep_trace: bool = False) -> list[Result]:
-    """Each task its own configuration; results in the order of `tasks`."""
+              keep_trace: bool = False, scheduler: str | None = None,
+              done: dict[int, Result] | None = None,
+              on_result: Callable[[int, Result], None] | None = None) -> list[Result]:
+    """Each task its own configuration; results in the order of `tasks`.
+
+    done: results already known by index (a resumed run): not run again.
+    on_result(i, result): called as each new result arrives (streaming to a file)."""
+    from coop_landing.experiments.executor import run_indexed
+
     total = len(tasks)
     out: list[Result | None] = [None] * total
-    if jobs <= 1 or total <= 1:
-        for i, task in enumerate(tasks):
-            out[i] = run_safely(*task, keep_trace=keep_trace)
-            if progress:
-                progress(i + 1, total, out[i])
-        return out
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(min(jobs, total), maxtasksperchild=25) as pool:
-        for done, (i, result) in enumerate(
-                pool.imap_unordered(_indexed, [(i, t, keep_trace) for i, t in
-                                               enumerate(tasks)]), start=1):
-            out[i] = result
-            if progress:
-                progress(done, total, result)
+    for i, result in (done or {}).items():
+        out[i] = result
+    finished = [sum(r is not None for r in out)]
+
+    def arrived(i: int, result: Result) -> None:
+        out[i] = result
+        finished[0] += 1
+        if on_result:
+            on_result(i, result)
+        if progress:
+            progress(finished[0], total, result)
+
+    run_indexed(tasks, [i for i in range(total) if out[i] is None], arrived, jobs,
+                scheduler, keep_trace)
     return out
-
-
-def _indexed(item: tuple[int, Task, bool]) -> tuple[int, Result]:
-    return item[0], run_safely(*item[1], keep_trace=item[2])

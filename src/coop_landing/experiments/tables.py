@@ -52,9 +52,9 @@ def time_optimal_bound(config: Config, speed: float, start) -> float | None:
 
 
 def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
-           jobs: int = 1) -> list[dict]:
+           jobs: int = 1, scheduler: str | None = None, progress=None) -> list[dict]:
     scenarios = [Scenario(speed, start, camera, seed) for speed, start, _ in TABLE1]
-    results = run_many(config, sim, scenarios, jobs)
+    results = run_many(config, sim, scenarios, jobs, progress, scheduler=scheduler)
     rows = []
     for (speed, start, paper), result in zip(TABLE1, results, strict=True):
         bound = time_optimal_bound(config, speed, start)
@@ -96,12 +96,12 @@ def format_table1(rows: list[dict]) -> str:
 
 
 def table2(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
-           jobs: int = 1) -> list[dict]:
+           jobs: int = 1, scheduler: str | None = None, progress=None) -> list[dict]:
     scenarios = [Scenario(speed, start, camera, seed,
                           time_limit_s=20.0 if method == "proposed" else BASELINE_TIME_LIMIT_S,
                           method=method)
                  for speed, start, _ in TABLE1 for method in TABLE2_METHODS]
-    results = run_many(config, sim, scenarios, jobs)
+    results = run_many(config, sim, scenarios, jobs, progress, scheduler=scheduler)
     rows = []
     for scenario, result in zip(scenarios, results, strict=True):
         paper = TABLE2_PAPER.get(scenario.platform_speed_mps)
