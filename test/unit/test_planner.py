@@ -163,6 +163,7 @@ def test_a_plan_no_curve_can_fly_is_never_flown():
     first = planner.plan(0.0, drone, platform)
     assert first.kind is PlanKind.HOLD and first.status is PlanStatus.DYNAMICALLY_INFEASIBLE
     assert "stage two" in first.reason and "INFEASIBLE_RATES" in first.reason
+    assert "Mueller" in first.reason
     p, v, a, _ = first.sample(np.linspace(0.0, first.t_f, 20))
     assert np.all(p[:, 2] >= drone.p_world[2] - 1e-9)          # the hold never descends
     assert planner.previous is None and planner.stage_one._last is not None
@@ -186,3 +187,26 @@ def test_a_plan_no_curve_can_fly_is_never_flown():
     assert again.kind is PlanKind.COOPERATIVE and again.status is PlanStatus.OK
     assert again.touchdown_time == pytest.approx(kept_plan.touchdown_time, abs=0.02)
     assert again.stage_one.iterations < kept_plan.stage_one.iterations
+
+
+def test_the_warm_start_shifts_from_the_newest_stage_one_solution():
+    """After a dynamically infeasible answer the flown plan is older than stage one's last
+    solution: the next warm start is shifted by the time since that solution."""
+    import dataclasses
+    planner = CooperativePlanner(CONFIG, contact_offset_m=OFFSET)
+    drone, platform = states(1.3, (-5.0, 0.0, 5.0))
+    planner.plan(0.0, drone, platform)
+    planner.config = dataclasses.replace(CONFIG, quadrotor=dataclasses.replace(
+        CONFIG.quadrotor, body_rate_max_rad_s=0.01))
+    planner.plan(0.1, drone, platform)
+    planner.config = CONFIG
+    shifts = []
+    solve = planner.stage_one.solve
+
+    def spy(problem, warm_start=True, elapsed_s=0.0):
+        shifts.append((warm_start, elapsed_s))
+        return solve(problem, warm_start=warm_start, elapsed_s=elapsed_s)
+
+    planner.stage_one.solve = spy
+    planner.plan(0.25, drone, platform)
+    assert shifts == [(True, pytest.approx(0.15))]

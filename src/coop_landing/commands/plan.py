@@ -112,7 +112,7 @@ def plan_report(plan, samples: int) -> dict:
         "terminal_velocity_mps": plan.terminal_velocity.tolist(),
         "stage_one_margins": dict(s1.margins) if s1 is not None else {},
         "stage_two_margins": dict(plan.stage_two_margins),
-        "feasibility": plan.feasibility.name,
+        "feasibility": plan.feasibility.name, "cause": plan.status.value,
         "stage_one_iterations": s1.iterations if s1 is not None else 0,
         "stage_one_solve_ms": 1e3 * s1.solve_time_s if s1 is not None else 0.0,
         "trajectory": {"t": (t - plan.t0).tolist(), "p": p.tolist(), "v": v.tolist(),

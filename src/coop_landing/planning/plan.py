@@ -36,9 +36,9 @@ class PlanStatus(enum.Enum):
     """Why a plan is what it is: OK for a fresh cooperative plan, otherwise the cause of a
     fallback (a PREVIOUS plan kept, or a HOLD). The first five are stage one's own
     statuses (planning/terminal.py's TerminalStatus, same values);
-    DYNAMICALLY_INFEASIBLE: stage one solved, but no stage-two curve (not even stage one's
-    own, K = N) meets the speed, acceleration, thrust and body-rate limits, so it is never
-    flown; GO_AROUND: the sequencer's climb-away hold; HOLD: a hold for another reason."""
+    DYNAMICALLY_INFEASIBLE: stage one solved, but every stage-two curve (stage one's own,
+    K = N, too) fails Mueller's thrust and body-rate test, so none is flown; GO_AROUND: the
+    sequencer's climb-away hold; HOLD: a hold for another reason."""
 
     OK = "ok"
     INFEASIBLE = "infeasible"

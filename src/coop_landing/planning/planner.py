@@ -8,10 +8,10 @@ centre line with the platform's lateral velocity and a_y(T_f) = 0. The plane-fra
 polynomial is rotated into the world (ENU) by psi.
 
 Replanning starts from the current state, warm-starting stage one from the previous
-solution. If stage one fails, or no stage-two curve meets the limits (status
-DYNAMICALLY_INFEASIBLE: such a plan is never flown), the previous plan is kept while it has
-not expired, otherwise a safe hold (brake to rest, never lower) is returned; the status
-(plan.py's PlanStatus) names the cause. No plan ever contains NaN.
+solution. If stage one fails, or every stage-two curve fails Mueller's thrust and body-rate
+test (status DYNAMICALLY_INFEASIBLE: such a plan is never flown), the previous plan is kept
+while it has not expired, otherwise a safe hold (brake to rest, never lower) is returned;
+the status (plan.py's PlanStatus) names the cause. No plan ever contains NaN.
 """
 from __future__ import annotations
 
@@ -186,17 +186,24 @@ class CooperativePlanner:
         batch = generate(p_s, v_s, a_s, p_e, v_e, a_e, t_all[ends] - t_all[starts])
         ok, verdict, speed, accel = self._limits(batch)
         passing = [i for i in range(len(options)) if ok[owner == i].all()]
-        if not passing:
-            # Not even stage one's own curve (K = N) meets the limits: never fly it.
-            last = owner == len(options) - 1
-            worst = Feasibility(int(verdict[last].max()))
-            cfg = self.config.planner
-            return self._fallback(
-                now_s, drone, f"stage two: no curve of {options} segments meets the limits "
-                f"(K = {n}: peak speed {speed[last].max():.2f} of {cfg.v_max_m_s} m/s, "
-                f"acceleration {accel[last].max():.2f} of {cfg.a_max_m_s2} m/s^2, "
-                f"thrust and rates {worst.name})", PlanStatus.DYNAMICALLY_INFEASIBLE)
-        chosen = passing[0]
+        if passing:
+            chosen = passing[0]
+        else:
+            # No candidate meets every limit. Speed and acceleration are stage one's limits,
+            # met at its nodes: a curve may pass them slightly in between (and the lateral
+            # quintic is the same in every candidate), so the finest candidate that the
+            # vehicle can fly is taken, as K = N always was. Thrust and body rates are the
+            # vehicle's: a curve that Mueller's test shows infeasible is never flown.
+            flyable = [i for i in range(len(options))
+                       if not np.any(verdict[owner == i] >= Feasibility.INFEASIBLE_THRUST_HIGH)]
+            if not flyable:
+                last = owner == len(options) - 1
+                worst = Feasibility(int(verdict[last].max()))
+                return self._fallback(
+                    now_s, drone, f"stage two: every curve ({', '.join(map(str, options))} "
+                    f"segments) fails Mueller's test; K = {n}: {worst.name}",
+                    PlanStatus.DYNAMICALLY_INFEASIBLE)
+            chosen = flyable[-1]
         mine = owner == chosen
         segments = Primitives(*(getattr(batch, name)[mine] for name in
                                 ("p0", "v0", "a0", "alpha", "beta", "gamma", "T")))
@@ -267,7 +274,8 @@ class CooperativePlanner:
         vp[2] = 0.0
         pf = np.asarray(target_p, float).copy()
         if not _finite(p, v, a, vp, pf, duration_s):
-            return self.hold(now_s, drone, f"{reason} (non-finite state: hold)")
+            return dataclasses.replace(self.hold(now_s, drone, f"{reason} (non-finite "
+                                                 "state: hold)"), status=PlanStatus.GO_AROUND)
         T = duration_s
         pf[2] = max(pf[2], p[2])
         prim = generate(p, v, a, pf, vp, np.zeros(3), T)

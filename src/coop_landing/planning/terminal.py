@@ -241,7 +241,6 @@ class TerminalStateSolver:
         self._lbw[0], self._ubw[0] = cfg.t_f_min_s, cfg.t_f_max_s
         self._first_u = 1 + N_STATE * n
         nlp = {"x": w, "p": P, "f": cost, "g": ca.vertcat(*parts)}
-        self._nlp = nlp
         opts = {
             "print_time": False,
             "ipopt.print_level": 0,
