@@ -1,7 +1,8 @@
 """Monte Carlo on a real Dask cluster on localhost (a `dask scheduler` and two `dask worker`
-processes): the rows equal those of `--jobs 1`; a worker killed mid-run (SIGKILL) loses
-no trial; a client killed mid-run is completed by `--resume` without re-running any
-finished trial."""
+processes), in one test so that one cluster and one local reference serve every check:
+the rows equal those of `--jobs 1`; a worker killed (SIGKILL) while it runs a trial loses no
+trial; a client killed mid-run is completed by `--resume` without re-running any finished
+trial."""
 import json
 import os
 import signal
@@ -11,13 +12,11 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[2]
 CLI = ROOT / "scripts" / "coop-landing"
 DASK = Path(sys.executable).parent / "dask"
 TRIALS = 20
-DEADLINE_S = 900.0           # wall clock, for a slow one-core machine
+DEADLINE_S = 1200.0          # wall clock, for a slow one-core machine
 
 
 def _env():
@@ -31,62 +30,38 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-class Cluster:
+class Processes:
+    """Every process the test starts, each in its own session, all killed at the end."""
+
     def __init__(self, folder: Path) -> None:
-        self.folder = folder
-        self.address = f"tcp://127.0.0.1:{_free_port()}"
-        self.scheduler = self._start("scheduler", ["scheduler", "--host", "127.0.0.1",
-                                                   "--port", self.address.rsplit(":", 1)[1],
-                                                   "--no-dashboard"])
-        self.workers = []
-        for _ in range(2):
-            self.add_worker()
-        self.wait_for_workers(2)
+        self.folder, self.started = folder, []
 
-    def _start(self, name, args):
-        with open(self.folder / f"{name}.log", "w") as log:    # the child keeps its copy
-            return subprocess.Popen([str(DASK), *args], env=_env(), stdout=log,
-                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    def start(self, name: str, cmd: list[str]) -> subprocess.Popen:
+        with open(self.folder / f"{name}.log", "w") as log:     # the child keeps its copy
+            p = subprocess.Popen(cmd, env=_env(), stdout=log, stderr=subprocess.STDOUT,
+                                 stdin=subprocess.DEVNULL, start_new_session=True)
+        self.started.append(p)
+        return p
 
-    def add_worker(self):
-        # --no-nanny: a worker killed stays dead (no nanny restarts it).
-        name = f"worker{len(self.workers)}"
-        self.workers.append(self._start(name, ["worker", self.address, "--nthreads", "1",
-                                               "--no-nanny", "--no-dashboard",
-                                               "--name", name]))
+    def log(self, name: str) -> str:
+        return (self.folder / f"{name}.log").read_text()
 
-    def wait_for_workers(self, n):
-        from distributed import Client
-
-        with Client(self.address, timeout="60s") as client:
-            client.wait_for_workers(n, timeout=120)
-
-    def stop(self):
-        for p in [*self.workers, self.scheduler]:
+    def stop(self) -> None:
+        for p in self.started:
             if p.poll() is None:
-                p.terminate()
-        for p in [*self.workers, self.scheduler]:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+                os.killpg(p.pid, signal.SIGKILL)
+        for p in self.started:
+            p.wait(timeout=30)
 
 
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    c = Cluster(tmp_path_factory.mktemp("dask"))
-    yield c
-    c.stop()
+def _montecarlo(procs: Processes, name: str, *args) -> subprocess.Popen:
+    return procs.start(name, [sys.executable, str(CLI), "montecarlo", "--trials", str(TRIALS),
+                              "--seed", "3", "--no-progress", *args])
 
 
-def _montecarlo(*args, wait=True):
-    cmd = [sys.executable, str(CLI), "montecarlo", "--trials", str(TRIALS), "--seed", "3",
-           "--no-progress", *args]
-    if not wait:
-        return subprocess.Popen(cmd, env=_env(), stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
-    return subprocess.run(cmd, env=_env(), capture_output=True, text=True,
-                          timeout=DEADLINE_S, stdin=subprocess.DEVNULL)
+def _finish(procs: Processes, p: subprocess.Popen, name: str) -> None:
+    p.wait(timeout=DEADLINE_S)
+    assert p.returncode in (0, 1), procs.log(name)     # 1: an unsafe trial, reported
 
 
 def _rows(path: Path) -> list[dict]:
@@ -95,57 +70,78 @@ def _rows(path: Path) -> list[dict]:
     return [json.loads(line) for line in lines[1:]]
 
 
-def _wait_for_rows(path: Path, n: int, process) -> int:
-    """Until the run has written n rows (it is mid-run then); the count."""
+def _wait(condition, what: str, process=None, procs=None, name=None):
     end = time.monotonic() + DEADLINE_S
     while time.monotonic() < end:
-        count = len(_rows(path))
-        if count >= n:
-            return count
-        assert process.poll() is None, f"the run ended early: {process.stderr.read()}"
-        time.sleep(0.2)
-    raise AssertionError(f"{path}: fewer than {n} rows after {DEADLINE_S} s")
+        value = condition()
+        if value:
+            return value
+        if process is not None:
+            assert process.poll() is None, f"the run ended early: {procs.log(name)}"
+        time.sleep(0.1)
+    raise AssertionError(f"not within {DEADLINE_S} s: {what}")
 
 
-@pytest.fixture(scope="module")
-def local_rows(tmp_path_factory):
-    out = tmp_path_factory.mktemp("local") / "local.jsonl"
-    result = _montecarlo("--jobs", "1", "--out", str(out))
-    assert result.returncode in (0, 1), result.stderr       # 1: an unsafe trial, reported
-    rows = {r["key"]: r for r in _rows(out)}
-    assert len(rows) == TRIALS
-    return rows
+def test_montecarlo_on_a_cluster(tmp_path: Path):
+    from distributed import Client
 
+    procs = Processes(tmp_path)
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    try:
+        procs.start("scheduler", [str(DASK), "scheduler", "--host", "127.0.0.1", "--port",
+                                  address.rsplit(":", 1)[1], "--no-dashboard",
+                                  "--idle-timeout", "1800"])
 
-def test_a_worker_killed_mid_run_loses_no_trial(cluster, local_rows, tmp_path):
-    out = tmp_path / "cluster.jsonl"
-    run = _montecarlo("--scheduler", cluster.address, "--out", str(out), wait=False)
-    _wait_for_rows(out, 2, run)
-    victim = cluster.workers[0]
-    victim.send_signal(signal.SIGKILL)          # mid-trial: each worker is always busy
-    victim.wait(timeout=30)
-    run.wait(timeout=DEADLINE_S)
-    assert run.returncode in (0, 1), run.stderr.read()
-    rows = _rows(out)
-    assert len(rows) == TRIALS and len({r["key"] for r in rows}) == TRIALS
-    assert {r["key"]: r for r in rows} == local_rows     # inputs and figures, equal
-    cluster.add_worker()
-    cluster.wait_for_workers(2)
+        def worker(name):
+            # --no-nanny: a killed worker stays dead; --death-timeout: none outlives the test
+            return procs.start(name, [str(DASK), "worker", address, "--nthreads", "1",
+                                      "--no-nanny", "--no-dashboard", "--name", name,
+                                      "--death-timeout", "60"])
 
+        workers = [worker("worker0"), worker("worker1")]
+        # The local reference runs beside the cluster (the same trials, one process).
+        local_file = tmp_path / "local.jsonl"
+        local = _montecarlo(procs, "local", "--jobs", "1", "--out", str(local_file))
+        with Client(address, timeout="60s") as client:
+            client.wait_for_workers(2, timeout=120)
 
-def test_a_killed_client_is_resumed_without_rerunning_a_trial(cluster, local_rows, tmp_path):
-    out = tmp_path / "resumed.jsonl"
-    run = _montecarlo("--scheduler", cluster.address, "--out", str(out), wait=False)
-    _wait_for_rows(out, 4, run)
-    run.send_signal(signal.SIGKILL)
-    run.wait(timeout=30)
-    finished = len(_rows(out))
-    assert 4 <= finished < TRIALS
-    report = tmp_path / "report.json"
-    result = _montecarlo("--scheduler", cluster.address, "--resume", str(out),
-                         "--json", str(report))
-    assert result.returncode in (0, 1), result.stderr
-    rows = _rows(out)
-    assert json.loads(report.read_text())["resumed"] == finished
-    assert len(rows) == TRIALS                  # each trial once: none was run again
-    assert {r["key"]: r for r in rows} == local_rows
+            # 1. A worker killed while it runs a trial: the run completes with every trial.
+            first = tmp_path / "cluster.jsonl"
+            run = _montecarlo(procs, "cluster", "--scheduler", address, "--out", str(first))
+            _wait(lambda: len(_rows(first)) >= 1, "a first row", run, procs, "cluster")
+            victim = next(a for a, info in client.scheduler_info()["workers"].items()
+                          if info["name"] == "worker0")
+            running = _wait(lambda: client.processing().get(victim), "worker0 busy")
+            os.killpg(workers[0].pid, signal.SIGKILL)
+            workers[0].wait(timeout=30)
+            _finish(procs, run, "cluster")
+            rows = _rows(first)
+            assert len(rows) == TRIALS and len({r["key"] for r in rows}) == TRIALS
+            assert running, "worker0 was running a trial when it was killed"
+
+            # 2. The client killed mid-run: --resume runs only the trials not in the file.
+            workers.append(worker("worker2"))
+            client.wait_for_workers(2, timeout=120)
+            second = tmp_path / "resumed.jsonl"
+            run = _montecarlo(procs, "killed", "--scheduler", address, "--out", str(second))
+            _wait(lambda: len(_rows(second)) >= 4, "four rows", run, procs, "killed")
+            os.killpg(run.pid, signal.SIGKILL)
+            run.wait(timeout=30)
+            finished = len(_rows(second))
+            assert 4 <= finished < TRIALS
+            report = tmp_path / "report.json"
+            resumed = _montecarlo(procs, "resume", "--scheduler", address, "--resume",
+                                  str(second), "--json", str(report))
+            _finish(procs, resumed, "resume")
+            assert json.loads(report.read_text())["resumed"] == finished
+            rows_resumed = _rows(second)
+            assert len(rows_resumed) == TRIALS      # each trial once: none was run again
+
+        _finish(procs, local, "local")
+        reference = {r["key"]: r for r in _rows(local_file)}
+        assert len(reference) == TRIALS
+        # Inputs and figures equal, whichever process ran the trial.
+        assert {r["key"]: r for r in rows} == reference
+        assert {r["key"]: r for r in rows_resumed} == reference
+    finally:
+        procs.stop()

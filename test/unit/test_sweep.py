@@ -34,6 +34,9 @@ def test_a_range_and_a_list():
     ("platform_speed=nan", "outside"),
     ("radio_loss=0.5,1.5", "outside"),
     ("radio_latency=0.1,0.1", "repeated"),
+    ("camera_noise=10:10.0000001:3", "repeated"),        # equal once kept to 1e-6
+    ("platform_speed=1:2:1", "ambiguous"),
+    ("platform_speed=0.1:1:300000000", "at most 100"),   # refused before it is made
 ])
 def test_bad_axes_say_what_is_wrong(text, words):
     with pytest.raises(sweep.GridError, match=words):
@@ -48,8 +51,8 @@ def test_the_grid_and_its_trials():
     assert len(trials) == 12 and [t.index for t in trials] == list(range(12))
     keys = [t.key for t in trials]
     assert len(set(keys)) == 12
-    assert keys[0] == "platform_speed=1,radio_latency=0.05,seed=0"
-    assert keys[-1] == "platform_speed=2,radio_latency=0.5,seed=1"
+    assert keys[0] == "platform_speed=1.0,radio_latency=0.05,seed=0"
+    assert keys[-1] == "platform_speed=2.0,radio_latency=0.5,seed=1"
     # Landing s of every cell has the same scenario seed (common random numbers).
     config, sim, scenario = sweep.task(*_configs(), trials[3], base_seed=4)
     assert scenario.platform_speed_mps == 1.0 and scenario.seed == 4 * 100003 + 1
@@ -77,7 +80,7 @@ def test_rows_stream_and_resume(tmp_path: Path):
     assert again.rows["a"]["figures"]["t"] is None            # NaN is not JSON
     assert again.known("a", {"x": 1.0})["figures"]["outcome"] == "landed"
     assert again.known("c", {"x": 3.0}) is None
-    with pytest.raises(ResultsFileError, match="trial a was run with other inputs"):
+    with pytest.raises(ResultsFileError, match="row a was run with other inputs"):
         again.known("a", {"x": 1.5})
     again.append("c", {"x": 3.0}, {"outcome": "landed"})
     lines = Path(path).read_text().splitlines()
@@ -133,6 +136,8 @@ def run_cli(*args, cwd=None):
     ["montecarlo", "--trials", "2", "--jobs", "2", "--scheduler", "tcp://127.0.0.1:9"],
     ["montecarlo", "--trials", "2", "--out", "a.jsonl", "--resume", "a.jsonl"],
     ["montecarlo", "--trials", "2", "--resume", "missing.jsonl"],
+    ["montecarlo", "--trials", "2", "--scheduler", "localhost"],
+    ["montecarlo", "--trials", "2", "--scheduler", "tcp://[::1"],
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(args, tmp_path: Path):
     out = ["--out", "run.jsonl"] if "--out" not in args and "--resume" not in args else []

@@ -3,6 +3,7 @@ and output helpers. The commands import these from here, never the CLI back."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 
@@ -54,6 +55,19 @@ def add_results_file_options(parser: argparse.ArgumentParser) -> None:
                         help="append each trial's row to FILE (JSON lines) as it finishes")
     stream.add_argument("--resume", metavar="FILE",
                         help="continue the run of FILE: its finished trials are not run again")
+
+
+@contextlib.contextmanager
+def user_errors():
+    """The experiments' one-line errors (a results file that does not fit, a cluster lost
+    or unfit, a grid that cannot be swept) as UsageError: exit 2, no traceback."""
+    from coop_landing.experiments.executor import SchedulerError
+    from coop_landing.experiments.results_file import ResultsFileError
+
+    try:
+        yield
+    except (SchedulerError, ResultsFileError) as exc:
+        raise UsageError(str(exc)) from None
 
 
 def results_file(args: argparse.Namespace, header: dict):

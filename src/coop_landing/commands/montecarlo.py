@@ -14,6 +14,7 @@ from coop_landing.commands.common import (
     check_jobs,
     fault_specs,
     results_file,
+    user_errors,
     write_json,
 )
 from coop_landing.commands.progress import ProgressBar
@@ -43,9 +44,10 @@ def run(args: argparse.Namespace) -> int:
     check_jobs(args)
     out = results_file(args, montecarlo.header(config, sim, args.seed, faults,
                                                args.random_faults))
-    report = montecarlo.run(config, sim, args.trials, args.seed, args.jobs,
-                            ProgressBar.for_args(args), faults, args.random_faults,
-                            scheduler=args.scheduler, out=out)
+    with user_errors():
+        report = montecarlo.run(config, sim, args.trials, args.seed, args.jobs,
+                                ProgressBar.for_args(args), faults, args.random_faults,
+                                scheduler=args.scheduler, out=out)
     if args.json != "-":
         print(montecarlo.format_report(report))
     write_json(report, args.json)

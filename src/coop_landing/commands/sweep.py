@@ -12,6 +12,7 @@ from coop_landing.commands.common import (
     add_results_file_options,
     check_jobs,
     results_file,
+    user_errors,
     write_json,
 )
 from coop_landing.commands.progress import ProgressBar
@@ -50,13 +51,18 @@ def run(args: argparse.Namespace) -> int:
     if cells * args.seeds > sweep.MAX_TRIALS:
         raise UsageError(f"--grid x --seeds: {cells * args.seeds} landings, at most "
                          f"{sweep.MAX_TRIALS}")
-    if args.plot is not None and Path(args.plot).exists() and not Path(args.plot).is_dir():
-        raise UsageError(f"--plot {args.plot}: exists and is not a folder")
     config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
     check_jobs(args)
+    if args.plot is not None:      # before the landings: a folder that cannot be made fails now
+        try:
+            Path(args.plot).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"--plot {args.plot}: cannot make the folder "
+                             f"({exc.strerror or exc})") from None
     out = results_file(args, sweep.header(config, sim, grid, args.seed))
-    report = sweep.run(config, sim, grid, args.seeds, args.seed, args.jobs, args.scheduler,
-                       out, ProgressBar.for_args(args))
+    with user_errors():
+        report = sweep.run(config, sim, grid, args.seeds, args.seed, args.jobs,
+                           args.scheduler, out, ProgressBar.for_args(args))
     if args.plot is not None:
         report["plots"] = [str(p) for p in sweep.plot(report, Path(args.plot))]
     if args.json != "-":

@@ -24,6 +24,7 @@ import numpy as np
 
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.executor import run_indexed
+from coop_landing.experiments.provenance import code_digest
 from coop_landing.experiments.results_file import ResultsFile, clean, digest
 from coop_landing.experiments.scenario import Result, Scenario
 from coop_landing.faults.spec import EXPECTED, with_conditions
@@ -120,10 +121,12 @@ def figures(result: Result, deck_size_m: float) -> dict:
 
 def header(config: Config, sim: SimConfig, seed: int, faults: tuple[str, ...],
            random_faults: bool) -> dict:
-    """The run a results file belongs to. The trial count is not in it: trial i is the
-    same for any count, so a resumed run may ask for more trials than the first."""
+    """The run a results file belongs to (its configuration and code too). The trial count
+    is not in it: trial i is the same for any count, so a resumed run may ask for more
+    trials than the first."""
     return {"command": "montecarlo", "seed": seed, "faults": list(faults),
-            "random_faults": random_faults, "config": digest(config, sim)}
+            "random_faults": random_faults, "config": digest(config, sim),
+            "code": code_digest()}
 
 
 def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 1,

@@ -51,6 +51,8 @@ class ResultsFile:
 
     @classmethod
     def create(cls, path: str, header: dict) -> ResultsFile:
+        if os.path.isdir(path):
+            raise ResultsFileError(f"--out {path}: is a folder, not a file")
         if os.path.exists(path):
             raise ResultsFileError(f"--out {path}: the file exists; continue it with "
                                    f"--resume {path}, or remove it")
@@ -59,7 +61,7 @@ class ResultsFile:
             with open(path, "x", encoding="utf-8") as stream:
                 out._write(stream, {"header": header})
         except OSError as exc:
-            raise ResultsFileError(f"--out {path}: cannot write ({exc.strerror})") from None
+            raise ResultsFileError(f"--out {path}: cannot write ({exc.strerror or exc})") from None
         return out
 
     @classmethod
@@ -68,7 +70,8 @@ class ResultsFile:
             with open(path, "rb") as stream:
                 data = stream.read()
         except OSError as exc:
-            raise ResultsFileError(f"--resume {path}: cannot read ({exc.strerror})") from None
+            raise ResultsFileError(f"--resume {path}: cannot read "
+                                   f"({exc.strerror or exc})") from None
         lines = data.split(b"\n")
         complete, partial = lines[:-1], lines[-1]     # after the last newline: cut short
         if not complete:
@@ -80,7 +83,7 @@ class ResultsFile:
                                    "(not a results file)") from None
         if not isinstance(first, dict) or "header" not in first:
             raise ResultsFileError(f"--resume {path}: line 1 is not a results header")
-        if first["header"] != header:
+        if first["header"] != clean(header):
             raise ResultsFileError(f"--resume {path}: written by another run "
                                    f"({_difference(first['header'], header)})")
         out = cls(path, header, dropped_partial_line=bool(partial.strip()))
@@ -98,7 +101,7 @@ class ResultsFile:
                     stream.truncate(len(data) - len(partial))
             except OSError as exc:
                 raise ResultsFileError(f"--resume {path}: cannot write "
-                                       f"({exc.strerror})") from None
+                                       f"({exc.strerror or exc})") from None
         return out
 
     def known(self, key: str, inputs: dict) -> dict | None:
@@ -108,7 +111,7 @@ class ResultsFile:
         if row is None:
             return None
         if row.get("inputs") != clean(inputs):
-            raise ResultsFileError(f"--resume {self.path}: trial {key} was run with other "
+            raise ResultsFileError(f"--resume {self.path}: row {key} was run with other "
                                    f"inputs ({_difference(row.get('inputs') or {}, inputs)})")
         return row
 

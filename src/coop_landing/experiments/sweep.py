@@ -26,6 +26,7 @@ import numpy as np
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.executor import run_indexed
 from coop_landing.experiments.montecarlo import START, classify, wilson
+from coop_landing.experiments.provenance import code_digest
 from coop_landing.experiments.results_file import ResultsFile, clean, digest
 from coop_landing.experiments.scenario import Result, Scenario
 from coop_landing.faults.spec import with_conditions
@@ -79,8 +80,13 @@ def parse_axis(text: str) -> tuple[str, tuple[float, ...]]:
             n = int(count)
             if n < 1:
                 raise GridError(f"--grid {text!r}: the range is empty (N = {n})")
+            if n > MAX_VALUES_PER_AXIS:
+                raise GridError(f"--grid {text!r}: {n} values, at most {MAX_VALUES_PER_AXIS}")
             if n > 1 and not hi > lo:
                 raise GridError(f"--grid {text!r}: the range is empty (HI must exceed LO)")
+            if n == 1 and hi != lo:
+                raise GridError(f"--grid {text!r}: one value from LO to HI is ambiguous "
+                                "(give LO:LO:1, or a list)")
             grid = tuple(float(v) for v in np.linspace(lo, hi, n))
         else:
             grid = tuple(float(v) for v in values.split(",") if v.strip())
@@ -95,9 +101,10 @@ def parse_axis(text: str) -> tuple[str, tuple[float, ...]]:
         if not math.isfinite(v) or not axis.low <= v <= axis.high:
             raise GridError(f"--grid {text!r}: {v:g} is outside [{axis.low:g}, "
                             f"{axis.high:g}] {axis.unit}")
-    if len(set(grid)) != len(grid):
-        raise GridError(f"--grid {text!r}: a value is repeated")
-    return name, tuple(round(v, 6) for v in grid)
+    rounded = tuple(round(v, 6) for v in grid)          # values kept to 1e-6
+    if len(set(rounded)) != len(rounded):
+        raise GridError(f"--grid {text!r}: a value is repeated (values are kept to 1e-6)")
+    return name, rounded
 
 
 def parse_grid(texts: list[str]) -> dict[str, tuple[float, ...]]:
@@ -120,7 +127,7 @@ class Trial:
 
     @property
     def key(self) -> str:
-        return ",".join(f"{a}={v:g}" for a, v in self.cell) + f",seed={self.seed}"
+        return ",".join(f"{a}={v!r}" for a, v in self.cell) + f",seed={self.seed}"
 
 
 def trials(grid: dict[str, tuple[float, ...]], seeds: int) -> list[Trial]:
@@ -148,7 +155,8 @@ def task(config: Config, sim: SimConfig, trial: Trial, base_seed: int):
 
 
 def trial_inputs(trial: Trial, base_seed: int) -> dict:
-    return {**dict(trial.cell), "seed": trial.seed,
+    speed = dict(trial.cell).get("platform_speed", DEFAULT_SPEED_M_S)
+    return {**dict(trial.cell), "seed": trial.seed, "platform_speed_mps": speed,
             "scenario_seed": scenario_seed(base_seed, trial.seed),
             "start": [float(c) for c in START], "camera": CameraMode.FAST.value}
 
@@ -165,7 +173,7 @@ def header(config: Config, sim: SimConfig, grid: dict, base_seed: int) -> dict:
     """The sweep a results file belongs to (the seed count is not in it: landing s of a
     cell is the same for any count, so a resumed sweep may ask for more seeds)."""
     return {"command": "sweep", "grid": {a: list(v) for a, v in grid.items()},
-            "seed": base_seed, "config": digest(config, sim)}
+            "seed": base_seed, "config": digest(config, sim), "code": code_digest()}
 
 
 def run(config: Config, sim: SimConfig, grid: dict[str, tuple[float, ...]], seeds: int,
