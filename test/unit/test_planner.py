@@ -189,6 +189,30 @@ def test_a_plan_no_curve_can_fly_is_never_flown():
     assert again.stage_one.iterations < kept_plan.stage_one.iterations
 
 
+def test_when_no_curve_meets_every_limit_stage_ones_own_is_flown_if_flyable():
+    """A lateral offset the single lateral quintic overshoots: no segment count meets the
+    acceleration limit between stage one's nodes, and stage one's own curve (K = N) is
+    flown, as always (thrust and rates are fine)."""
+    planner = CooperativePlanner(CONFIG, contact_offset_m=OFFSET)
+    plan = planner.plan(0.0, *states(1.0, (-3.0, 1.0, 2.0)))
+    assert plan.kind is PlanKind.COOPERATIVE and plan.status is PlanStatus.OK
+    assert len(plan.knots) - 1 == CONFIG.planner.n_intervals
+    assert plan.stage_two_margins["stage_two_acceleration"] < -0.05     # over, by a little
+    assert plan.feasibility is Feasibility.FEASIBLE
+
+
+@pytest.mark.parametrize("speed, start", [(2.0, (-16.0, 0.0, 3.0)), (1.3, (-5.0, 0.0, 5.0))])
+def test_a_coarser_curve_is_not_flown_in_place_of_an_unflyable_one(speed, start):
+    """With a body-rate limit of 1.5 rad/s stage one's own curve fails Mueller's test while
+    a one- or two-segment curve passes it far over the speed limit (7.4 m/s against 5 in a
+    review's run): neither is flown."""
+    import dataclasses
+    slow = dataclasses.replace(CONFIG, quadrotor=dataclasses.replace(
+        CONFIG.quadrotor, body_rate_max_rad_s=1.5))
+    plan = CooperativePlanner(slow, contact_offset_m=OFFSET).plan(0.0, *states(speed, start))
+    assert plan.kind is PlanKind.HOLD and plan.status is PlanStatus.DYNAMICALLY_INFEASIBLE
+
+
 def test_the_warm_start_shifts_from_the_newest_stage_one_solution():
     """After a dynamically infeasible answer the flown plan is older than stage one's last
     solution: the next warm start is shifted by the time since that solution."""

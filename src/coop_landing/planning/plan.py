@@ -36,9 +36,10 @@ class PlanStatus(enum.Enum):
     """Why a plan is what it is: OK for a fresh cooperative plan, otherwise the cause of a
     fallback (a PREVIOUS plan kept, or a HOLD). The first five are stage one's own
     statuses (planning/terminal.py's TerminalStatus, same values);
-    DYNAMICALLY_INFEASIBLE: stage one solved, but every stage-two curve (stage one's own,
-    K = N, too) fails Mueller's thrust and body-rate test, so none is flown; GO_AROUND: the
-    sequencer's climb-away hold; HOLD: a hold for another reason."""
+    DYNAMICALLY_INFEASIBLE: stage one solved, but no stage-two curve meets every limit and
+    stage one's own (K = N, the one flown then) fails Mueller's thrust and body-rate test,
+    so none is flown; GO_AROUND: the sequencer's climb-away hold; HOLD: a hold for another
+    reason."""
 
     OK = "ok"
     INFEASIBLE = "infeasible"

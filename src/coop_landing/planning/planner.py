@@ -8,10 +8,11 @@ centre line with the platform's lateral velocity and a_y(T_f) = 0. The plane-fra
 polynomial is rotated into the world (ENU) by psi.
 
 Replanning starts from the current state, warm-starting stage one from the previous
-solution. If stage one fails, or every stage-two curve fails Mueller's thrust and body-rate
-test (status DYNAMICALLY_INFEASIBLE: such a plan is never flown), the previous plan is kept
-while it has not expired, otherwise a safe hold (brake to rest, never lower) is returned;
-the status (plan.py's PlanStatus) names the cause. No plan ever contains NaN.
+solution. If stage one fails, or no stage-two curve meets every limit and stage one's own
+fails Mueller's thrust and body-rate test (status DYNAMICALLY_INFEASIBLE: such a plan is
+never flown), the previous plan is kept while it has not expired, otherwise a safe hold
+(brake to rest, never lower) is returned; the status (plan.py's PlanStatus) names the cause.
+No plan ever contains NaN.
 """
 from __future__ import annotations
 
@@ -142,7 +143,9 @@ class CooperativePlanner:
         K among SEGMENT_COUNTS whose curve meets every limit is used, with x and z knots
         on stage one's nodes (K = N reproduces stage one exactly: its cubic pieces are
         the min-jerk solutions between their own end states) and y from the single
-        lateral quintic. The end state and T_f are those of stage one in every case.
+        lateral quintic. The end state and T_f are those of stage one in every case. When no
+        K meets every limit, K = N is flown if Mueller's test finds it flyable; otherwise
+        the answer is the fallback with status DYNAMICALLY_INFEASIBLE.
         """
         R = plane_rotation(platform.heading_rad)
         p0_w = np.asarray(drone.p_world, float)
@@ -189,21 +192,18 @@ class CooperativePlanner:
         if passing:
             chosen = passing[0]
         else:
-            # No candidate meets every limit. Speed and acceleration are stage one's limits,
-            # met at its nodes: a curve may pass them slightly in between (and the lateral
-            # quintic is the same in every candidate), so the finest candidate that the
-            # vehicle can fly is taken, as K = N always was. Thrust and body rates are the
-            # vehicle's: a curve that Mueller's test shows infeasible is never flown.
-            flyable = [i for i in range(len(options))
-                       if not np.any(verdict[owner == i] >= Feasibility.INFEASIBLE_THRUST_HIGH)]
-            if not flyable:
-                last = owner == len(options) - 1
-                worst = Feasibility(int(verdict[last].max()))
+            # No candidate meets every limit. Stage one's own curve (K = N) meets the speed
+            # and acceleration limits at its nodes and may pass them between them (the
+            # lateral quintic, the same in every candidate, too): it is flown, as it always
+            # was, unless Mueller's test shows that the vehicle cannot fly it (thrust, body
+            # rates) - then no curve is flown.
+            chosen = len(options) - 1
+            worst = Feasibility(int(verdict[owner == chosen].max()))
+            if worst >= Feasibility.INFEASIBLE_THRUST_HIGH:
                 return self._fallback(
-                    now_s, drone, f"stage two: every curve ({', '.join(map(str, options))} "
-                    f"segments) fails Mueller's test; K = {n}: {worst.name}",
-                    PlanStatus.DYNAMICALLY_INFEASIBLE)
-            chosen = flyable[-1]
+                    now_s, drone, f"stage two: no curve of {', '.join(map(str, options))} "
+                    f"segments meets the limits and stage one's own (K = {n}) fails Mueller's "
+                    f"test: {worst.name}", PlanStatus.DYNAMICALLY_INFEASIBLE)
         mine = owner == chosen
         segments = Primitives(*(getattr(batch, name)[mine] for name in
                                 ("p0", "v0", "a0", "alpha", "beta", "gamma", "T")))
