@@ -30,6 +30,12 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _listening(address: str) -> bool:
+    host, port = address[len("tcp://"):].rsplit(":", 1)
+    with socket.socket() as s:
+        return s.connect_ex((host, int(port))) == 0
+
+
 class Processes:
     """Every process the test starts, each in its own session, all killed at the end."""
 
@@ -98,6 +104,7 @@ def test_montecarlo_on_a_cluster(tmp_path: Path):
                                       "--no-nanny", "--no-dashboard", "--name", name,
                                       "--death-timeout", "60"])
 
+        _wait(lambda: _listening(address), "the scheduler listening")
         workers = [worker("worker0"), worker("worker1")]
         # The local reference runs beside the cluster (the same trials, one process).
         local_file = tmp_path / "local.jsonl"
@@ -111,13 +118,17 @@ def test_montecarlo_on_a_cluster(tmp_path: Path):
             _wait(lambda: len(_rows(first)) >= 1, "a first row", run, procs, "cluster")
             victim = next(a for a, info in client.scheduler_info()["workers"].items()
                           if info["name"] == "worker0")
-            running = _wait(lambda: client.processing().get(victim), "worker0 busy")
+
+            def executing():   # trials worker0 is running now (not merely assigned)
+                return client.run(lambda dask_worker: len(dask_worker.state.executing),
+                                  workers=[victim]).get(victim, 0)
+
+            _wait(executing, "worker0 running a trial", run, procs, "cluster")
             os.killpg(workers[0].pid, signal.SIGKILL)
             workers[0].wait(timeout=30)
             _finish(procs, run, "cluster")
             rows = _rows(first)
             assert len(rows) == TRIALS and len({r["key"] for r in rows}) == TRIALS
-            assert running, "worker0 was running a trial when it was killed"
 
             # 2. The client killed mid-run: --resume runs only the trials not in the file.
             workers.append(worker("worker2"))

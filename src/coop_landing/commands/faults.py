@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from coop_landing.commands.common import add_jobs_option, check_jobs, write_json
+from coop_landing.commands.common import add_jobs_option, check_jobs, user_errors, write_json
 from coop_landing.commands.progress import ProgressBar
 from coop_landing.config import load_config, load_sim_config
 
@@ -20,9 +20,10 @@ def run(args: argparse.Namespace) -> int:
     check_jobs(args)
     from coop_landing.experiments import catalogue
 
-    rows = catalogue.run(load_config(args.config_dir), load_sim_config(args.config_dir),
-                         args.jobs, args.seed, args.scheduler,
-                         ProgressBar.for_args(args, label="not landed"))
+    with user_errors():
+        rows = catalogue.run(load_config(args.config_dir), load_sim_config(args.config_dir),
+                             args.jobs, args.seed, args.scheduler,
+                             ProgressBar.for_args(args, label="not landed"))
     if args.json != "-":
         print(catalogue.format_rows(rows))
     write_json({"seed": args.seed, "rows": rows}, args.json)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from coop_landing.commands.common import UsageError, add_jobs_option, check_jobs
+from coop_landing.commands.common import UsageError, add_jobs_option, check_jobs, user_errors
 from coop_landing.config import load_config, load_sim_config
 
 
@@ -39,8 +39,9 @@ def run(args: argparse.Namespace) -> int:
     methods = [Scenario(args.speed, (-5.0, 0.0, 5.0), camera, args.seed,
                         20.0 if m == "proposed" else BASELINE_TIME_LIMIT_S, m)
                for m in TABLE2_METHODS]
-    results = run_many(config, sim, table1 + methods, args.jobs, keep_trace=True,
-                       scheduler=args.scheduler)
+    with user_errors():
+        results = run_many(config, sim, table1 + methods, args.jobs, keep_trace=True,
+                           scheduler=args.scheduler)
     r1, r5 = results[:len(table1)], results[len(table1):]
     written = [
         plots.fig4a([(f"{s.platform_speed_mps:.1f} m/s ({r.outcome.value})", r.trace)

@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import argparse
 
-from coop_landing.commands.common import UsageError, add_jobs_option, check_jobs, write_json
+from coop_landing.commands.common import (
+    UsageError,
+    add_jobs_option,
+    check_jobs,
+    user_errors,
+    write_json,
+)
 from coop_landing.commands.progress import ProgressBar
 from coop_landing.config import load_config, load_sim_config
 
@@ -30,8 +36,9 @@ def run(args: argparse.Namespace) -> int:
     config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
     build, show = ((tables.table1, tables.format_table1) if args.number == "1"
                    else (tables.table2, tables.format_table2))
-    rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs,
-                 scheduler=args.scheduler, progress=ProgressBar.for_args(args))
+    with user_errors():
+        rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs,
+                     scheduler=args.scheduler, progress=ProgressBar.for_args(args))
     if args.json != "-":
         print(show(rows))
     write_json({"table": int(args.number), "camera": args.camera, "seed": args.seed,

@@ -15,6 +15,9 @@ def code_digest() -> str:
     """sha256 over every .py file of the package (path and content), first 16 hex digits."""
     h = hashlib.sha256()
     for path in sorted(PACKAGE.rglob("*.py")):
+        if any(part.startswith(".") for part in path.relative_to(PACKAGE).parts) or \
+                not path.is_file():        # editor lock files, dangling links
+            continue
         h.update(str(path.relative_to(PACKAGE)).encode())
         h.update(b"\0")
         h.update(path.read_bytes())
