@@ -95,15 +95,16 @@ def run_checked(digest: str, config, sim, scenario, keep_trace: bool = False) ->
     return run_safely(config, sim, scenario, keep_trace=keep_trace)
 
 
-def connect(scheduler: str):
-    """A distributed.Client on `scheduler` with a worker, or SchedulerError saying why not."""
+def connect(scheduler: str, as_default: bool = False):
+    """A distributed.Client on `scheduler` with a worker, or SchedulerError saying why not.
+    as_default: the process's default client (distributed.wait needs one)."""
     check_address(scheduler)
     try:
         from distributed import Client
     except ImportError as exc:      # requirements.txt pins it; a broken venv says so
         raise SchedulerError(f"--scheduler needs the 'distributed' package ({exc})") from None
     try:
-        client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
+        client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=as_default)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise SchedulerError(f"--scheduler {scheduler}: cannot reach a Dask scheduler "
                              f"within {CONNECT_TIMEOUT_S:.0f} s ({_first_line(exc)})") from None
@@ -127,7 +128,7 @@ def _run_dask(tasks: Sequence[Task], todo: list[int], on_result: OnResult, sched
 
     from distributed import wait
 
-    client = connect(scheduler)
+    client = connect(scheduler, as_default=True)
     with contextlib.closing(client):
         digest = code_digest()
         index = {}

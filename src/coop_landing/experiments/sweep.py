@@ -25,7 +25,7 @@ import numpy as np
 
 from coop_landing.config import Config, SimConfig
 from coop_landing.experiments.executor import run_indexed
-from coop_landing.experiments.montecarlo import START, classify, wilson
+from coop_landing.experiments.montecarlo import START, figures, wilson
 from coop_landing.experiments.provenance import code_digest
 from coop_landing.experiments.results_file import ResultsFile, clean, digest
 from coop_landing.experiments.scenario import Result, Scenario
@@ -159,14 +159,6 @@ def trial_inputs(trial: Trial, base_seed: int) -> dict:
     return {**dict(trial.cell), "seed": trial.seed, "platform_speed_mps": speed,
             "scenario_seed": scenario_seed(base_seed, trial.seed),
             "start": [float(c) for c in START], "camera": CameraMode.FAST.value}
-
-
-def figures(result: Result, deck_size_m: float) -> dict:
-    return {"outcome": result.outcome.value, "reason": result.reason,
-            "class": classify(result, deck_size_m), "landing_time_s": result.landing_time_s,
-            "pitch_error_deg": result.pitch_error_deg,
-            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
-            "touchdown_offset_m": result.touchdown_offset_m}
 
 
 def header(config: Config, sim: SimConfig, grid: dict, base_seed: int) -> dict:
