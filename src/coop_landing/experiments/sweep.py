@@ -245,8 +245,8 @@ def format_report(report: dict) -> str:
 
 
 def plot(report: dict, folder: Path) -> list[Path]:
-    """One PNG per pair of axes (the success rate over the two, the other axes pooled), or
-    one line plot with the intervals for a single axis."""
+    """One PNG per pair of axes (the success rate and the median landing time over the two,
+    the other axes pooled), or one line plot with the intervals for a single axis."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -278,24 +278,35 @@ def plot(report: dict, folder: Path) -> list[Path]:
     for a, b in itertools.combinations(axes, 2):
         rate = np.zeros((len(grid[b]), len(grid[a])))
         count = np.zeros_like(rate, dtype=int)
+        median = np.full_like(rate, np.nan)
         for i, vb in enumerate(grid[b]):
             for j, va in enumerate(grid[a]):
                 s = _cell_stats([r for r in rows if r[a] == va and r[b] == vb])
                 rate[i, j], count[i, j] = s["success_rate"], s["trials"]
-        fig, ax = plt.subplots(figsize=(1.2 * len(grid[a]) + 2.5, 0.8 * len(grid[b]) + 2))
-        image = ax.imshow(100 * rate, origin="lower", cmap="RdYlGn", vmin=0, vmax=100,
-                          aspect="auto")
-        for i in range(rate.shape[0]):
-            for j in range(rate.shape[1]):
-                ax.text(j, i, f"{100 * rate[i, j]:.0f}%\nn={count[i, j]}", ha="center",
-                        va="center", fontsize=7)
-        ax.set_xticks(range(len(grid[a])), [f"{v:g}" for v in grid[a]])
-        ax.set_yticks(range(len(grid[b])), [f"{v:g}" for v in grid[b]])
-        ax.set_xlabel(f"{a} [{AXES[a].unit}]")
-        ax.set_ylabel(f"{b} [{AXES[b].unit}]")
+                if s["median_landing_time_s"] is not None:
+                    median[i, j] = s["median_landing_time_s"]
+        fig, (left, right) = plt.subplots(
+            1, 2, figsize=(1.8 * len(grid[a]) + 4.0, 0.8 * len(grid[b]) + 2.2))
         others = [x for x in axes if x not in (a, b)]
-        ax.set_title("success rate" + (f" (pooled over {', '.join(others)})" if others else ""))
-        fig.colorbar(image, ax=ax, label="success [%]")
+        pooled = f" (pooled over {', '.join(others)})" if others else ""
+        rate_text = [[f"{100 * r:.0f}%\nn={c}" for r, c in zip(rr, cc, strict=True)]
+                     for rr, cc in zip(rate, count, strict=True)]
+        time_text = [["-" if np.isnan(m) else f"{m:.2f}" for m in mm] for mm in median]
+        panels = ((left, 100 * rate, "RdYlGn", (0, 100), "success [%]", rate_text),
+                  (right, median, "YlOrRd", (None, None), "median landing time [s]",
+                   time_text))
+        for ax, values, cmap, (lo, hi), label, text in panels:
+            image = ax.imshow(values, origin="lower", cmap=cmap, vmin=lo, vmax=hi,
+                              aspect="auto")
+            for i in range(values.shape[0]):
+                for j in range(values.shape[1]):
+                    ax.text(j, i, text[i][j], ha="center", va="center", fontsize=7)
+            ax.set_xticks(range(len(grid[a])), [f"{v:g}" for v in grid[a]])
+            ax.set_yticks(range(len(grid[b])), [f"{v:g}" for v in grid[b]])
+            ax.set_xlabel(f"{a} [{AXES[a].unit}]")
+            ax.set_ylabel(f"{b} [{AXES[b].unit}]")
+            ax.set_title(label.split(" [")[0] + pooled, fontsize=9)
+            fig.colorbar(image, ax=ax, label=label)
         path = folder / f"sweep_{a}_{b}.png"
         fig.tight_layout()
         fig.savefig(path, dpi=110)
