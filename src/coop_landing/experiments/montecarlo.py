@@ -23,10 +23,10 @@ from collections.abc import Callable
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.executor import run_indexed
 from coop_landing.experiments.provenance import code_digest
-from coop_landing.experiments.results_file import ResultsFile, clean, digest
+from coop_landing.experiments.results_file import ResultsFile, digest
 from coop_landing.experiments.scenario import Result, Scenario
+from coop_landing.experiments.trial_rows import run_rows
 from coop_landing.faults.spec import EXPECTED, with_conditions
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.touchdown import Outcome
@@ -138,26 +138,10 @@ def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 
     drawn = draw(seed, trials, faults, random_faults)
     tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
     deck = config.platform.deck_size_m
-    rows: list[dict | None] = [None] * len(drawn)
-    if out is not None:
-        for trial in drawn:
-            known = out.known(f"trial={trial.index}", trial_inputs(trial))
-            if known is not None:
-                rows[trial.index] = {**known["inputs"], **known["figures"]}
-    resumed = sum(r is not None for r in rows)
-
-    def arrived(i: int, result: Result) -> None:
-        inputs, figs = trial_inputs(drawn[i]), figures(result, deck)
-        if out is not None:
-            written = out.append(f"trial={i}", inputs, figs)
-            rows[i] = {**written["inputs"], **written["figures"]}
-        else:
-            rows[i] = clean({**inputs, **figs})
-        if progress:
-            progress(sum(r is not None for r in rows) - resumed, len(drawn) - resumed, result)
-
-    run_indexed(tasks, [i for i, r in enumerate(rows) if r is None], arrived, jobs,
-                scheduler)
+    rows, resumed = run_rows(tasks, [f"trial={t.index}" for t in drawn],
+                             [trial_inputs(t) for t in drawn],
+                             lambda result: figures(result, deck), jobs, scheduler, out,
+                             progress)
     report = summarise(rows, seed)
     report["resumed"] = resumed
     return report

@@ -38,29 +38,19 @@ def run_many(config: Config, sim: SimConfig, scenarios: Sequence[Scenario], jobs
 
 def run_tasks(tasks: Sequence[Task], jobs: int = 1,
               progress: Callable[[int, int, Result], None] | None = None,
-              keep_trace: bool = False, scheduler: str | None = None,
-              done: dict[int, Result] | None = None,
-              on_result: Callable[[int, Result], None] | None = None) -> list[Result]:
-    """Each task its own configuration; results in the order of `tasks`.
-
-    done: results already known by index (a resumed run): not run again.
-    on_result(i, result): called as each new result arrives (streaming to a file)."""
+              keep_trace: bool = False, scheduler: str | None = None) -> list[Result]:
+    """Each task its own configuration; results in the order of `tasks`."""
     from coop_landing.experiments.executor import run_indexed
 
     total = len(tasks)
     out: list[Result | None] = [None] * total
-    for i, result in (done or {}).items():
-        out[i] = result
-    finished = [sum(r is not None for r in out)]
+    finished = [0]
 
     def arrived(i: int, result: Result) -> None:
         out[i] = result
         finished[0] += 1
-        if on_result:
-            on_result(i, result)
         if progress:
             progress(finished[0], total, result)
 
-    run_indexed(tasks, [i for i in range(total) if out[i] is None], arrived, jobs,
-                scheduler, keep_trace)
+    run_indexed(tasks, range(total), arrived, jobs, scheduler, keep_trace)
     return out

@@ -24,11 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
-from coop_landing.experiments.executor import run_indexed
 from coop_landing.experiments.montecarlo import START, figures, wilson
 from coop_landing.experiments.provenance import code_digest
-from coop_landing.experiments.results_file import ResultsFile, clean, digest
+from coop_landing.experiments.results_file import ResultsFile, digest
 from coop_landing.experiments.scenario import Result, Scenario
+from coop_landing.experiments.trial_rows import run_rows
 from coop_landing.faults.spec import with_conditions
 from coop_landing.sim.camera_mode import CameraMode
 
@@ -176,27 +176,10 @@ def run(config: Config, sim: SimConfig, grid: dict[str, tuple[float, ...]], seed
     if len(todo) > MAX_TRIALS:
         raise GridError(f"--grid x --seeds: {len(todo)} trials, at most {MAX_TRIALS}")
     deck = config.platform.deck_size_m
-    rows: list[dict | None] = [None] * len(todo)
-    if out is not None:
-        for t in todo:
-            known = out.known(t.key, trial_inputs(t, base_seed))
-            if known is not None:
-                rows[t.index] = {**known["inputs"], **known["figures"]}
-    resumed = sum(r is not None for r in rows)
-    tasks = [task(config, sim, t, base_seed) for t in todo]
-
-    def arrived(i: int, result: Result) -> None:
-        inputs, figs = trial_inputs(todo[i], base_seed), figures(result, deck)
-        if out is not None:
-            written = out.append(todo[i].key, inputs, figs)
-            rows[i] = {**written["inputs"], **written["figures"]}
-        else:
-            rows[i] = clean({**inputs, **figs})
-        if progress:
-            progress(sum(r is not None for r in rows) - resumed, len(todo) - resumed, result)
-
-    run_indexed(tasks, [i for i, r in enumerate(rows) if r is None], arrived, jobs,
-                scheduler)
+    rows, resumed = run_rows([task(config, sim, t, base_seed) for t in todo],
+                             [t.key for t in todo], [trial_inputs(t, base_seed) for t in todo],
+                             lambda result: figures(result, deck), jobs, scheduler, out,
+                             progress)
     return summarise(grid, seeds, base_seed, rows, resumed)
 
 
