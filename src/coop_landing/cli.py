@@ -41,6 +41,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "evaluate": ("coop_landing.commands.evaluate",
                  "a recorded landing (bag): touchdown figures again from its trajectories, "
                  "Fig. 6 plots"),
+    "replay": ("coop_landing.commands.replay",
+               "a recorded landing (bag) re-run offline: estimator, planner, sequencer; "
+               "flown vs replayed, --set sweeps"),
     "bench": ("coop_landing.commands.bench",
               "benchmarks: planner, world, perception, estimator"),
     "check-config": ("coop_landing.commands.check_config",

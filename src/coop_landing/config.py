@@ -476,6 +476,47 @@ class Config:
         return {name: to_dict(getattr(self, name)) for name in SUBSYSTEMS}
 
 
+def parse_setting(text: str) -> tuple[str, list[object]]:
+    """`subsystem.key=V1,V2,...` (a command's --set) -> (key, values), each value read as
+    YAML (1, 2.5, true, [0, 0, 1]); commas inside brackets do not split."""
+    key, sep, rest = text.partition("=")
+    key = key.strip()
+    if not sep or "." not in key or not rest.strip():
+        raise ConfigError(f"--set {text!r}: expected SUBSYSTEM.KEY=VALUE[,VALUE...]")
+    pieces, depth, start = [], 0, 0
+    for i, ch in enumerate(rest):
+        depth += (ch == "[") - (ch == "]")
+        if ch == "," and depth == 0:
+            pieces.append(rest[start:i])
+            start = i + 1
+    pieces.append(rest[start:])
+    values = []
+    for piece in pieces:
+        try:
+            value = yaml.safe_load(piece) if piece.strip() else None
+        except yaml.YAMLError:
+            raise ConfigError(f"--set {key}: {piece.strip()!r} is not a value") from None
+        if value is None:
+            raise ConfigError(f"--set {key}: an empty value in {rest!r}")
+        values.append(value)
+    return key, values
+
+
+def with_setting(config: Config, key: str, value: object) -> Config:
+    """The configuration with `subsystem.key` set to value, validated as a YAML file's value
+    would be (unknown subsystem or key, type, range: ConfigError naming it)."""
+    name, _, field_name = key.partition(".")
+    if name not in SUBSYSTEMS:
+        raise ConfigError(f"--set {key}: unknown subsystem {name!r} "
+                          f"(known: {', '.join(SUBSYSTEMS)})")
+    data = config.to_dict()
+    if field_name not in data[name]:
+        raise ConfigError(f"--set {key}: {name} has no key {field_name!r} "
+                          f"(keys: {', '.join(data[name])})")
+    data[name][field_name] = value
+    return Config.from_dict(data, where="--set")
+
+
 def load_subsystem(name: str, directory: Path | str = CONFIG_DIR):
     """Load `<directory>/<name>.yaml` into its dataclass."""
     if name not in SUBSYSTEMS:

@@ -244,7 +244,62 @@ class LandingCycleTest(unittest.TestCase):
         self.assertAlmostEqual(ev["touchdown_normal_speed_mps"], report.normal_speed,
                                delta=0.08)
         self.assertAlmostEqual(ev["touchdown_offset_m"], report.offset, delta=0.01)
+        self.check_offline_replay(cli, bag)
         self.check_replay(bag)
+
+    def check_offline_replay(self, cli, bag):
+        """coop-landing replay (in process, no master) with the recorded configuration: the
+        replayed plans match the flown ones (median |d phi_opt| <= 0.5 deg, |d T_f| <= 1 %),
+        the same phase sequence; the same bag without its /sim topics (a field bag) replays
+        and says it cannot compare with truth; --set gives one row per value."""
+        import rosbag
+
+        def replay(path, *extra):
+            done = subprocess.run([sys.executable, cli, "replay", path, "--json", "-", *extra],
+                                  capture_output=True, text=True, timeout=300,
+                                  stdin=subprocess.DEVNULL)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            return json.loads(done.stdout)
+
+        r = replay(bag)["report"]
+        m, ph, sp = r["plan_match"], r["phases"], r["speed"]
+        e = r["estimate"]["replayed"]
+        print(f"[offline replay] {m['matched']} of {m['flown_ok']} flown plans matched; "
+              f"|d phi_opt| median {m['median_abs_delta_phi_deg']:.3f} deg (max "
+              f"{m['max_abs_delta_phi_deg']:.3f}), |d T_f| median "
+              f"{m['median_abs_delta_t_f_pct']:.3f} % (max {m['max_abs_delta_t_f_pct']:.3f}); "
+              f"phases flown {[p[1] for p in ph['flown']]} replayed "
+              f"{[p[1] for p in ph['replayed']]}; estimate vs truth median {e['median_m']:.3f} m "
+              f"max {e['max_m']:.3f} m; {sp['bag_s']:.1f} s of bag in {sp['wall_s']:.2f} s "
+              f"(set-up {sp['setup_s']:.2f} s)")
+        self.assertGreaterEqual(m["matched"], 0.8 * m["flown_ok"])
+        self.assertLessEqual(m["median_abs_delta_phi_deg"], 0.5)
+        self.assertLessEqual(m["median_abs_delta_t_f_pct"], 1.0)
+        self.assertTrue(ph["same_sequence"], ph)
+
+        field = bag.replace(".bag", "_field.bag")
+        with rosbag.Bag(bag) as src, rosbag.Bag(field, "w") as out:
+            for topic, msg, t in src.read_messages(raw=True):
+                if not topic.startswith("/sim/"):
+                    out.write(topic, msg, t, raw=True)
+        f = replay(field)["report"]
+        print(f"[offline replay, field bag] estimate against {f['estimate']['against']}; "
+              f"cannot compare: {f['cannot_compare']}")
+        self.assertFalse(f["inputs"]["truth"])
+        self.assertIn("no truth", f["estimate"]["against"])
+        self.assertTrue(any("/sim/deck/state" in c for c in f["cannot_compare"]))
+        self.assertEqual(f["plan_match"], m)     # the drone's side is all in the field bag
+
+        rows = replay(bag, "--set", "estimator.sigma_px=1,2,4")["rows"]
+        for row in rows:
+            print(f"[offline replay --set] sigma_px {row['estimator.sigma_px']}: estimate vs "
+                  f"truth median {row['estimate_median_m']:.4f} m max "
+                  f"{row['estimate_max_m']:.4f} m end {row['estimate_at_end_m']:.4f} m; "
+                  f"d phi_opt median {row['median_abs_delta_phi_deg']:.3f} deg")
+        self.assertEqual([row["estimator.sigma_px"] for row in rows], [1, 2, 4])
+        self.assertTrue(all(row["estimate_median_m"] is not None for row in rows))
+        # sigma_px weighs the drone camera's z^b: other weights, other estimates.
+        self.assertEqual(len({row["estimate_median_m"] for row in rows}), 3, rows)
 
     def check_replay(self, bag):
         """replay.launch on its own master: the re-run estimator and planner must plan the

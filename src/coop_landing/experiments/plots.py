@@ -82,6 +82,45 @@ def fig6(trace: dict, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def replay(reports: list[dict], command_t: float, path: Path, title: str = "") -> Path:
+    """coop-landing replay: the platform estimate's error over time, flown and replayed
+    (one replayed line per --set setting), and phi_opt and T_f per plan."""
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    first = reports[0]
+    against = first["estimate"]["against"]
+    flown = first["estimate"].get("flown")
+    if flown:
+        a1.plot(np.asarray(flown["t"]) - command_t, flown["error_m"], "k", label="flown")
+    flown_plans = [r["flown"] for r in first["plans"] if r["flown"] and
+                   r["flown"]["status"] == "ok"]
+    if flown_plans:
+        t = [p["t0"] - command_t for p in flown_plans]
+        a2.plot(t, [p["phi_opt_deg"] for p in flown_plans], "ko-", label="flown")
+        a3.plot(t, [p["t_f_s"] for p in flown_plans], "ko-", label="flown")
+    for report in reports:
+        name = ", ".join(f"{k}={v}" for k, v in report["set"].items()) or "replayed"
+        est = report["estimate"].get("replayed")
+        if est:
+            a1.plot(np.asarray(est["t"]) - command_t, est["error_m"], label=name)
+        plans = [r["replayed"] for r in report["plans"] if r["replayed"] and
+                 r["replayed"]["status"] == "ok"]
+        if plans:
+            t = [p["t0"] - command_t for p in plans]
+            a2.plot(t, [p["phi_opt_deg"] for p in plans], ".--", label=name)
+            a3.plot(t, [p["t_f_s"] for p in plans], ".--", label=name)
+    a1.set_ylabel("estimate error [m]")
+    a1.set_title((title + ": " if title else "") + f"against {against.split(':')[0]}",
+                 fontsize=9)
+    a2.set_ylabel("phi_opt [deg]")
+    a3.set_ylabel("T_f [s]")
+    a3.set_xlabel("time since the landing command [s]")
+    for a in (a1, a2, a3):
+        a.grid(True, alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=7)
+    return _save(fig, path)
+
+
 def _save(fig, path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -313,3 +313,16 @@ class CooperativePlanner:
                     feasibility=self._check(prim), status=PlanStatus.HOLD)
         self.previous = None
         return plan
+
+
+def warm_up(planners) -> None:
+    """One plan of each planner before a landing, then back to its fresh state: the first
+    call costs far more than a replan (CasADi/IPOPT set-up, the feasibility check's compiled
+    code)."""
+    drone = DroneState(np.array([-5.0, 0.0, 5.7]), np.zeros(3), np.zeros(3))
+    platform = PlatformState(np.array([0.0, 0.0, 0.7]), np.array([1.0, 0.0, 0.0]))
+    for planner in planners:
+        planner.plan(0.0, drone, platform)
+        planner.sequence = 0
+        planner.previous = None
+

@@ -33,11 +33,7 @@ from coop_landing.guidance.sequencer import (
 )
 from coop_landing.guidance.supervisor import Phase
 from coop_landing.msg import LandingPlan, PlatformEstimate, RatesThrust, SupervisorStatus
-from coop_landing.planning.planner import (
-    CooperativePlanner,
-    DroneState,
-    PlatformState,
-)
+from coop_landing.planning.planner import CooperativePlanner, warm_up
 from coop_landing.ros import markers, node
 from coop_landing.ros.convert import estimate_from_msg, odometry_from_msg, plan_to_msg
 
@@ -83,14 +79,7 @@ class PlannerNode:
         self.pub_tick.publish(Header(stamp=rospy.Time.now()))
 
     def warm_up(self) -> None:
-        """One plan of each planner before the landing: the solver's first call costs far
-        more than a replan (CasADi/IPOPT set-up)."""
-        drone = DroneState(np.array([-5.0, 0.0, 5.7]), np.zeros(3), np.zeros(3))
-        platform = PlatformState(np.array([0.0, 0.0, 0.7]), np.array([1.0, 0.0, 0.0]))
-        for planner in self.planners.values():
-            planner.plan(0.0, drone, platform)
-            planner.sequence = 0
-            planner.previous = None
+        warm_up(self.planners.values())
 
     def on_odometry(self, msg) -> None:
         self.od = odometry_from_msg(msg)
