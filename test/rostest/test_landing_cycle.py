@@ -313,11 +313,13 @@ class LandingCycleTest(unittest.TestCase):
         flown = [(m.header.stamp.to_sec(), m.phi_opt) for _, m, _ in rosbag.Bag(
             bag).read_messages(topics=["/drone/landing_plan"]) if m.status == 0]
         env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{REPLAY_PORT}")
+        log = open(bag + ".replay_launch.log", "w+")      # noqa: SIM115 (read at the end)
+        recorded = bag.replace(".bag", "_replayed.bag")
         launch = subprocess.Popen(["roslaunch", "-p", str(REPLAY_PORT), "coop_landing",
                                    "replay.launch", f"bag:={bag}", "delay:=8",
-                                   f"rate:={REPLAY_RATE}"], env=env,
-                                  stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL)
+                                   f"rate:={REPLAY_RATE}", f"record:={recorded}"], env=env,
+                                  stdin=subprocess.DEVNULL, stdout=log,
+                                  stderr=subprocess.STDOUT)
         wait_for(lambda: subprocess.run(["rosparam", "get", "/use_sim_time"], env=env,
                                         capture_output=True).returncode == 0,
                  lambda: "no master yet", 30.0, f"the replay master on port {REPLAY_PORT}")
@@ -333,6 +335,19 @@ class LandingCycleTest(unittest.TestCase):
                 launch.terminate()
                 launch.wait(timeout=30)
         replayed = replayed_plans(text)
+        log.seek(0)
+        said = log.read()
+        log.close()
+        summary = said[said.find("replay summary"):]
+        print(f"[replay] replay.launch's summary: {summary[:2000]}")
+        # It says what it compared at the end, and recorded what it replayed.
+        self.assertIn("matched", summary)
+        self.assertIn("platform estimate against truth", summary)
+        wait_for(lambda: os.path.exists(recorded) and not os.path.exists(recorded + ".active"),
+                 lambda: f"{recorded} exists: {os.path.exists(recorded)}", 30.0,
+                 "the replay's bag closed")
+        with rosbag.Bag(recorded) as rec:
+            self.assertGreater(rec.get_message_count(["/replay/landing_plan"]), 0)
         matched = []
         for t0, phi in flown:
             near = min(replayed, key=lambda r: abs(r[0] - t0), default=None)

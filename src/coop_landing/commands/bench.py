@@ -5,11 +5,12 @@ import argparse
 import os
 import platform
 import time
+from pathlib import Path
 
-from coop_landing.commands.common import write_json
+from coop_landing.commands.common import UsageError, write_json
 from coop_landing.config import load_config, load_sim_config
 
-SECTIONS = ("planner", "world", "perception", "estimator", "graph")
+SECTIONS = ("planner", "world", "perception", "estimator", "graph", "replay")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -17,6 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="fewer repeats (a smoke run, not for quoting)")
     parser.add_argument("--only", choices=SECTIONS, help="run one section")
     parser.add_argument("--json", metavar="FILE|-", help="write the figures as JSON")
+    parser.add_argument("--bag", metavar="BAG",
+                        help="the bag of the replay benchmark (default: demo/landing.bag, "
+                             "written by make demo)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,6 +52,18 @@ def run(args: argparse.Namespace) -> int:
         from coop_landing.bench import graph as graph_bench
 
         results["graph"] = graph_bench.run()
+    if args.only in (None, "replay"):
+        from coop_landing.bench import replay as replay_bench
+        from coop_landing.ros.bag_inputs import BagError
+
+        bag = args.bag or replay_bench.DEMO_BAG
+        if args.bag is None and not replay_bench.DEMO_BAG.is_file() and args.only is None:
+            results["replay"] = {"skipped": f"no {bag} (make demo writes it; or --bag)"}
+        else:
+            try:
+                results["replay"] = replay_bench.run(config, bag, quick=args.quick)
+            except BagError as exc:
+                raise UsageError(f"--bag: {exc}") from None
     results["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor(),
                           "python": platform.python_version(),
                           "date": time.strftime("%Y-%m-%d", time.gmtime(started))}
@@ -69,6 +85,13 @@ def format_table(results: dict) -> str:
         rows += _estimator_rows(results["estimator"])
     if "graph" in results:
         rows += _graph_rows(results["graph"])
+    if "replay" in results:
+        r = results["replay"]
+        rows.append(f"replay: {r['skipped']}" if "skipped" in r else
+                    f"{'replay of ' + Path(r['bag']).name:34s} median {r['median_wall_s']:.3f} s "
+                    f"for {r['bag_s']:.1f} s of bag: {r['times_real_time']:.1f}x real time "
+                    f"(max {r['max_wall_s']:.3f} s, n={r['runs']}; set-up before it "
+                    f"{r['median_setup_s']:.2f} s)")
     return "\n".join(rows)
 
 

@@ -124,7 +124,8 @@ def compare(inputs, replayed: Replayed, replan_period_s: float) -> dict:
                 max(dtf) if dtf else None},
         "phases": {"flown": [list(p) for p in inputs.flown_phases],
                    "replayed": [list(p) for p in replayed.phases],
-                   "same_sequence": flown_names == replayed_names if flown_names else None,
+                   "same_sequence": flown_names == replayed_names
+                   if flown_names and replayed_names else None,
                    "go_arounds_flown": flown_names.count("GO_AROUND"),
                    "go_arounds_replayed": replayed_names.count("GO_AROUND")},
         "estimate": {"against": against, **estimate},
@@ -138,10 +139,11 @@ def _f(x, fmt: str = "7.2f") -> str:
 
 def format_report(report: dict, command_t: float) -> str:
     s = report["speed"]
-    lines = [f"replay of {report['bag']}: z^b from {report['inputs']['detections_from']}; "
-             f"{s['bag_s']:.1f} s of bag in {s['wall_s']:.2f} s "
-             f"({_f(s['times_real_time'], '.1f')}x real time; set-up before it "
-             f"{s['setup_s']:.2f} s)"]
+    speed = "" if not s["wall_s"] else (
+        f"; {s['bag_s']:.1f} s of bag in {s['wall_s']:.2f} s "
+        f"({_f(s['times_real_time'], '.1f')}x real time; set-up before it {s['setup_s']:.2f} s)")
+    lines = [f"replay of {report['bag']}: z^b from "
+             f"{report['inputs']['detections_from']}{speed}"]
     dropped = report["inputs"]["dropped_malformed"]
     if dropped:
         lines.append("malformed messages dropped: " + ", ".join(
@@ -169,7 +171,7 @@ def format_report(report: dict, command_t: float) -> str:
                  f"{_f(m['max_abs_delta_t_f_pct'], '.3f')})")
     ph = report["phases"]
     for name in ("flown", "replayed"):
-        lines.append(f"phases {name}:")
+        lines.append(f"phases {name}:" if ph[name] else f"phases {name}: none")
         for t, phase, reason in ph[name]:
             lines.append(f"  {t - command_t:6.2f} s {phase:<10s} {reason}")
     if ph["same_sequence"] is not None:

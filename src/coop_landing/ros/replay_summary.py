@@ -1,0 +1,73 @@
+"""Node `replay_summary` (replay.launch): what the replayed `ekf` and `planner` nodes answered
+beside what the bag's drone flew, printed when the replay ends (rosbag play done, the launch
+shutting down): the summary `coop-landing replay` prints (experiments/replay_report.py), per
+plan flown vs replayed and the platform estimate against the truth or the flown estimate.
+The nodes replay the estimator and the planner only: the bag's own supervisor status drives
+the planner, so there are no replayed phases (`coop-landing replay` re-runs the sequencer
+too, in process).
+
+in: `landing_plan`, `platform_estimate` (the replayed nodes', in this namespace); `~bag`
+the bag being played.
+"""
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import rospy
+
+from coop_landing.experiments.replay import Replayed, ReplayedPlan
+from coop_landing.experiments.replay_report import compare, format_report
+from coop_landing.msg import LandingPlan, PlatformEstimate
+from coop_landing.ros import node
+from coop_landing.ros.bag_inputs import PLAN_STATUS_NAMES, BagError, read_inputs
+from coop_landing.ros.convert import estimate_from_msg
+
+
+class ReplaySummaryNode:
+    def __init__(self) -> None:
+        self.cfg = node.start("replay_summary")
+        self.bag = node.param("bag", "", str, lambda v: bool(v.strip()),
+                              "a bag file (replay.launch bag:=FILE)")
+        self.lock = threading.Lock()
+        self.replayed = Replayed()
+        self.guard = node.InputGuard()
+        rospy.Subscriber("landing_plan", LandingPlan, self.guard.wrap("landing_plan",
+                                                                    self.on_plan),
+                         queue_size=50)
+        rospy.Subscriber("platform_estimate", PlatformEstimate,
+                         self.guard.wrap("platform_estimate", self.on_estimate), queue_size=200)
+        rospy.on_shutdown(self.summary)
+
+    def on_plan(self, msg) -> None:
+        status = PLAN_STATUS_NAMES.get(msg.status)
+        if status is None:
+            return
+        a = np.array([msg.terminal_acceleration.x, msg.terminal_acceleration.y,
+                      msg.terminal_acceleration.z])
+        with self.lock:
+            self.replayed.plans.append(ReplayedPlan(
+                msg.header.stamp.to_sec(), int(msg.sequence), status, float(msg.phi_opt),
+                float(msg.t_f), a, msg.reason, True))
+
+    def on_estimate(self, msg) -> None:
+        est = estimate_from_msg(msg)
+        if est is not None:
+            with self.lock:
+                self.replayed.estimates.append((est.t, est.p))
+
+    def summary(self) -> None:
+        try:
+            inputs = read_inputs(self.bag, self.cfg.platform.tag_id)
+        except BagError as exc:
+            print(f"replay summary: {exc}", flush=True)
+            return
+        with self.lock:
+            report = compare(inputs, self.replayed, self.cfg.planner.replan_period_s)
+        print("replay summary (replay.launch: the ekf and planner nodes on the played bag)\n"
+              + format_report(report, inputs.command_t), flush=True)
+
+
+def main() -> None:
+    ReplaySummaryNode()
+    rospy.spin()
