@@ -1,5 +1,6 @@
 """rviz markers (visualization_msgs) for a plan: the trajectory, the predicted touchdown
-point, the deck as the drone estimates it, and the end of the landing window."""
+point, the deck as the drone estimates it, and the end of the landing window; and the
+message that clears them all (an abort: no plan is flown any more)."""
 from __future__ import annotations
 
 import math
@@ -54,3 +55,9 @@ def plan_markers(plan, estimate, deck_size_m: float) -> MarkerArray:
             window.points = [_point(end - 2.5 * left), _point(end + 2.5 * left)]
             out.markers.append(window)
     return out
+
+
+def clear_markers() -> MarkerArray:
+    """Every marker of the topic deleted (rviz's DELETEALL)."""
+    return MarkerArray(markers=[Marker(header=Header(frame_id="world"),
+                                       action=Marker.DELETEALL)])

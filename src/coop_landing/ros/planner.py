@@ -54,6 +54,7 @@ class PlannerNode:
         self.bias = np.zeros(3)
         self.plan = None
         self.go_arounds_done = 0
+        self.markers_cleared = False
         self.next_plan: float | None = None       # set by the landing command
         self.solve_ms: list[float] = []
         self.guard = node.InputGuard()
@@ -110,11 +111,20 @@ class PlannerNode:
 
     def on_status(self, msg) -> None:
         self.status = msg
+        self.clear_markers_on_abort(msg)
         if self.next_plan is None and msg.landing_command.to_sec() > 0.0:
             self.next_plan = msg.landing_command.to_sec()
         if msg.phase == SupervisorStatus.GO_AROUND and msg.go_arounds > self.go_arounds_done:
             with self.lock:
                 self.go_around(node.control_time(msg.header.stamp.to_sec()), msg)
+
+    def clear_markers_on_abort(self, msg) -> None:
+        """An aborted landing flies no plan: its markers go (once per abort); a new landing
+        command draws again."""
+        aborted = msg.phase == SupervisorStatus.ABORT
+        if aborted and not self.markers_cleared:
+            self.pub_markers.publish(markers.clear_markers())
+        self.markers_cleared = aborted
 
     # -- planning ----------------------------------------------------------------------------
     def planner(self) -> CooperativePlanner:
