@@ -289,6 +289,7 @@ class LandingCycleTest(unittest.TestCase):
         self.assertIn("no truth", f["estimate"]["against"])
         self.assertTrue(any("/sim/deck/state" in c for c in f["cannot_compare"]))
         self.assertEqual(f["plan_match"], m)     # the drone's side is all in the field bag
+        self.check_field_evaluation(cli, bag, field)
 
         rows = replay(bag, "--set", "estimator.sigma_px=1,2,4")["rows"]
         for row in rows:
@@ -300,6 +301,27 @@ class LandingCycleTest(unittest.TestCase):
         self.assertTrue(all(row["estimate_median_m"] is not None for row in rows))
         # sigma_px weighs the drone camera's z^b: other weights, other estimates.
         self.assertEqual(len({row["estimate_median_m"] for row in rows}), 3, rows)
+
+    def check_field_evaluation(self, cli, bag, field):
+        """evaluate on the field bag (no truth) scores the touchdown from the drone's own
+        odometry and estimate: beside the truth's figures, within the estimate's accuracy
+        (offset, height: centimetres) and an odometry period or two in time."""
+        figures = {}
+        for name, path in (("truth", bag), ("field", field)):
+            done = subprocess.run([sys.executable, cli, "evaluate", path, "--json", "-"],
+                                  capture_output=True, text=True, timeout=120,
+                                  stdin=subprocess.DEVNULL)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            figures[name] = json.loads(done.stdout)
+        t, f = figures["truth"]["evaluated"], figures["field"]["evaluated"]
+        print(f"[evaluate, field bag] {figures['field']['evaluated_from']}: {f}")
+        self.assertIn("no ground truth", figures["field"]["evaluated_from"])
+        self.assertIsNotNone(f)
+        self.assertAlmostEqual(f["landing_time_s"], t["landing_time_s"], delta=0.02)
+        self.assertAlmostEqual(f["pitch_error_deg"], t["pitch_error_deg"], delta=0.3)
+        self.assertAlmostEqual(f["touchdown_normal_speed_mps"],
+                               t["touchdown_normal_speed_mps"], delta=0.08)
+        self.assertAlmostEqual(f["touchdown_offset_m"], t["touchdown_offset_m"], delta=0.03)
 
     def check_replay(self, bag):
         """replay.launch on its own master: the re-run estimator and planner must plan the

@@ -22,19 +22,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from coop_landing.ros.bag_evaluation import (
         BagError,
+        has_truth,
         read_bag,
         recorded_figures,
         touchdown_figures,
         trace,
     )
+    from coop_landing.ros.field_evaluation import SOURCE, field_touchdown_figures
 
+    gear = load_config(args.config_dir).quadrotor.gear_height_m
     try:
+        if not has_truth(args.bag):
+            return _field(args, field_touchdown_figures(args.bag, gear), SOURCE)
         rec = read_bag(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
-    evaluated = touchdown_figures(rec, load_config().quadrotor.gear_height_m)
+    evaluated = touchdown_figures(rec, gear)
     recorded = recorded_figures(rec)
-    out = {"bag": str(args.bag), "evaluated": evaluated, "recorded": recorded}
+    out = {"bag": str(args.bag), "evaluated": evaluated, "recorded": recorded,
+           "evaluated_from": "the simulator's truth (/sim/quad/odometry, /sim/deck/state)"}
     if args.plot:
         from coop_landing.experiments import plots
 
@@ -57,4 +63,25 @@ def run(args: argparse.Namespace) -> int:
               f"{'-' if r is None else f'{r:10.3f}':>10s}")
     if "plot" in out:
         print(f"plot: {out['plot']}")
+    return 0
+
+
+def _field(args: argparse.Namespace, evaluated: dict | None, source: str) -> int:
+    """A field bag: the figures from the drone's own estimates, said so."""
+    out = {"bag": str(args.bag), "evaluated": evaluated, "recorded": None,
+           "evaluated_from": source}
+    if args.plot:
+        raise UsageError(f"--plot: {args.bag} has no ground truth to draw Fig. 6 from")
+    if args.json:
+        write_json(out, args.json)
+        if args.json == "-":
+            return 0
+    print(f"bag {args.bag}: evaluated from {source}")
+    if evaluated is None:
+        print("no touchdown found (no impact in the odometry near the estimated deck, no "
+              "motor cut near it)")
+        return 0
+    print(f"contact from {evaluated['contact_from']}")
+    for key in FIGURES:
+        print(f"{key:34s} {evaluated[key]:10.3f}")
     return 0

@@ -40,16 +40,30 @@ class RecordedLanding:
     report: object | None    # the TouchdownReport recorded, if any
 
 
-def read_bag(path: Path | str) -> RecordedLanding:
+TRUTH_TOPICS = ("/sim/quad/odometry", "/sim/deck/state")
+
+
+def _open(path: Path):
     import rosbag
 
-    path = Path(path)
     if not path.is_file():
         raise BagError(f"{path}: no such bag file")
     try:
-        bag = rosbag.Bag(str(path))
+        return rosbag.Bag(str(path))
     except Exception as exc:      # rosbag raises its own ROSBagException family
         raise BagError(f"{path}: not a readable bag ({exc})") from None
+
+
+def has_truth(path: Path | str) -> bool:
+    """Whether the bag holds the simulator's truth (else: a field bag)."""
+    with _open(Path(path)) as bag:
+        topics = bag.get_type_and_topic_info().topics
+    return all(t in topics for t in TRUTH_TOPICS)
+
+
+def read_bag(path: Path | str) -> RecordedLanding:
+    path = Path(path)
+    bag = _open(path)
     quad, deck, plans, report, command = [], [], [], None, None
     with bag:
         for topic, msg, _ in bag.read_messages(topics=[
