@@ -76,7 +76,32 @@ def _deck(t, p, v):
     return msg
 
 
-def write_bag(path: Path, command=True, odometry=True, truth=True, end_s=3.0) -> Path:
+PPC = 16                          # tag image: pixels per tag cell (8 black cells across)
+
+
+def _image_messages(config, t):
+    """A 640x480 mono8 image with the deck tag fronto-parallel at the centre, and its
+    camera_info; the tag's depth, as the camera model puts it."""
+    import rospy
+    from sensor_msgs.msg import CameraInfo, Image
+
+    from coop_landing.perception.tag_family import tag_texture
+
+    image = np.full((480, 640), 128, np.uint8)
+    tag = tag_texture(config.platform.tag_id, PPC)
+    r0, c0 = 240 - tag.shape[0] // 2, 320 - tag.shape[1] // 2
+    image[r0:r0 + tag.shape[0], c0:c0 + tag.shape[1]] = tag
+    fx = 600.0
+    msg = Image(height=480, width=640, encoding="mono8", step=640, data=image.tobytes())
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(t), "drone/camera_optical"
+    info = CameraInfo(height=480, width=640, distortion_model="plumb_bob", D=[0.0] * 5,
+                      K=[fx, 0, 319.5, 0, fx, 239.5, 0, 0, 1])
+    info.header = msg.header
+    return msg, info, fx * config.platform.tag_size_m / (8 * PPC)
+
+
+def write_bag(path: Path, command=True, odometry=True, truth=True, end_s=3.0,
+              images=False) -> Path:
     """Drone hovering at (-5, 0, 5); platform from (0, 0, 0.7) at 1 m/s; the landing command
     at 1 s. Odometry 100 Hz, platform state 20 Hz (the radio's rate), truth 100 Hz."""
     import rosbag
@@ -97,6 +122,10 @@ def write_bag(path: Path, command=True, odometry=True, truth=True, end_s=3.0) ->
                 bag.write("/sim/deck/state", _deck(t, deck_p, deck_v), stamp)
             if command and i == 100:
                 bag.write("/drone/landing_command", Header(stamp=stamp), stamp)
+            if images and i % 10 == 0:
+                image, info, _ = _image_messages(load_config(), t)
+                bag.write("/drone/camera/image_raw", image, stamp)
+                bag.write("/drone/camera/camera_info", info, stamp)
     return path
 
 
@@ -166,3 +195,20 @@ def test_several_values_give_one_row_each(tmp_path):
     rows = json.loads(result.stdout)["rows"]
     assert [r["planner.replan_period_s"] for r in rows] == [0.1, 0.2]
     assert rows[0]["plans_ok"] > rows[1]["plans_ok"]        # half the replans
+
+
+def test_a_bag_with_images_and_no_detections_is_detected_again(tmp_path):
+    from coop_landing.experiments.replay import DroneReplay
+    from coop_landing.ros.bag_inputs import read_inputs
+
+    config = load_config()
+    inputs = read_inputs(write_bag(tmp_path / "i.bag", images=True), config.platform.tag_id)
+    assert inputs.detections_from == "images through the detector"
+    seen = []
+    replay = DroneReplay(config)
+    replay.front.on_detection = lambda t, p: seen.append((t, p))
+    replay.run(inputs)
+    depth = _image_messages(config, 0.0)[2]
+    assert len(seen) == sum(e.kind == "image" for e in inputs.events) == 29
+    for t, p in seen:
+        assert abs(p[0]) < 0.02 and abs(p[1]) < 0.02 and p[2] == pytest.approx(depth, rel=0.02)
