@@ -24,20 +24,20 @@
   <arg name="delay" default="8.0"
        doc="[s] before playing: the planner loads and warms its solver"/>
   <arg name="record" default=""
-       doc="a bag file: the replayed topics (/NS/*) and the played ones recorded there"/>
+       doc="a bag file: the replayed topics (/NS/*) and the played ones recorded there (the bag's flown plans and estimate are not played: compare with the bag itself)"/>
 
   <!-- A relative bag path is the caller's (the nodes run in ROS_HOME). -->
   <arg name="bag_path" value="$(eval bag if bag.startswith('/') or not bag else env('PWD') + '/' + bag)"/>
   <arg name="record_path"
        value="$(eval record if record.startswith('/') or not record else env('PWD') + '/' + record)"/>
 
+  <arg name="played" value="/drone/mavros/odometry /drone/tag_detections
+       /drone/radio/platform_state /drone/radio/relative_observation /drone/landing_command
+       /drone/supervisor/status /drone/mavros/setpoint_raw/rates_thrust /tf
+       /sim/quad/odometry /sim/deck/state"/>
   <param name="/use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="play" required="true" output="screen"
-        args="--clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag_path) --topics /drone/mavros/odometry
-              /drone/tag_detections /drone/radio/platform_state
-              /drone/radio/relative_observation /drone/landing_command
-              /drone/supervisor/status /drone/mavros/setpoint_raw/rates_thrust /tf
-              /sim/quad/odometry /sim/deck/state"/>
+        args="--clock --quiet -d $(arg delay) -r $(arg rate) $(arg bag_path) --topics $(arg played)"/>
 
   <group ns="$(arg ns)">
     <include file="$(find coop_landing)/launch/config.launch">
@@ -61,5 +61,5 @@
     </node>
   </group>
   <node if="$(eval record != '')" pkg="rosbag" type="record" name="record" output="log"
-        args="$(eval '-O ' + record_path + ' -e /' + ns + '/.* /drone/mavros/odometry /drone/tag_detections /drone/radio/platform_state /drone/radio/relative_observation /drone/landing_command /drone/supervisor/status /drone/landing_plan /drone/platform_estimate /sim/deck/state')"/>
+        args="$(eval '-O ' + record_path + ' -e /' + ns + '/.* ' + played)"/>
 </launch>

@@ -264,6 +264,8 @@ class LandingCycleTest(unittest.TestCase):
         r = replay(bag)["report"]
         m, ph, sp = r["plan_match"], r["phases"], r["speed"]
         e = r["estimate"]["replayed"]
+        self.assertGreater(m["matched"], 0, r["plans"])
+        self.assertIsNotNone(e, r["estimate"])
         print(f"[offline replay] {m['matched']} of {m['flown_ok']} flown plans matched; "
               f"|d phi_opt| median {m['median_abs_delta_phi_deg']:.3f} deg (max "
               f"{m['max_abs_delta_phi_deg']:.3f}), |d T_f| median "
@@ -292,13 +294,14 @@ class LandingCycleTest(unittest.TestCase):
         self.check_field_evaluation(cli, bag, field)
 
         rows = replay(bag, "--set", "estimator.sigma_px=1,2,4")["rows"]
+        self.assertTrue(all(row["estimate_median_m"] is not None and
+                            row["median_abs_delta_phi_deg"] is not None for row in rows), rows)
         for row in rows:
             print(f"[offline replay --set] sigma_px {row['estimator.sigma_px']}: estimate vs "
                   f"truth median {row['estimate_median_m']:.4f} m max "
                   f"{row['estimate_max_m']:.4f} m end {row['estimate_at_end_m']:.4f} m; "
                   f"d phi_opt median {row['median_abs_delta_phi_deg']:.3f} deg")
         self.assertEqual([row["estimator.sigma_px"] for row in rows], [1, 2, 4])
-        self.assertTrue(all(row["estimate_median_m"] is not None for row in rows))
         # sigma_px weighs the drone camera's z^b: other weights, other estimates.
         self.assertEqual(len({row["estimate_median_m"] for row in rows}), 3, rows)
 
@@ -316,6 +319,7 @@ class LandingCycleTest(unittest.TestCase):
         t, f = figures["truth"]["evaluated"], figures["field"]["evaluated"]
         print(f"[evaluate, field bag] {figures['field']['evaluated_from']}: {f}")
         self.assertIn("no ground truth", figures["field"]["evaluated_from"])
+        self.assertIsNotNone(t)
         self.assertIsNotNone(f)
         self.assertAlmostEqual(f["landing_time_s"], t["landing_time_s"], delta=0.02)
         self.assertAlmostEqual(f["pitch_error_deg"], t["pitch_error_deg"], delta=0.3)
@@ -336,7 +340,11 @@ class LandingCycleTest(unittest.TestCase):
             bag).read_messages(topics=["/drone/landing_plan"]) if m.status == 0]
         env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{REPLAY_PORT}")
         log = open(bag + ".replay_launch.log", "w+")      # noqa: SIM115 (read at the end)
+        self.addCleanup(log.close)
         recorded = bag.replace(".bag", "_replayed.bag")
+        for stale in (recorded, recorded + ".active"):
+            if os.path.exists(stale):
+                os.remove(stale)
         launch = subprocess.Popen(["roslaunch", "-p", str(REPLAY_PORT), "coop_landing",
                                    "replay.launch", f"bag:={bag}", "delay:=8",
                                    f"rate:={REPLAY_RATE}", f"record:={recorded}"], env=env,
@@ -359,12 +367,12 @@ class LandingCycleTest(unittest.TestCase):
         replayed = replayed_plans(text)
         log.seek(0)
         said = log.read()
-        log.close()
         summary = said[said.find("replay summary"):]
         print(f"[replay] replay.launch's summary: {summary[:2000]}")
         # It says what it compared at the end, and recorded what it replayed.
-        self.assertIn("matched", summary)
-        self.assertIn("platform estimate against truth", summary)
+        self.assertIn("replay summary", said)
+        self.assertRegex(summary, r"matched [1-9][0-9]* of [1-9]")
+        self.assertRegex(summary, r"replayed +median [0-9.]+ m")
         wait_for(lambda: os.path.exists(recorded) and not os.path.exists(recorded + ".active"),
                  lambda: f"{recorded} exists: {os.path.exists(recorded)}", 30.0,
                  "the replay's bag closed")

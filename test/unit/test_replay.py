@@ -101,7 +101,7 @@ def _image_messages(config, t):
 
 
 def write_bag(path: Path, command=True, odometry=True, truth=True, end_s=3.0,
-              images=False) -> Path:
+              images=False, camera_info=True, extra=()) -> Path:
     """Drone hovering at (-5, 0, 5); platform from (0, 0, 0.7) at 1 m/s; the landing command
     at 1 s. Odometry 100 Hz, platform state 20 Hz (the radio's rate), truth 100 Hz."""
     import rosbag
@@ -125,7 +125,10 @@ def write_bag(path: Path, command=True, odometry=True, truth=True, end_s=3.0,
             if images and i % 10 == 0:
                 image, info, _ = _image_messages(load_config(), t)
                 bag.write("/drone/camera/image_raw", image, stamp)
-                bag.write("/drone/camera/camera_info", info, stamp)
+                if camera_info:
+                    bag.write("/drone/camera/camera_info", info, stamp)
+        for topic, msg in extra:
+            bag.write(topic, msg, rospy.Time.from_sec(end_s))
     return path
 
 
@@ -159,7 +162,7 @@ def test_replay_of_a_synthetic_bag_plans_deterministically_and_says_what_it_lack
     from coop_landing.ros.bag_inputs import read_inputs
 
     config = load_config()
-    inputs = read_inputs(write_bag(tmp_path / "s.bag"), config.platform.tag_id)
+    inputs = read_inputs(write_bag(tmp_path / "s.bag"))
     assert inputs.command_t == pytest.approx(1.0)
     runs = [compare(inputs, replay(config, inputs), config.planner.replan_period_s)
             for _ in range(2)]
@@ -202,7 +205,7 @@ def test_a_bag_with_images_and_no_detections_is_detected_again(tmp_path):
     from coop_landing.ros.bag_inputs import read_inputs
 
     config = load_config()
-    inputs = read_inputs(write_bag(tmp_path / "i.bag", images=True), config.platform.tag_id)
+    inputs = read_inputs(write_bag(tmp_path / "i.bag", images=True))
     assert inputs.detections_from == "images through the detector"
     seen = []
     replay = DroneReplay(config)
@@ -210,5 +213,32 @@ def test_a_bag_with_images_and_no_detections_is_detected_again(tmp_path):
     replay.run(inputs)
     depth = _image_messages(config, 0.0)[2]
     assert len(seen) == sum(e.kind == "image" for e in inputs.events) == 29
-    for t, p in seen:
+    for _, p in seen:
         assert abs(p[0]) < 0.02 and abs(p[1]) < 0.02 and p[2] == pytest.approx(depth, rel=0.02)
+
+
+def test_images_without_camera_info_are_not_replayed_and_said_so(tmp_path):
+    result = cli("replay", str(write_bag(tmp_path / "n.bag", images=True, camera_info=False)),
+                 "--json", "-")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)["report"]
+    assert report["inputs"]["detections_from"] == "none"
+    assert any("the drone camera" in c for c in report["cannot_compare"])
+
+
+def test_a_topic_of_another_type_is_one_line_exit_2(tmp_path):
+    from std_msgs.msg import Header
+
+    bag = write_bag(tmp_path / "t.bag", extra=[("/drone/landing_plan", Header())])
+    result = cli("replay", str(bag))
+    assert result.returncode == 2, result
+    assert "/drone/landing_plan holds std_msgs/Header" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_malformed_messages_are_dropped_and_counted(tmp_path):
+    from coop_landing.ros.bag_inputs import read_inputs
+
+    bad = _odometry(2.5, (float("nan"), 0.0, 5.0), (0, 0, 0))
+    inputs = read_inputs(write_bag(tmp_path / "m.bag", extra=[("/drone/mavros/odometry", bad)]))
+    assert inputs.dropped["/drone/mavros/odometry"] == 1

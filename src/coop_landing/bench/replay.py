@@ -15,7 +15,7 @@ def run(config: Config, bag: Path, quick: bool = False) -> dict:
     from coop_landing.experiments.replay import replay
     from coop_landing.ros.bag_inputs import read_inputs
 
-    inputs = read_inputs(bag, config.platform.tag_id)
+    inputs = read_inputs(bag)
     runs = [replay(config, inputs) for _ in range(3 if quick else 7)]
     wall = statistics.median(r.wall_s for r in runs)
     bag_s = inputs.end_t - inputs.start_t

@@ -24,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.bag and args.only not in (None, "replay"):
+        raise UsageError(f"--bag is the replay benchmark's: not with --only {args.only}")
     config = load_config(args.config_dir)
     started = time.time()
     results = {}
@@ -63,7 +65,9 @@ def run(args: argparse.Namespace) -> int:
             try:
                 results["replay"] = replay_bench.run(config, bag, quick=args.quick)
             except BagError as exc:
-                raise UsageError(f"--bag: {exc}") from None
+                raise UsageError(f"{'--bag' if args.bag else 'bench --only replay'}: {exc}"
+                                 + ("" if args.bag else " (make demo writes it; or --bag)")
+                                 ) from None
     results["machine"] = {"cpus": os.cpu_count(), "processor": platform.processor(),
                           "python": platform.python_version(),
                           "date": time.strftime("%Y-%m-%d", time.gmtime(started))}

@@ -23,7 +23,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=V[,V...]",
                         help="a configuration value for the replay, e.g. "
                              "estimator.sigma_px=1,2,4 (several: one replay per value; "
-                             "several keys: every combination)")
+                             "several keys: every combination); SUBSYSTEM.KEY of a "
+                             "config/SUBSYSTEM.yaml top-level key, values as YAML "
+                             "(a list in [], no mappings)")
     parser.add_argument("--plot", metavar="DIR", help="write replay_<bag>.png there")
     parser.add_argument("--json", metavar="FILE|-", help="write the report as JSON")
 
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
             config = with_setting(config, key, value)
         configs.append((setting, config))
     try:
-        inputs = read_inputs(args.bag, base.platform.tag_id)
+        inputs = read_inputs(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
     reports = []

@@ -10,8 +10,10 @@ the flight did not (or the other way) is what a changed parameter would have dec
 that moment; what the drone would have flown after it, a bag cannot say.
 
 Time: as the graph in lockstep computes it, the odometry's stamp (ros/node.py
-control_time); the planner replans every replan period from the landing command, checked at
-each estimate (the planner node's rule), the sequencer steps on each odometry.
+control_time; in the field a node takes the later of its clock and the stamp, a few ms
+more); the planner replans every replan period from the landing command, checked at each
+estimate (the planner node's rule), the sequencer steps on each odometry. The planner is in
+process, so it is never silent: a flown "planner silent" abort is not replayed.
 """
 from __future__ import annotations
 
@@ -42,8 +44,8 @@ class ReplayedPlan:
 
     t0: float
     sequence: int
-    status: str                # ok, hold (a go-around's, or the planner's fallback),
-    phi_opt: float             # window_missed; [rad] the deck target it carries
+    status: str                # as the planner node publishes it: ok, hold, window_missed
+    phi_opt: float             # [rad] the deck target it carries
     t_f: float
     a_opt: np.ndarray
     reason: str
@@ -51,7 +53,8 @@ class ReplayedPlan:
 
     @classmethod
     def of(cls, plan: Plan, taken: bool) -> ReplayedPlan:
-        status = "ok" if plan.kind is PlanKind.COOPERATIVE else (
+        # plan_to_msg's mapping: a PREVIOUS plan goes out as OK
+        status = "ok" if plan.kind is not PlanKind.HOLD else (
             "window_missed" if closes_window(plan) else "hold")
         return cls(plan.t0, plan.sequence, status, float(plan.deck_target_rad),
                    float(plan.t_f), np.asarray(plan.terminal_acceleration, float),
@@ -65,6 +68,7 @@ class Replayed:
     estimates: list[tuple[float, np.ndarray]] = field(default_factory=list)
     detections: int = 0
     setup_s: float = 0.0       # [s] wall: the planners' build and first solve (warm_up)
+    images_malformed: int = 0
     wall_s: float = 0.0        # [s] wall: the replay of the inputs after it
 
 
@@ -72,6 +76,7 @@ class DroneReplay:
     """One replay of one bag's inputs with one configuration."""
 
     def __init__(self, config: Config) -> None:
+        self._created = time.perf_counter()
         self.cfg = config
         rules = self.rules = config.supervisor
         self.front = EstimatorFront(config.estimator, rules,
@@ -83,16 +88,16 @@ class DroneReplay:
                          True: CooperativePlanner(level_deck_config(config),
                                                   contact_offset_m=offset)}
         self.detector = None
+        self.lens = None
         self.bias = np.zeros(3)
         self.next_plan: float | None = None
         self.out = Replayed()
 
     def run(self, inputs) -> Replayed:
         """inputs: RecordedInputs (ros/bag_inputs.py)."""
-        wall = time.perf_counter()
         warm_up(self.planners.values())      # as the planner node does before a landing
-        self.out.setup_s = time.perf_counter() - wall
         wall = time.perf_counter()
+        self.out.setup_s = wall - self._created
         if inputs.detections_from == "images through the detector":
             from coop_landing.perception.tags import TagDetector
 
@@ -119,18 +124,26 @@ class DroneReplay:
         self.front.on_relative(*value)
 
     def on_detection(self, value) -> None:
-        self.out.detections += 1
-        self.front.on_detection(*value)
+        """The deck tag's detection (the ekf node's rule: the first of the configured id)."""
+        stamp, found = value
+        mine = [p for tag_id, p in found if tag_id == self.cfg.platform.tag_id]
+        if mine:
+            self.out.detections += 1
+            self.front.on_detection(stamp, mine[0])
 
     def on_image(self, value) -> None:
-        stamp, image = value
+        stamp, decode = value
+        if self.detector is None:
+            return
+        image = decode()
+        if image is None:
+            self.out.images_malformed += 1
+            return
         K, dist = self.lens
         tag_id = self.cfg.platform.tag_id
         found, _ = self.detector.detect(image, K, dist, prediction=self.front.tag_prediction(
             stamp, tag_id))
-        found = [f for f in found if f.tag_id == tag_id]
-        if found:
-            self.on_detection((stamp, found[0].p_cam_tag))
+        self.on_detection((stamp, [(f.tag_id, f.p_cam_tag) for f in found]))
 
     def on_bias(self, bias: np.ndarray) -> None:
         self.bias = bias
@@ -142,7 +155,7 @@ class DroneReplay:
         if est is not None:
             self.out.estimates.append((est.t, est.p.copy()))
         t = od.t
-        if seq.t_command is None or t < seq.t_command:
+        if seq.t_command is None:
             return
         step = seq.step(t, od, est, planner_alive_t=t)
         if step.go_around is not None:
@@ -162,12 +175,13 @@ class DroneReplay:
                             self.cfg.platform.deck_size_m)
         new = self.planner().plan(t, start, est.platform_at(t), window_end_s=window,
                                   force_bias_m_s2=self.bias)
+        # What the planner node publishes: the window's closing, or a plan it takes
+        # (takes_plan); the sequencer then takes it or not (on_plan).
         if closes_window(new):
             seq.window_closing(t, new.reason)
             self.out.plans.append(ReplayedPlan.of(new, False))
-        else:
-            taken = takes_plan(new, seq.plan) and seq.on_plan(t, new)
-            self.out.plans.append(ReplayedPlan.of(new, taken))
+        elif takes_plan(new, seq.plan):
+            self.out.plans.append(ReplayedPlan.of(new, seq.on_plan(t, new)))
 
     def planner(self) -> CooperativePlanner:
         return self.planners[self.seq.sup.level_fallback]
@@ -175,8 +189,4 @@ class DroneReplay:
 
 def replay(config: Config, inputs) -> Replayed:
     return DroneReplay(config).run(inputs)
-
-
-def median(values) -> float | None:
-    return float(np.median(values)) if len(values) else None
 

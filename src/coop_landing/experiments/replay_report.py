@@ -8,7 +8,11 @@ import math
 
 import numpy as np
 
-from coop_landing.experiments.replay import Replayed, median
+from coop_landing.experiments.replay import Replayed
+
+
+def median(values) -> float | None:
+    return float(np.median(values)) if len(values) else None
 
 
 def _plan_dict(p) -> dict:
@@ -35,7 +39,7 @@ def match_plans(flown, replayed: list, half_window_s: float) -> list[dict]:
             row["replayed"] = _plan_dict(r)
             row["replayed"]["taken"] = r.taken
             row["delta_phi_deg"] = math.degrees(r.phi_opt - f.phi_opt)
-            row["delta_t_f_pct"] = 100.0 * (r.t_f - f.t_f) / f.t_f
+            row["delta_t_f_pct"] = 100.0 * (r.t_f - f.t_f) / f.t_f if f.t_f > 0 else None
         rows.append(row)
     for i, r in enumerate(replayed):
         if i not in used:
@@ -73,7 +77,11 @@ def _flown_at(flown):
     return at
 
 
-def compare(inputs, replayed: Replayed, replan_period_s: float) -> dict:
+def compare(inputs, replayed: Replayed, replan_period_s: float,
+            detections_from: str | None = None) -> dict:
+    """detections_from: where the replay's z^b came from, when not the bag's best source
+    (replay.launch plays recorded detections only)."""
+    detections_from = detections_from or inputs.detections_from
     cannot = []
     after = [e for e in replayed.estimates if e[0] >= inputs.command_t]
     if inputs.has_truth:
@@ -95,12 +103,14 @@ def compare(inputs, replayed: Replayed, replan_period_s: float) -> dict:
         cannot.append("flown vs replayed plans: the bag has no /drone/landing_plan")
     if not inputs.flown_phases:
         cannot.append("flown phases: the bag has no /drone/supervisor/status")
-    if inputs.detections_from == "none":
+    if not replayed.phases:
+        cannot.append("replayed phases: no sequencer was replayed")
+    if detections_from == "none":
         cannot.append("the drone camera: no /drone/tag_detections and no images with "
                       "camera_info (the replay ran on the radio alone)")
     plans = match_plans(inputs.flown_plans, replayed.plans, 0.5 * replan_period_s)
     matched = [r for r in plans if r["flown"] is not None and r["replayed"] is not None
-               and r["flown"]["status"] == "ok"]
+               and r["flown"]["status"] == "ok" and r["delta_t_f_pct"] is not None]
     dphi = [abs(r["delta_phi_deg"]) for r in matched]
     dtf = [abs(r["delta_t_f_pct"]) for r in matched]
     flown_names = [n for _, n, _ in inputs.flown_phases]
@@ -108,8 +118,10 @@ def compare(inputs, replayed: Replayed, replan_period_s: float) -> dict:
     bag_s = inputs.end_t - inputs.start_t
     return {
         "bag": inputs.path,
-        "inputs": {"detections_from": inputs.detections_from, "truth": inputs.has_truth,
-                   "dropped_malformed": dict(inputs.dropped),
+        "inputs": {"detections_from": detections_from, "truth": inputs.has_truth,
+                   "dropped_malformed": {**dict(inputs.dropped), **(
+                       {"images": replayed.images_malformed}
+                       if replayed.images_malformed else {})},
                    "detections_replayed": replayed.detections},
         "speed": {"bag_s": bag_s, "wall_s": replayed.wall_s, "setup_s": replayed.setup_s,
                   "times_real_time": bag_s / replayed.wall_s if replayed.wall_s > 0 else None},
@@ -161,7 +173,9 @@ def format_report(report: dict, command_t: float) -> str:
         dphi, dtf = row.get("delta_phi_deg"), row.get("delta_t_f_pct")
         lines.append(f"  {row['t0'] - command_t:6.2f}  {cell(row['flown'])}  "
                      f"{cell(row['replayed'])}  {_f(dphi, '6.2f'):>6s} "
-                     f"{_f(dtf, '6.2f'):>6s}%")
+                     f"{_f(dtf, '6.2f') + '%' if dtf is not None else '-':>7s}"
+                     + ("" if row["replayed"] is None or row["replayed"]["taken"]
+                        else "  (not taken)"))
     m = report["plan_match"]
     lines.append(f"matched {m['matched']} of {m['flown_ok']} flown plans "
                  f"({m['replayed_ok']} replayed): median |d phi_opt| "

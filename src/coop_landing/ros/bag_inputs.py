@@ -47,9 +47,16 @@ TRUTH_DECK = "/sim/deck/state"
 NEEDED = (COMMAND, ODOMETRY, PLATFORM_STATE)
 TOPICS = NEEDED + (DETECTIONS, IMAGES, CAMERA_INFO, RELATIVE, SETPOINT, PLANS, STATUS,
                    ESTIMATE, TRUTH_DECK)
-# The LandingPlan status values (msg/LandingPlan.msg) a replay compares: a plan to fly, a
-# hold, the window's closing.
-PLAN_STATUS_NAMES = {0: "ok", 4: "hold", 2: "window_missed"}
+TYPES = {COMMAND: "std_msgs/Header", ODOMETRY: "nav_msgs/Odometry",
+         PLATFORM_STATE: "coop_landing/DeckState", DETECTIONS: "coop_landing/TagDetectionArray",
+         IMAGES: "sensor_msgs/Image", CAMERA_INFO: "sensor_msgs/CameraInfo",
+         RELATIVE: "coop_landing/RelativeObservation", SETPOINT: "coop_landing/RatesThrust",
+         PLANS: "coop_landing/LandingPlan", STATUS: "coop_landing/SupervisorStatus",
+         ESTIMATE: "coop_landing/PlatformEstimate", TRUTH_DECK: "coop_landing/DeckState"}
+# The LandingPlan status values (msg/LandingPlan.msg).
+PLAN_STATUS_NAMES = {0: "ok", 1: "infeasible", 2: "window_missed", 3: "solver_failed",
+                     4: "hold"}
+MAX_PLAN_T_F_S = 120.0           # as ros/convert's plan_from_msg
 
 
 class BagError(ValueError):
@@ -60,8 +67,9 @@ class BagError(ValueError):
 class Event:
     """One input as the drone received it: `t` the bag's receive time [s], `kind` one of
     command, odometry, platform_report, detection, image, relative, bias; `value` its
-    library value (a stamp, VehicleOdometry, PlatformReport, (stamp, p_cam_tag),
-    (stamp, image), (stamp, p_rel, covariance), feedback bias vector)."""
+    library value (a stamp, VehicleOdometry, PlatformReport, (stamp, [(tag id,
+    p_cam_tag)]), (stamp, decode: the grey image, or None when malformed - decoded when
+    replayed, images are large), (stamp, p_rel, covariance), feedback bias vector)."""
 
     t: float
     kind: str
@@ -108,7 +116,7 @@ class RecordedInputs:
         return "none"
 
 
-def read_inputs(path: Path | str, tag_id: int) -> RecordedInputs:
+def read_inputs(path: Path | str) -> RecordedInputs:
     import rosbag
 
     path = Path(path)
@@ -119,26 +127,43 @@ def read_inputs(path: Path | str, tag_id: int) -> RecordedInputs:
     except Exception as exc:      # rosbag raises its own ROSBagException family
         raise BagError(f"{path}: not a readable bag ({exc})") from None
     with bag:
-        present = frozenset(bag.get_type_and_topic_info().topics) & set(TOPICS)
+        info = bag.get_type_and_topic_info().topics
+        present = frozenset(t for t in TOPICS if t in info and info[t].message_count > 0)
         missing = [t for t in NEEDED if t not in present]
         if missing:
             raise BagError(f"{path}: no {', '.join(missing)} (a replay needs "
                            f"{', '.join(NEEDED)}: record with sim.launch or field.launch "
                            "record:=true)")
+        for t in present:
+            if info[t].msg_type != TYPES[t]:
+                raise BagError(f"{path}: {t} holds {info[t].msg_type}, not {TYPES[t]}")
         use_images = DETECTIONS not in present and IMAGES in present
         topics = [t for t in TOPICS if t in present and (t != IMAGES or use_images)]
-        rec = _Reader(str(path), tag_id, use_images)
-        for topic, msg, stamp in bag.read_messages(topics=topics):
-            try:
-                rec.take(topic, msg, stamp.to_sec())
-            except MessageError:
-                rec.dropped[topic] += 1
+        rec = _Reader(str(path), use_images)
+        try:
+            for topic, msg, stamp in bag.read_messages(topics=topics):
+                try:
+                    rec.take(topic, msg, stamp.to_sec())
+                except MessageError:
+                    rec.dropped[topic] += 1
+        except Exception as exc:      # a corrupt chunk or message: rosbag's or genpy's own
+            raise BagError(f"{path}: cannot be read to the end ({type(exc).__name__}: "
+                           f"{exc})") from None
     return rec.inputs(present)
 
 
+def _decoder(msg):
+    def decode():
+        try:
+            return image_from_msg(msg)
+        except MessageError:
+            return None
+    return decode
+
+
 class _Reader:
-    def __init__(self, path: str, tag_id: int, use_images: bool) -> None:
-        self.path, self.tag_id, self.use_images = path, tag_id, use_images
+    def __init__(self, path: str, use_images: bool) -> None:
+        self.path, self.use_images = path, use_images
         self.events: list[Event] = []
         self.command: float | None = None
         self.plans: list[FlownPlan] = []
@@ -160,14 +185,13 @@ class _Reader:
             add(Event(t, "platform_report", platform_report_from_msg(msg)))
         elif topic == DETECTIONS:
             stamp, found = tag_detections_from_msg(msg)
-            found = [f for f in found if f[0] == self.tag_id]
             if found:
-                add(Event(t, "detection", (stamp, found[0][1])))
+                add(Event(t, "detection", (stamp, [(f[0], f[1]) for f in found])))
         elif topic == CAMERA_INFO:
             if self.camera is None:
                 self.camera = camera_info_from_msg(msg)
         elif topic == IMAGES:
-            add(Event(t, "image", (msg.header.stamp.to_sec(), image_from_msg(msg))))
+            add(Event(t, "image", (msg.header.stamp.to_sec(), _decoder(msg))))
         elif topic == RELATIVE:
             stamp, _, p_rel, C = relative_observation_from_msg(msg)
             add(Event(t, "relative", (stamp, p_rel, C)))
@@ -199,6 +223,8 @@ class _Reader:
         values = (msg.phi_opt, msg.t_f, *a)
         if not np.all(np.isfinite(values)):
             raise MessageError("LandingPlan: phi_opt, t_f or terminal_acceleration not finite")
+        if status in ("ok", "hold") and not 0.0 < msg.t_f <= MAX_PLAN_T_F_S:
+            raise MessageError(f"LandingPlan.t_f: {msg.t_f} not in (0, {MAX_PLAN_T_F_S}] s")
         self.plans.append(FlownPlan(msg.header.stamp.to_sec(), int(msg.sequence), status,
                                     float(msg.phi_opt), float(msg.t_f), a, msg.reason))
 
@@ -207,7 +233,12 @@ class _Reader:
             raise BagError(f"{self.path}: {COMMAND} has no readable message: no landing "
                            "was commanded in this bag")
         if not any(e.kind == "odometry" and e.value.t >= self.command for e in self.events):
-            raise BagError(f"{self.path}: no {ODOMETRY} after the landing command")
+            dropped = self.dropped[ODOMETRY]
+            raise BagError(f"{self.path}: no {ODOMETRY} after the landing command"
+                           + (f" ({dropped} malformed messages dropped)" if dropped else ""))
+        if self.use_images and self.camera is None:
+            # Images without a usable camera_info cannot be detected: not replayed.
+            self.events = [e for e in self.events if e.kind != "image"]
         truth = None
         if len(self.deck) >= 2:
             truth = (np.array([d["t"] for d in self.deck]),

@@ -20,7 +20,7 @@ from coop_landing.experiments.replay import Replayed, ReplayedPlan
 from coop_landing.experiments.replay_report import compare, format_report
 from coop_landing.msg import LandingPlan, PlatformEstimate
 from coop_landing.ros import node
-from coop_landing.ros.bag_inputs import PLAN_STATUS_NAMES, BagError, read_inputs
+from coop_landing.ros.bag_inputs import DETECTIONS, PLAN_STATUS_NAMES, BagError, read_inputs
 from coop_landing.ros.convert import estimate_from_msg
 
 
@@ -31,6 +31,11 @@ class ReplaySummaryNode:
                               "a bag file (replay.launch bag:=FILE)")
         self.lock = threading.Lock()
         self.replayed = Replayed()
+        # The bag is read while it plays, so that the shutdown only compares and prints
+        # (roslaunch escalates to SIGTERM ~15 s after its SIGINT).
+        self.inputs: object = None
+        self.reader = threading.Thread(target=self.read, daemon=True)
+        self.reader.start()
         self.guard = node.InputGuard()
         rospy.Subscriber("landing_plan", LandingPlan, self.guard.wrap("landing_plan",
                                                                     self.on_plan),
@@ -56,14 +61,22 @@ class ReplaySummaryNode:
             with self.lock:
                 self.replayed.estimates.append((est.t, est.p))
 
-    def summary(self) -> None:
+    def read(self) -> None:
         try:
-            inputs = read_inputs(self.bag, self.cfg.platform.tag_id)
+            self.inputs = read_inputs(self.bag)
         except BagError as exc:
-            print(f"replay summary: {exc}", flush=True)
+            self.inputs = exc
+
+    def summary(self) -> None:
+        self.reader.join()
+        inputs = self.inputs
+        if isinstance(inputs, BagError):
+            print(f"replay summary: {inputs}", flush=True)
             return
+        played = "recorded detections" if DETECTIONS in inputs.topics else "none"
         with self.lock:
-            report = compare(inputs, self.replayed, self.cfg.planner.replan_period_s)
+            report = compare(inputs, self.replayed, self.cfg.planner.replan_period_s,
+                             detections_from=played)
         print("replay summary (replay.launch: the ekf and planner nodes on the played bag)\n"
               + format_report(report, inputs.command_t), flush=True)
 
