@@ -33,6 +33,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>   <!-- /clock from sim_world -->
+  <exec_depend>diagnostic_updater</exec_depend>   <!-- /diagnostics from every node -->
   <exec_depend>rviz</exec_depend>            <!-- rviz/landing.rviz -->
   <!-- python3-apriltag is Debian's package, not a rosdep key (ROS's apriltag is the C
        library without these bindings): setup/apt-debian12.txt installs it. casadi, numba,

@@ -78,7 +78,7 @@ class ControllerNode:
         self.plan = None
         self.estimate = None
         self.phase = Phase.IDLE
-        self.guard = node.InputGuard()
+        self.guard = node.InputGuard(self.cfg)
         for topic, kind, callback in (
                 ("supervisor/status", SupervisorStatus, self.on_status),
                 ("platform_estimate", PlatformEstimate, self.on_estimate),

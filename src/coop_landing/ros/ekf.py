@@ -41,7 +41,7 @@ class EkfNode:
         self.camera_frame = node.param("camera_frame", "drone/camera_optical", str,
                                        lambda v: bool(v.strip()), "a frame id")
         self.lock = threading.Lock()
-        self.guard = node.InputGuard()
+        self.guard = node.InputGuard(self.cfg)
         self.pub = rospy.Publisher("platform_estimate", PlatformEstimate, **node.FAST)
         self.pub_prediction = rospy.Publisher("tag_prediction", Odometry, **node.FAST)
         for topic, kind, callback in (

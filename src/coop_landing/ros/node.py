@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import sys
+import threading
 import warnings
 from collections import Counter
 from collections.abc import Callable
@@ -16,6 +17,7 @@ from std_msgs.msg import Header
 
 from coop_landing.config import Config, ConfigError
 from coop_landing.ros.convert import MessageError
+from coop_landing.ros.input_health import InputHealth
 from coop_landing.ros.params import load_config_from_rosparam
 
 FAST = {"queue_size": 1, "tcp_nodelay": True}          # 30-100 Hz topics: newest only
@@ -160,21 +162,55 @@ def param(name: str, default, kind: type, check: Callable | None = None, what: s
     return value
 
 
+def input_expectations(config: Config) -> dict[str, tuple[float, float | None]]:
+    """topic -> (the rate it comes at [Hz], how old its stamps may arrive [s]) for the
+    inputs the drone's nodes share, from the configuration."""
+    odometry = (config.controller.rate_hz, config.supervisor.odometry_too_old_s)
+    return {"mavros/odometry": odometry, "platform_estimate": odometry,
+            "radio/platform_state": (config.radio.platform_state_rate_hz,
+                                     config.radio.link_timeout_s),
+            "tag_detections": (config.camera.drone.rate_hz, None)}
+
+
 class InputGuard:
     """Wraps subscriber callbacks: a MessageError (bad field) drops the message, counts it
-    per topic and logs it (throttled); ~diagnostics reports the counts once a second."""
+    per topic and logs it (throttled). Once a second the node's status - its inputs'
+    health (ros/input_health.py: rates, stamp ages, silences, drops; a topic's rate and
+    stamp-age limit given to `wrap`), or a level the node sets itself, whichever is worse -
+    goes to /diagnostics (diagnostic_updater, hardware id the node's namespace) and to
+    ~diagnostics with the drop counts and the node's own figures (`values`)."""
 
-    def __init__(self) -> None:
+    def __init__(self, config: Config | None = None) -> None:
+        """config: the topics of input_expectations(config) get their rates and limits."""
+        import diagnostic_updater
+
+        self.expectations = {} if config is None else input_expectations(config)
         self.dropped: Counter = Counter()
         self.last_reason: dict[str, str] = {}
         self.values: dict[str, str] = {}          # extra figures a node reports
-        self.level = DiagnosticStatus.OK
+        self.level = DiagnosticStatus.OK          # a node's own verdict (e.g. a bad lens)
         self.message = "running"
+        self.health = InputHealth()
+        self._health_lock = threading.Lock()
         self._status = rospy.Publisher("~diagnostics", DiagnosticArray, queue_size=1, latch=True)
+        self._updater = diagnostic_updater.Updater()
+        self._updater.setHardwareID(rospy.get_namespace().strip("/") or "none")
+        self._updater.add("inputs", self._fill)
         timer(1.0, lambda _: self.publish())
 
-    def wrap(self, topic: str, callback: Callable) -> Callable:
+    def wrap(self, topic: str, callback: Callable, rate_hz: float | None = None,
+             max_age_s: float | None = None) -> Callable:
+        """The guarded callback; rate_hz: the rate the topic should come at (a slower or
+        silent topic is a warning or an error), max_age_s: how old its stamps may arrive."""
+        known = self.expectations.get(topic, (None, None))
+        with self._health_lock:
+            self.health.expect(topic, rate_hz or known[0], max_age_s or known[1])
+
         def guarded(msg):
+            header = getattr(msg, "header", None)
+            stamp = header.stamp.to_sec() if header is not None else None
+            with self._health_lock:
+                self.health.arrived(topic, now(), stamp)
             try:
                 callback(msg)
             except MessageError as exc:
@@ -184,16 +220,37 @@ class InputGuard:
     def reject(self, topic: str, reason: str) -> None:
         self.dropped[topic] += 1
         self.last_reason[topic] = reason
+        with self._health_lock:
+            self.health.dropped(topic, now())
         rospy.logwarn_throttle(1.0, f"{rospy.get_name()}: dropped a message on {topic}: "
                                f"{reason} ({self.dropped[topic]} so far)")
 
+    def verdict(self) -> tuple[int, str, dict[str, str]]:
+        with self._health_lock:
+            level, message, values = self.health.verdict(now())
+        if self.level > level:
+            level, message = self.level, self.message
+        elif level == DiagnosticStatus.OK:
+            message = self.message
+        return level, message, values
+
+    def _fill(self, stat):
+        level, message, values = self.verdict()
+        stat.summary(level, message)
+        for key, value in sorted({**values, **self.values}.items()):
+            stat.add(key, value)
+        return stat
+
     def publish(self) -> None:
-        status = DiagnosticStatus(level=self.level, name=rospy.get_name(), message=self.message)
+        level, message, health = self.verdict()
+        status = DiagnosticStatus(level=level, name=rospy.get_name(), message=message)
         status.values = [KeyValue(key=f"dropped {t}", value=str(n))
                          for t, n in sorted(self.dropped.items())]
         status.values += [KeyValue(key=f"last reason {t}", value=r)
                           for t, r in sorted(self.last_reason.items())]
         status.values += [KeyValue(key=k, value=v) for k, v in sorted(self.values.items())]
+        status.values += [KeyValue(key=k, value=v) for k, v in sorted(health.items())]
         report = DiagnosticArray(status=[status])
         report.header.stamp = rospy.Time.now()
         self._status.publish(report)
+        self._updater.force_update()

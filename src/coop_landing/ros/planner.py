@@ -57,7 +57,7 @@ class PlannerNode:
         self.markers_cleared = False
         self.next_plan: float | None = None       # set by the landing command
         self.solve_ms: list[float] = []
-        self.guard = node.InputGuard()
+        self.guard = node.InputGuard(self.cfg)
         self.answer: node.LockstepAnswer | None = None     # lockstep answers once warm
         self.pub = rospy.Publisher("landing_plan", LandingPlan, queue_size=5, tcp_nodelay=True,
                                    latch=True)

@@ -68,7 +68,7 @@ class SupervisorNode:
         self.planner_tick: float | None = None
         self.flight = None
         self.odometry_rate = RateCounter()
-        self.guard = node.InputGuard()
+        self.guard = node.InputGuard(self.cfg)
         self.answer = node.LockstepAnswer("supervisor")
         self.pub = rospy.Publisher("supervisor/status", SupervisorStatus, queue_size=5,
                                    tcp_nodelay=True, latch=True)
