@@ -15,7 +15,9 @@ from pathlib import Path
 
 import yaml
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+from coop_landing.package_paths import share_dir
+
+CONFIG_DIR = share_dir() / "config"
 
 
 class ConfigError(ValueError):

@@ -18,13 +18,14 @@ import numpy as np
 
 from coop_landing.config import PlatformConfig, WorldConfig
 from coop_landing.link.frames import quat_to_rot, rot_to_quat, rot_zyx
+from coop_landing.package_paths import share_dir
 from coop_landing.perception.tag_family import tag_texture
 from coop_landing.sim.bullet import p
 from coop_landing.sim.deck_actuator import DeckActuator
 from coop_landing.sim.quad_model import QuadModel
 from coop_landing.sim.terrain import Terrain
 
-URDF_DIR = Path(__file__).resolve().parents[3] / "urdf"
+URDF_DIR = share_dir() / "urdf"
 DECK_SURFACE_ABOVE_PIVOT_M = 0.03     # urdf/agv.urdf
 WHEEL_X_M, WHEEL_Y_M = 0.35, 0.38     # urdf/agv.urdf, half wheelbase and half track
 HEIGHTFIELD_STEP_M = 0.25
