@@ -2,6 +2,7 @@
 subscriber's conversion (100 000 random messages each): a result is finite or a
 MessageError names the field; no other exception escapes."""
 import math
+import random
 import zlib
 
 import numpy as np
@@ -94,15 +95,38 @@ def test_named_errors():
         deck_state_from_msg(state)
 
 
+POOL = (0.0, -0.0, 1.0, -1.0, 1e-300, 1e300, -1e300, math.nan, math.inf, -math.inf, 0.3, 3.0,
+        1e4)
+
+
+class _Rng:
+    """The few calls of numpy's Generator used here, on Python's random: the fuzz loop's
+    cost was the generator's per-call overhead (80 % of it), not the conversions."""
+
+    def __init__(self, seed: int) -> None:
+        self.r = random.Random(seed)
+
+    def random(self) -> float:
+        return self.r.random()
+
+    def integers(self, lo: int, hi: int | None = None) -> int:
+        lo, hi = (0, lo) if hi is None else (lo, hi)
+        return lo + int(self.r.random() * (hi - lo))
+
+    def normal(self, scale: float = 1.0, size=None):
+        if size is None:
+            return self.r.gauss(0.0, scale)
+        shape = (size,) if isinstance(size, int) else size
+        return np.array([self.r.gauss(0.0, scale) for _ in range(math.prod(shape))]
+                        ).reshape(shape)
+
+
 def _wild(rng, n=None):
     """Floats as a hostile sender would pick them."""
-    pool = np.array([0.0, -0.0, 1.0, -1.0, 1e-300, 1e300, -1e300, np.nan, np.inf, -np.inf,
-                     0.3, 3.0, 1e4])
-    size = 1 if n is None else n
-    choose = rng.random(size) < 0.4
-    values = np.where(choose, pool[rng.integers(len(pool), size=size)],
-                      rng.normal(scale=10.0 ** rng.integers(-3, 5, size=size), size=size))
-    return float(values[0]) if n is None else values.tolist()
+    values = [POOL[rng.integers(len(POOL))] if rng.random() < 0.4 else
+              rng.normal(scale=10.0 ** rng.integers(-3, 5))
+              for _ in range(1 if n is None else n)]
+    return values[0] if n is None else values
 
 
 def _stamp(rng):
@@ -190,7 +214,7 @@ def _finite(out) -> bool:
 @pytest.mark.parametrize("kind", ["odometry", "plan", "deck_state", "deck_command",
                                   "relative_observation", "tag_prediction"])
 def test_fuzz_subscriber_conversions(kind):
-    rng = np.random.default_rng(zlib.crc32(kind.encode()))
+    rng = _Rng(zlib.crc32(kind.encode()))
     accepted = rejected = 0
     for _ in range(FUZZ):
         msg, convert = _random(rng, kind)
