@@ -36,7 +36,7 @@
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
         args="-o $(arg bag) /tf /tf_static /rosout /drone/landing_command /drone/mavros/odometry
               /drone/mavros/state /drone/tag_detections $(arg camera_info_topic)
-              /drone/mavlink_bridge/diagnostics
+              /drone/mavlink_bridge/diagnostics /diagnostics
               /drone/radio/platform_state /drone/radio/relative_observation
               /drone/platform_estimate /drone/landing_plan /drone/supervisor/status
               /drone/mavros/setpoint_raw/rates_thrust"/>

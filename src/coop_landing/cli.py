@@ -39,8 +39,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "figures": ("coop_landing.commands.figures",
                 "the paper's Fig. 4(a), 5 and 6 as PNG from fresh runs"),
     "evaluate": ("coop_landing.commands.evaluate",
-                 "a recorded landing (bag): touchdown figures again from its trajectories, "
-                 "Fig. 6 plots"),
+                 "a recorded landing (bag): touchdown figures again from its trajectories "
+                 "(a field bag: from the drone's estimates), Fig. 6 plots"),
     "replay": ("coop_landing.commands.replay",
                "a recorded landing (bag) re-run offline: estimator, planner, sequencer; "
                "flown vs replayed, --set sweeps"),

@@ -9,8 +9,9 @@ from pathlib import Path
 PACKAGE = "coop_landing"
 
 
-def share_dir() -> Path:
-    here = Path(__file__).resolve()
+def share_dir(here: Path | None = None) -> Path:
+    """here: this module's file (another path: tests)."""
+    here = (here or Path(__file__)).resolve()
     source = here.parents[2]
     if (source / "package.xml").is_file() and (source / "config").is_dir():
         return source

@@ -21,7 +21,8 @@ def cli(*args):
                           timeout=120, stdin=subprocess.DEVNULL)
 
 
-def write_field_bag(path: Path, pitch_deg: float = 3.0) -> Path:
+def write_field_bag(path: Path, pitch_deg: float = 3.0, estimates: bool = True,
+                    extra=()) -> Path:
     import rosbag
     import rospy
     from nav_msgs.msg import Odometry
@@ -54,9 +55,12 @@ def write_field_bag(path: Path, pitch_deg: float = 3.0) -> Path:
             report = PlatformReport(t, deck, np.array([1.0, 0.0, 0.0]), 0.0, 0.0, 0.0, 0.0,
                                     30.0)
             est = Estimate(t, deck, np.array([1.0, 0.0, 0.0]), 0.0, 0.01, 0.01, t)
-            bag.write("/drone/platform_estimate", estimate_to_msg(t, est, report), stamp)
+            if estimates:
+                bag.write("/drone/platform_estimate", estimate_to_msg(t, est, report), stamp)
             if i == 50:
                 bag.write("/drone/landing_command", Header(stamp=stamp), stamp)
+        for topic, msg in extra:
+            bag.write(topic, msg, rospy.Time.from_sec(3.0))
     return path
 
 
@@ -81,3 +85,16 @@ def test_fig6_needs_truth_one_line_exit_2(tmp_path):
     result = cli("evaluate", str(write_field_bag(tmp_path / "f.bag")), "--plot", str(tmp_path))
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and "no ground truth" in result.stderr
+
+
+def test_field_bags_it_cannot_score_are_one_line_exit_2(tmp_path):
+    from std_msgs.msg import Header
+
+    for bag, said in ((write_field_bag(tmp_path / "a.bag", estimates=False),
+                       "0 valid /drone/platform_estimate"),
+                      (write_field_bag(tmp_path / "b.bag",
+                                       extra=[("/drone/supervisor/status", Header())]),
+                       "/drone/supervisor/status holds std_msgs/Header")):
+        result = cli("evaluate", str(bag))
+        assert result.returncode == 2, result
+        assert len(result.stderr.strip().splitlines()) == 1 and said in result.stderr

@@ -1,5 +1,6 @@
 """rviz markers: an abort clears the plan's markers once (the planner node), a new landing
 draws again."""
+import threading
 from types import SimpleNamespace
 
 from visualization_msgs.msg import Marker
@@ -18,6 +19,7 @@ def test_the_planner_clears_its_markers_once_per_abort():
     sent = []
     node = PlannerNode.__new__(PlannerNode)
     node.markers_cleared = False
+    node.lock = threading.Lock()
     node.pub_markers = SimpleNamespace(publish=sent.append)
     for phase in (SupervisorStatus.APPROACH, SupervisorStatus.ABORT, SupervisorStatus.ABORT,
                   SupervisorStatus.IDLE, SupervisorStatus.ACQUIRE, SupervisorStatus.ABORT):

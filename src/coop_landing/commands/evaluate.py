@@ -1,6 +1,8 @@
 """`coop-landing evaluate BAG`: the touchdown figures of a recorded landing computed again
 from its ground-truth trajectories, beside the figures the world published when it
-happened, and the paper's Fig. 6 plots (trajectory, drone vs deck pitch, alignment error)."""
+happened, and the paper's Fig. 6 plots (trajectory, drone vs deck pitch, alignment error);
+a field bag (no ground truth) from the drone's own odometry and platform estimate, said so
+(ros/field_evaluation.py)."""
 from __future__ import annotations
 
 import argparse
@@ -14,7 +16,8 @@ FIGURES = ("landing_time_s", "pitch_error_deg", "quad_pitch_deg", "deck_pitch_de
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("bag", metavar="BAG", help="a bag from sim.launch record:=true")
+    parser.add_argument("bag", metavar="BAG",
+                        help="a bag from sim.launch or field.launch record:=true")
     parser.add_argument("--json", metavar="FILE|-", help="write the figures as JSON")
     parser.add_argument("--plot", metavar="DIR", help="write fig6_<bag>.png there")
 

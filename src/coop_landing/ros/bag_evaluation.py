@@ -54,34 +54,64 @@ def _open(path: Path):
         raise BagError(f"{path}: not a readable bag ({exc})") from None
 
 
+TYPES = {"/sim/quad/odometry": "nav_msgs/Odometry", "/sim/deck/state": "coop_landing/DeckState",
+         "/drone/landing_plan": "coop_landing/LandingPlan",
+         "/sim/touchdown": "coop_landing/TouchdownReport",
+         "/drone/landing_command": "std_msgs/Header",
+         "/drone/mavros/odometry": "nav_msgs/Odometry",
+         "/drone/platform_estimate": "coop_landing/PlatformEstimate",
+         "/drone/supervisor/status": "coop_landing/SupervisorStatus"}
+
+
 def has_truth(path: Path | str) -> bool:
-    """Whether the bag holds the simulator's truth (else: a field bag)."""
+    """Whether the bag holds the simulator's truth (else: a field bag); a bag with only part
+    of it is refused, naming what is missing."""
     with _open(Path(path)) as bag:
         topics = bag.get_type_and_topic_info().topics
-    return all(t in topics for t in TRUTH_TOPICS)
+    present = [t for t in TRUTH_TOPICS if t in topics]
+    if present and len(present) < len(TRUTH_TOPICS):
+        missing = [t for t in TRUTH_TOPICS if t not in topics]
+        raise BagError(f"{path}: {', '.join(present)} without {', '.join(missing)}: "
+                       "part of the simulator's truth")
+    return bool(present)
+
+
+def messages(path: Path, topics: list[str]):
+    """(topic, message) of `topics` in the bag's order; a topic of another type than
+    expected or a bag that cannot be read to the end is a BagError."""
+    with _open(path) as bag:
+        info = bag.get_type_and_topic_info().topics
+        for t in topics:
+            if t in info and info[t].msg_type != TYPES[t]:
+                raise BagError(f"{path}: {t} holds {info[t].msg_type}, not {TYPES[t]}")
+        try:
+            for topic, msg, _ in bag.read_messages(topics=topics):
+                yield topic, msg
+        except Exception as exc:      # a corrupt chunk or message: rosbag's or genpy's own
+            raise BagError(f"{path}: cannot be read to the end ({type(exc).__name__}: "
+                           f"{exc})") from None
 
 
 def read_bag(path: Path | str) -> RecordedLanding:
+    """The truth of a recorded landing; its landing command the bag's last one."""
     path = Path(path)
-    bag = _open(path)
     quad, deck, plans, report, command = [], [], [], None, None
-    with bag:
-        for topic, msg, _ in bag.read_messages(topics=[
-                "/sim/quad/odometry", "/sim/deck/state", "/drone/landing_plan",
-                "/sim/touchdown", "/drone/landing_command"]):
-            try:
-                if topic == "/sim/quad/odometry":
-                    quad.append(odometry_from_msg(msg))
-                elif topic == "/sim/deck/state":
-                    deck.append(deck_state_from_msg(msg))
-                elif topic == "/drone/landing_plan" and msg.status in (0, 4):
-                    plans.append((msg.header.stamp.to_sec(), msg.phi_opt))
-                elif topic == "/sim/touchdown":
-                    report = msg
-                elif topic == "/drone/landing_command":
-                    command = msg.stamp.to_sec()
-            except MessageError:
-                continue
+    for topic, msg in messages(path, [
+            "/sim/quad/odometry", "/sim/deck/state", "/drone/landing_plan",
+            "/sim/touchdown", "/drone/landing_command"]):
+        try:
+            if topic == "/sim/quad/odometry":
+                quad.append(odometry_from_msg(msg))
+            elif topic == "/sim/deck/state":
+                deck.append(deck_state_from_msg(msg))
+            elif topic == "/drone/landing_plan" and msg.status in (0, 4):
+                plans.append((msg.header.stamp.to_sec(), msg.phi_opt))
+            elif topic == "/sim/touchdown":
+                report = msg
+            elif topic == "/drone/landing_command":
+                command = msg.stamp.to_sec()
+        except MessageError:
+            continue
     if command is None:
         raise BagError(f"{path}: no /drone/landing_command: not a recorded landing")
     if len(quad) < 10 or len(deck) < 10:

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from coop_landing.estimation.estimate import deck_normal
-from coop_landing.ros.bag_evaluation import IMPULSE_M_S, NEAR_M, BagError, _open
+from coop_landing.msg import SupervisorStatus
+from coop_landing.ros.bag_evaluation import IMPULSE_M_S, NEAR_M, BagError, messages
 from coop_landing.ros.convert import MessageError, estimate_from_msg, odometry_from_msg
 from coop_landing.sim.touchdown import plane_pitch
 
@@ -26,31 +27,38 @@ CUT_NEAR_M = 0.1
 
 def field_touchdown_figures(path: str, gear_height_m: float) -> dict | None:
     """The touchdown figures from the drone's own estimates, or None (no contact seen)."""
-    od, est, command, cut = [], [], None, None
-    with _open(Path(path)) as bag:
-        for topic, msg, _ in bag.read_messages(topics=[
-                "/drone/mavros/odometry", "/drone/platform_estimate",
-                "/drone/landing_command", "/drone/supervisor/status"]):
-            try:
-                if topic == "/drone/mavros/odometry":
-                    od.append(odometry_from_msg(msg))
-                elif topic == "/drone/platform_estimate":
-                    e = estimate_from_msg(msg)
-                    if e is not None:
-                        est.append(e)
-                elif topic == "/drone/landing_command" and command is None:
-                    command = msg.stamp.to_sec()
-                elif topic == "/drone/supervisor/status" and cut is None and \
-                        msg.phase_name == "TOUCHDOWN":
-                    cut = msg.header.stamp.to_sec()
-            except MessageError:
-                continue
-    if command is None:
+    od, est, commands, cuts = [], [], [], []
+    valid = 0
+    for topic, msg in messages(Path(path), [
+            "/drone/mavros/odometry", "/drone/platform_estimate", "/drone/landing_command",
+            "/drone/supervisor/status"]):
+        try:
+            if topic == "/drone/mavros/odometry":
+                od.append(odometry_from_msg(msg))
+            elif topic == "/drone/platform_estimate":
+                e = estimate_from_msg(msg)
+                if e is not None:
+                    est.append(e)
+                valid += e is not None
+            elif topic == "/drone/landing_command":
+                commands.append(msg.stamp.to_sec())
+            elif topic == "/drone/supervisor/status" and \
+                    msg.phase == SupervisorStatus.TOUCHDOWN:
+                cuts.append(msg.header.stamp.to_sec())
+        except MessageError:
+            continue
+    if not commands:
         raise BagError(f"{path}: no /drone/landing_command: not a recorded landing")
-    if len(od) < 10 or len(est) < 10:
-        raise BagError(f"{path}: {len(od)} /drone/mavros/odometry and {len(est)} valid "
-                       "/drone/platform_estimate messages: record with field.launch "
-                       "record:=true")
+    command = commands[-1]                # the bag's last landing, as bag_evaluation
+    cut = next((c for c in cuts if c >= command), None)
+    if len(od) < 10:
+        raise BagError(f"{path}: {len(od)} /drone/mavros/odometry messages: record with "
+                       "field.launch record:=true")
+    if len(est) < 10:
+        raise BagError(f"{path}: {len(est)} valid /drone/platform_estimate messages: "
+                       + ("the estimator never started" if od and not valid else
+                          "record with field.launch record:=true"))
+    est.sort(key=lambda e: e.t)
     t = np.array([o.t for o in od])
     keep = t >= command
     t, od = t[keep], [o for o, k in zip(od, keep, strict=True) if k]

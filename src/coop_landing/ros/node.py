@@ -176,20 +176,29 @@ class InputGuard:
     """Wraps subscriber callbacks: a MessageError (bad field) drops the message, counts it
     per topic and logs it (throttled). Once a second the node's status - its inputs'
     health (ros/input_health.py: rates, stamp ages, silences, drops; a topic's rate and
-    stamp-age limit given to `wrap`), or a level the node sets itself, whichever is worse -
-    goes to /diagnostics (diagnostic_updater, hardware id the node's namespace) and to
-    ~diagnostics with the drop counts and the node's own figures (`values`)."""
+    stamp-age limit given to `wrap`), or `level`/`message` if a node sets them, whichever
+    is worse - goes to /diagnostics (diagnostic_updater, hardware id the node's namespace)
+    and to ~diagnostics, both with the drop counts and the node's own figures (`values`).
+    A message is counted when its callback runs: a node whose callback is slower than its
+    topic sees (and reports) the rate it keeps up with."""
 
-    def __init__(self, config: Config | None = None) -> None:
-        """config: the topics of input_expectations(config) get their rates and limits."""
-        import diagnostic_updater
-
-        self.expectations = {} if config is None else input_expectations(config)
+    def __init__(self, config: Config | None = None,
+                 expect: tuple[str, ...] | None = None) -> None:
+        """config: the topics of input_expectations(config) (those in `expect` only, when
+        given) get their rates and limits."""
+        try:
+            import diagnostic_updater
+        except ImportError:
+            fail_start("python module diagnostic_updater missing: run 'make setup' "
+                       "(python3-diagnostic-updater)")
+        known = {} if config is None else input_expectations(config)
+        self.expectations = {t: v for t, v in known.items() if expect is None or t in expect}
         self.dropped: Counter = Counter()
         self.last_reason: dict[str, str] = {}
         self.values: dict[str, str] = {}          # extra figures a node reports
-        self.level = DiagnosticStatus.OK          # a node's own verdict (e.g. a bad lens)
+        self.level = DiagnosticStatus.OK          # a node's own verdict, if it has one
         self.message = "running"
+        self._verdict: tuple = (DiagnosticStatus.OK, "running", [])
         self.health = InputHealth()
         self._health_lock = threading.Lock()
         self._status = rospy.Publisher("~diagnostics", DiagnosticArray, queue_size=1, latch=True)
@@ -226,30 +235,33 @@ class InputGuard:
                                f"{reason} ({self.dropped[topic]} so far)")
 
     def verdict(self) -> tuple[int, str, dict[str, str]]:
+        """(level, message, figures): the worse of the inputs' health and the node's own
+        level (both messages when both are not OK)."""
         with self._health_lock:
-            level, message, values = self.health.verdict(now())
-        if self.level > level:
-            level, message = self.level, self.message
-        elif level == DiagnosticStatus.OK:
+            level, message, health = self.health.verdict(now())
+        if self.level > DiagnosticStatus.OK and level > DiagnosticStatus.OK:
+            message = f"{self.message}; {message}"
+        elif self.level > DiagnosticStatus.OK or level == DiagnosticStatus.OK:
             message = self.message
-        return level, message, values
+        figures = {f"dropped {t}": str(n) for t, n in self.dropped.items()}
+        figures.update({f"last reason {t}": r for t, r in self.last_reason.items()})
+        figures.update(self.values)
+        figures.update(health)
+        return max(level, self.level), message, figures
 
     def _fill(self, stat):
-        level, message, values = self.verdict()
+        level, message, figures = self._verdict
         stat.summary(level, message)
-        for key, value in sorted({**values, **self.values}.items()):
+        for key, value in figures:
             stat.add(key, value)
         return stat
 
     def publish(self) -> None:
-        level, message, health = self.verdict()
+        level, message, figures = self.verdict()
+        ordered = sorted(figures.items())
+        self._verdict = (level, message, ordered)
         status = DiagnosticStatus(level=level, name=rospy.get_name(), message=message)
-        status.values = [KeyValue(key=f"dropped {t}", value=str(n))
-                         for t, n in sorted(self.dropped.items())]
-        status.values += [KeyValue(key=f"last reason {t}", value=r)
-                          for t, r in sorted(self.last_reason.items())]
-        status.values += [KeyValue(key=k, value=v) for k, v in sorted(self.values.items())]
-        status.values += [KeyValue(key=k, value=v) for k, v in sorted(health.items())]
+        status.values = [KeyValue(key=k, value=v) for k, v in ordered]
         report = DiagnosticArray(status=[status])
         report.header.stamp = rospy.Time.now()
         self._status.publish(report)

@@ -57,7 +57,9 @@ class PlannerNode:
         self.markers_cleared = False
         self.next_plan: float | None = None       # set by the landing command
         self.solve_ms: list[float] = []
-        self.guard = node.InputGuard(self.cfg)
+        # The estimate is counted as the replans take it (FAST: the newest, one at a time):
+        # no rate expected of it here, where a solve holds its callback.
+        self.guard = node.InputGuard(self.cfg, expect=("mavros/odometry",))
         self.answer: node.LockstepAnswer | None = None     # lockstep answers once warm
         self.pub = rospy.Publisher("landing_plan", LandingPlan, queue_size=5, tcp_nodelay=True,
                                    latch=True)
@@ -122,9 +124,10 @@ class PlannerNode:
         """An aborted landing flies no plan: its markers go (once per abort); a new landing
         command draws again."""
         aborted = msg.phase == SupervisorStatus.ABORT
-        if aborted and not self.markers_cleared:
-            self.pub_markers.publish(markers.clear_markers())
-        self.markers_cleared = aborted
+        with self.lock:                # after a replan under way, not before it
+            if aborted and not self.markers_cleared:
+                self.pub_markers.publish(markers.clear_markers())
+            self.markers_cleared = aborted
 
     # -- planning ----------------------------------------------------------------------------
     def planner(self) -> CooperativePlanner:
