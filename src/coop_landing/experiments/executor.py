@@ -163,7 +163,7 @@ def _run_dask(tasks: Sequence[Task], todo: list[int], on_result: OnResult, sched
                                          "not finished")
                 continue
             for future in done:
-                i = index[future]
+                i = index.pop(future)      # no reference left: the client lets it go
                 try:
                     result = future.result()
                 except WorkerUnfitError as exc:
