@@ -45,7 +45,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
                "a recorded landing (bag) re-run offline: estimator, planner, sequencer; "
                "flown vs replayed, --set sweeps"),
     "bench": ("coop_landing.commands.bench",
-              "benchmarks: planner, world, perception, estimator"),
+              "benchmarks: planner, world, perception, estimator, graph, replay"),
     "check-config": ("coop_landing.commands.check_config",
                      "validate a configuration folder (config/*.yaml)"),
 }

@@ -242,3 +242,23 @@ def test_malformed_messages_are_dropped_and_counted(tmp_path):
     bad = _odometry(2.5, (float("nan"), 0.0, 5.0), (0, 0, 0))
     inputs = read_inputs(write_bag(tmp_path / "m.bag", extra=[("/drone/mavros/odometry", bad)]))
     assert inputs.dropped["/drone/mavros/odometry"] == 1
+
+
+def test_the_last_landing_command_is_replayed(tmp_path):
+    import rospy
+    from std_msgs.msg import Header
+
+    from coop_landing.ros.bag_inputs import read_inputs
+
+    later = Header(stamp=rospy.Time.from_sec(2.0))
+    inputs = read_inputs(write_bag(tmp_path / "two.bag", extra=[("/drone/landing_command",
+                                                                 later)]))
+    assert inputs.command_t == 2.0
+    assert [e.value for e in inputs.events if e.kind == "command"] == [2.0]
+
+
+def test_a_setting_the_replay_does_not_use_is_said(tmp_path):
+    result = cli("replay", str(write_bag(tmp_path / "s.bag")), "--set",
+                 "controller.k_integral_1_s=0.5", "--json", "-")
+    assert result.returncode == 0, result.stderr
+    assert "changes nothing here: no controller is replayed" in result.stderr

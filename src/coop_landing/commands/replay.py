@@ -7,12 +7,17 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import sys
 from pathlib import Path
 
 from coop_landing.commands.common import UsageError, write_json
 from coop_landing.config import ConfigError, load_config, parse_setting, with_setting
 
 MAX_SETTINGS = 100
+# Subsystems a replay does not run: a --set there is accepted (it is valid configuration)
+# and said to change nothing.
+NOT_REPLAYED = {"controller": "no controller is replayed (the feedback bias is the bag's)",
+                "baselines": "the replay flies the cooperative method only"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,6 +71,14 @@ def run(args: argparse.Namespace) -> int:
         inputs = read_inputs(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
+    for key in dict.fromkeys(k for setting, _ in configs for k in setting):
+        subsystem = key.partition(".")[0]
+        why = NOT_REPLAYED.get(subsystem)
+        if subsystem == "perception" and inputs.detections_from != "images through the detector":
+            why = f"the bag's detections are replayed ({inputs.detections_from}), not its images"
+        if why:
+            sys.stderr.write(f"coop-landing replay: note: --set {key} changes nothing here: "
+                             f"{why}\n")
     reports = []
     for setting, config in configs:
         report = compare(inputs, replay(config, inputs), config.planner.replan_period_s)

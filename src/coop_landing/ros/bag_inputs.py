@@ -176,9 +176,8 @@ class _Reader:
     def take(self, topic: str, msg, t: float) -> None:
         add = self.events.append
         if topic == COMMAND:
-            if self.command is None:           # one landing per bag: the first command
-                self.command = msg.stamp.to_sec()
-                add(Event(t, "command", self.command))
+            self.command = msg.stamp.to_sec()   # the last one is replayed (inputs())
+            add(Event(t, "command", self.command))
         elif topic == ODOMETRY:
             add(Event(t, "odometry", odometry_from_msg(msg)))
         elif topic == PLATFORM_STATE:
@@ -232,6 +231,12 @@ class _Reader:
         if self.command is None:
             raise BagError(f"{self.path}: {COMMAND} has no readable message: no landing "
                            "was commanded in this bag")
+        # One landing per replay: the bag's last landing command, as `evaluate` scores it;
+        # the flown phases and plans of an earlier attempt are left out too.
+        last = max(i for i, e in enumerate(self.events) if e.kind == "command")
+        self.events = [e for i, e in enumerate(self.events) if e.kind != "command" or i == last]
+        self.plans = [p for p in self.plans if p.t0 >= self.command]
+        self.phases = [p for p in self.phases if p[0] >= self.command]
         if not any(e.kind == "odometry" and e.value.t >= self.command for e in self.events):
             dropped = self.dropped[ODOMETRY]
             raise BagError(f"{self.path}: no {ODOMETRY} after the landing command"
