@@ -157,8 +157,8 @@ def test_a_text_file_is_not_a_bag(tmp_path):
 
 
 def test_replay_of_a_synthetic_bag_plans_deterministically_and_says_what_it_lacks(tmp_path):
-    from coop_landing.experiments.replay import replay
-    from coop_landing.experiments.replay_report import compare
+    from coop_landing.replay.drone_replay import replay
+    from coop_landing.replay.report import compare
     from coop_landing.ros.bag_inputs import read_inputs
 
     config = load_config()
@@ -201,7 +201,7 @@ def test_several_values_give_one_row_each(tmp_path):
 
 
 def test_a_bag_with_images_and_no_detections_is_detected_again(tmp_path):
-    from coop_landing.experiments.replay import DroneReplay
+    from coop_landing.replay.drone_replay import DroneReplay
     from coop_landing.ros.bag_inputs import read_inputs
 
     config = load_config()

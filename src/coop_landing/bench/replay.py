@@ -12,7 +12,7 @@ DEMO_BAG = Path(__file__).resolve().parents[3] / "demo" / "landing.bag"
 
 
 def run(config: Config, bag: Path, quick: bool = False) -> dict:
-    from coop_landing.experiments.replay import replay
+    from coop_landing.replay.drone_replay import replay
     from coop_landing.ros.bag_inputs import read_inputs
 
     inputs = read_inputs(bag)

@@ -51,8 +51,8 @@ def settings(texts: list[str]) -> list[dict]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from coop_landing.experiments.replay import replay
-    from coop_landing.experiments.replay_report import (
+    from coop_landing.replay.drone_replay import replay
+    from coop_landing.replay.report import (
         compare,
         format_report,
         format_sweep,

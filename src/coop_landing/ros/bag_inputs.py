@@ -1,5 +1,5 @@
 """A recorded landing's drone-side inputs, read back from its bag as the library's types
-(the offline replay of `coop-landing replay`, experiments/replay.py): what the drone's
+(the offline replay of `coop-landing replay`, replay/drone_replay.py): what the drone's
 estimator front, planner and sequencer received, in the order the bag received it, and what
 the flown graph answered (plans, phases, estimate), and the simulator's truth when the bag
 has it (sim.launch record:=true; a field bag has none).

@@ -1,6 +1,6 @@
 """Node `replay_summary` (replay.launch): what the replayed `ekf` and `planner` nodes answered
 beside what the bag's drone flew, printed when the replay ends (rosbag play done, the launch
-shutting down): the summary `coop-landing replay` prints (experiments/replay_report.py), per
+shutting down): the summary `coop-landing replay` prints (replay/report.py), per
 plan flown vs replayed and the platform estimate against the truth or the flown estimate.
 The nodes replay the estimator and the planner only: the bag's own supervisor status drives
 the planner, so there are no replayed phases (`coop-landing replay` re-runs the sequencer
@@ -16,9 +16,9 @@ import threading
 import numpy as np
 import rospy
 
-from coop_landing.experiments.replay import Replayed, ReplayedPlan
-from coop_landing.experiments.replay_report import compare, format_report
 from coop_landing.msg import LandingPlan, PlatformEstimate
+from coop_landing.replay.drone_replay import Replayed, ReplayedPlan
+from coop_landing.replay.report import compare, format_report
 from coop_landing.ros import node
 from coop_landing.ros.bag_inputs import DETECTIONS, PLAN_STATUS_NAMES, BagError, read_inputs
 from coop_landing.ros.convert import estimate_from_msg

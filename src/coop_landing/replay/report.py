@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from coop_landing.experiments.replay import Replayed
+from coop_landing.replay.drone_replay import Replayed
 
 
 def median(values) -> float | None:
