@@ -133,35 +133,54 @@ def read_bag(path: Path | str) -> RecordedLanding:
         np.array([p[0] for p in plans]), np.array([p[1] for p in plans]), report)
 
 
-def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None:
-    """The figures at the first deck contact found in the trajectories, or None."""
-    normals = np.array([rot_zyx(0.0, pitch, h)[:, 2] for pitch, h in
-                        zip(rec.deck_pitch, rec.deck_heading, strict=True)])
-    rel = rec.p - rec.deck_p
-    height = np.einsum("ij,ij->i", rel, normals) - gear_height_m
-    v_n_all = np.einsum("ij,ij->i", rec.v - rec.deck_v, normals)
-    jump = np.diff(v_n_all, prepend=v_n_all[0])
-    after = rec.t >= rec.command_t
+def contact_signals(p, v, deck_p, deck_v, normals, gear_height_m: float):
+    """Per sample: (the gear's height above the deck along its normal, the normal velocity's
+    jump since the sample before). Arrays (N, 3); the deck sampled at the drone's times."""
+    height = np.einsum("ij,ij->i", p - deck_p, normals) - gear_height_m
+    v_n = np.einsum("ij,ij->i", v - deck_v, normals)
+    return height, np.diff(v_n, prepend=v_n[0])
+
+
+def first_impact(height: np.ndarray, jump: np.ndarray, after: np.ndarray) -> int | None:
+    """The first sample (where `after`) with the gear near the deck and the normal velocity
+    jumping: the contact impulse."""
     touching = np.nonzero(after & (height < NEAR_M) & (jump > IMPULSE_M_S))[0]
-    if touching.size == 0:
-        return None
-    i = max(int(touching[0]) - 1, 0)
-    # The recorder drops samples under load: the contact lies between these two.
-    window = [float(rec.t[i] - rec.command_t), float(rec.t[touching[0]] - rec.command_t)]
+    return int(touching[0]) if touching.size else None
+
+
+def figures_at(k: int, command_t: float, t, p, v, R, deck_p, deck_v, normals,
+               headings) -> dict:
+    """The touchdown figures of TouchdownMonitor for a contact at sample k, taken at the
+    sample before it (the recorder drops samples under load: the contact lies between)."""
+    i = max(k - 1, 0)
     n = normals[i]
-    v_rel = rec.v[i] - rec.deck_v[i]
+    rel = p[i] - deck_p[i]
+    v_rel = v[i] - deck_v[i]
     v_n = float(v_rel @ n)
-    in_plane = rel[i] - float(rel[i] @ n) * n
-    quad_pitch = plane_pitch(rec.R[i][:, 2], float(rec.deck_heading[i]))
-    deck_pitch = plane_pitch(n, float(rec.deck_heading[i]))
-    return {"landing_time_s": float(rec.t[touching[0]] - rec.command_t),
-            "contact_window_s": window,
+    in_plane = rel - float(rel @ n) * n
+    quad_pitch = plane_pitch(R[i][:, 2], float(headings[i]))
+    deck_pitch = plane_pitch(n, float(headings[i]))
+    return {"landing_time_s": float(t[k] - command_t),
+            "contact_window_s": [float(t[i] - command_t), float(t[k] - command_t)],
             "quad_pitch_deg": math.degrees(quad_pitch),
             "deck_pitch_deg": math.degrees(deck_pitch),
             "pitch_error_deg": math.degrees(abs(quad_pitch - deck_pitch)),
             "touchdown_normal_speed_mps": -v_n,
             "touchdown_tangential_speed_mps": float(np.linalg.norm(v_rel - v_n * n)),
             "touchdown_offset_m": float(np.linalg.norm(in_plane))}
+
+
+def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None:
+    """The figures at the first deck contact found in the trajectories, or None."""
+    normals = np.array([rot_zyx(0.0, pitch, h)[:, 2] for pitch, h in
+                        zip(rec.deck_pitch, rec.deck_heading, strict=True)])
+    height, jump = contact_signals(rec.p, rec.v, rec.deck_p, rec.deck_v, normals,
+                                   gear_height_m)
+    k = first_impact(height, jump, rec.t >= rec.command_t)
+    if k is None:
+        return None
+    return figures_at(k, rec.command_t, rec.t, rec.p, rec.v, rec.R, rec.deck_p, rec.deck_v,
+                      normals, rec.deck_heading)
 
 
 def recorded_figures(rec: RecordedLanding) -> dict | None:

@@ -7,16 +7,20 @@ figures are those of the step before it. They are the drone's own account: an es
 off by a few centimetres moves the offset and the height by as much."""
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from coop_landing.estimation.estimate import deck_normal
 from coop_landing.msg import SupervisorStatus
-from coop_landing.ros.bag_evaluation import IMPULSE_M_S, NEAR_M, BagError, messages
+from coop_landing.ros.bag_evaluation import (
+    BagError,
+    contact_signals,
+    figures_at,
+    first_impact,
+    messages,
+)
 from coop_landing.ros.convert import MessageError, estimate_from_msg, odometry_from_msg
-from coop_landing.sim.touchdown import plane_pitch
 
 SOURCE = ("the drone's odometry and its platform estimate (no ground truth in this bag: "
           "the figures are the drone's own account)")
@@ -74,34 +78,16 @@ def field_touchdown_figures(path: str, gear_height_m: float) -> dict | None:
     deck_p = np.array([e.p + e.v * (ti - e.t) for e, ti in zip(pick, t, strict=True)])
     deck_v = np.array([e.v for e in pick])
     normals = np.array([deck_normal(e.deck_pitch, e.heading) for e in pick])
-    rel = p - deck_p
-    height = np.einsum("ij,ij->i", rel, normals) - gear_height_m
-    v_n_all = np.einsum("ij,ij->i", v - deck_v, normals)
-    jump = np.diff(v_n_all, prepend=v_n_all[0])
-    touching = np.nonzero((height < NEAR_M) & (jump > IMPULSE_M_S))[0]
+    height, jump = contact_signals(p, v, deck_p, deck_v, normals, gear_height_m)
+    k = first_impact(height, jump, np.ones(len(t), bool))
     how = "the gear's impact in the odometry"
-    if touching.size:
-        k = int(touching[0])
-    elif cut is not None and np.any(t >= cut):
+    if k is None:
+        if cut is None or not np.any(t >= cut):
+            return None
         k = int(np.argmax(t >= cut))
         if height[k] > CUT_NEAR_M:
             return None
         how = "the supervisor's motor cut (no impact seen in the odometry)"
-    else:
-        return None
-    i = max(k - 1, 0)
-    n = normals[i]
-    v_rel = v[i] - deck_v[i]
-    v_n = float(v_rel @ n)
-    in_plane = rel[i] - float(rel[i] @ n) * n
-    heading = pick[i].heading
-    quad_pitch = plane_pitch(od[i].R[:, 2], heading)
-    deck_pitch = plane_pitch(n, heading)
-    return {"landing_time_s": float(t[k] - command), "contact_from": how,
-            "contact_window_s": [float(t[i] - command), float(t[k] - command)],
-            "quad_pitch_deg": math.degrees(quad_pitch),
-            "deck_pitch_deg": math.degrees(deck_pitch),
-            "pitch_error_deg": math.degrees(abs(quad_pitch - deck_pitch)),
-            "touchdown_normal_speed_mps": -v_n,
-            "touchdown_tangential_speed_mps": float(np.linalg.norm(v_rel - v_n * n)),
-            "touchdown_offset_m": float(np.linalg.norm(in_plane))}
+    figures = figures_at(k, command, t, p, v, [o.R for o in od], deck_p, deck_v, normals,
+                         [e.heading for e in pick])
+    return {**figures, "contact_from": how}
