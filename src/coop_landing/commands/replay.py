@@ -56,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
         compare,
         format_report,
         format_sweep,
+        headline,
         sweep_row,
     )
     from coop_landing.ros.bag_inputs import BagError, read_inputs
@@ -107,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     if len(reports) == 1:
         print(format_report(reports[0], inputs.command_t))
     else:
-        print(format_report(reports[0], inputs.command_t).split("\n")[0])
+        print(headline(reports[0]))
         print(format_sweep(out["rows"], list(reports[0]["set"]),
                            reports[0]["estimate"]["against"]))
     if "plot" in out:

@@ -149,13 +149,17 @@ def _f(x, fmt: str = "7.2f") -> str:
     return "-" if x is None else format(x, fmt)
 
 
-def format_report(report: dict, command_t: float) -> str:
+def headline(report: dict) -> str:
+    """The report's first line: the bag, where z^b came from, the speed."""
     s = report["speed"]
     speed = "" if not s["wall_s"] else (
         f"; {s['bag_s']:.1f} s of bag in {s['wall_s']:.2f} s "
         f"({_f(s['times_real_time'], '.1f')}x real time; set-up before it {s['setup_s']:.2f} s)")
-    lines = [f"replay of {report['bag']}: z^b from "
-             f"{report['inputs']['detections_from']}{speed}"]
+    return f"replay of {report['bag']}: z^b from {report['inputs']['detections_from']}{speed}"
+
+
+def format_report(report: dict, command_t: float) -> str:
+    lines = [headline(report)]
     dropped = report["inputs"]["dropped_malformed"]
     if dropped:
         lines.append("malformed messages dropped: " + ", ".join(
