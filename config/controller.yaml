@@ -7,7 +7,8 @@ k_att_1_s: [12.0, 12.0, 4.0]      # [1/s] attitude gain K_R per body axis (roll,
 k_h: 0.01                         # [1/m] thrust correction for horizontal speed k_h, Eq. 9
 rotor_drag_1_s: [0.13, 0.13, 0.03]  # [1/s] body-frame linear rotor drag / mass, compensated (Faessler)
 a_feedback_max_m_s2: 6.0          # [m/s^2] cap on the feedback part of a_des
-thrust_min_m_s2: 1.0              # [m/s^2] smallest commanded collective thrust
+thrust_min_m_s2: 1.0              # [m/s^2] smallest commanded collective thrust (also the motor cut's)
+disarm_at_touchdown: true         # [bool] disarm (forced, PX4 param2 21196) once the motors are cut at touchdown
 thrust_max_m_s2: 22.0             # [m/s^2] largest commanded collective thrust
 body_rate_max_rad_s: 6.0          # [rad/s] body-rate command limit
 jerk_lead_s: 0.05                 # [s] rate feed-forward taken this far ahead on the plan (rate loop + link lag)

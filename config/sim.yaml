@@ -25,8 +25,11 @@ rough_bump_height_m: 0.05         # [m] amplitude of the rough ground's bumps
 rough_bump_length_m: 0.6          # [m] wavelength of the rough ground's bumps
 gust_std_m_s: 0.0                 # [m/s] wind gust standard deviation (0: calm)
 gust_time_constant_s: 1.5         # [s] gust correlation time
-landed_dwell_s: 1.0               # [s] on the deck this long after touchdown = landed
-tip_over_angle_rad: 0.9           # [rad] body-to-deck angle beyond which it has tipped
+# The gear on the deck (Bullet multiplies two bodies' coefficients: the deck carries these,
+# the drone 1.0): a deck tilted beyond atan(skid_friction) (26.6 deg at 0.5) cannot hold a
+# resting drone. Landed, slid, bounced: config/touchdown.yaml.
+skid_friction: 0.5                # [-] Coulomb friction coefficient, skids on the deck
+skid_restitution: 0.2             # [-] coefficient of restitution, skids on the deck
 # Lockstep (the ROS graph in tests, sim/lockstep.py): the world steps on only once the
 # control path has answered. An answer is due this long after its input in sim time
 # (rounded to whole physics steps: the FC applies a setpoint exactly then; one odometry

@@ -15,5 +15,6 @@
     <rosparam command="load" file="$(arg config_dir)/deck_control.yaml" ns="deck_control"/>
     <rosparam command="load" file="$(arg config_dir)/baselines.yaml" ns="baselines"/>
     <rosparam command="load" file="$(arg config_dir)/supervisor.yaml" ns="supervisor"/>
+    <rosparam command="load" file="$(arg config_dir)/touchdown.yaml" ns="touchdown"/>
   </group>
 </launch>

@@ -33,10 +33,7 @@
   <link name="deck">
     <inertial><origin xyz="0 0 0.015"/><mass value="3.0"/>
       <inertia ixx="0.085" ixy="0" ixz="0" iyy="0.085" iyz="0" izz="0.17"/></inertial>
-    <contact>
-      <lateral_friction value="0.9"/>
-      <restitution value="0.05"/>
-    </contact>
+    <!-- contact coefficients: config/sim.yaml skid_friction, skid_restitution (sim/world.py) -->
     <visual><origin xyz="0 0 0.015"/><geometry><box size="0.58 0.58 0.03"/></geometry>
       <material name="deck"/></visual>
     <collision><origin xyz="0 0 0.015"/><geometry><box size="0.58 0.58 0.03"/></geometry></collision>

@@ -11,11 +11,7 @@
       <mass value="1.86"/>
       <inertia ixx="0.024" ixy="0" ixz="0" iyy="0.024" iyz="0" izz="0.043"/>
     </inertial>
-    <contact>
-      <lateral_friction value="0.8"/>
-      <rolling_friction value="0.0"/>
-      <restitution value="0.05"/>
-    </contact>
+    <!-- contact coefficients: config/sim.yaml skid_friction, skid_restitution (sim/world.py) -->
     <!-- body -->
     <visual><geometry><box size="0.18 0.12 0.07"/></geometry><material name="carbon"/></visual>
     <visual><origin xyz="0.08 0 0.04"/><geometry><box size="0.04 0.04 0.02"/></geometry>

@@ -151,6 +151,7 @@ class QuadrotorConfig:
     thrust_min_ratio: float = spec("of max thrust", 0.0, 0.5)
     body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
     gear_height_m: float = spec("m", 0.0, 1.0)
+    gear_footprint_m: tuple[float, ...] = spec("m", 0.01, 2.0, length=2)
 
     @property
     def thrust_max_m_s2(self) -> float:
@@ -226,6 +227,7 @@ class ControllerConfig:
     body_rate_max_rad_s: float = spec("rad/s", 0.5, 30.0)
     jerk_lead_s: float = spec("s", 0.0, 0.2)
     feedback_bias_time_constant_s: float = spec("s", 0.05, 10.0)
+    disarm_at_touchdown: bool = spec("")
     k_integral_1_s: float = spec("1/s", 0.0, 20.0)
     integral_max_m_s2: float = spec("m/s^2", 0.0, 10.0)
 
@@ -311,6 +313,21 @@ class DeckControlConfig:
     servo_damping: float = spec("", 0.0, 10.0)
     track_margin_s: float = spec("s", 0.0, 5.0)
     level_on_link_loss: bool = spec("")
+
+
+@dataclasses.dataclass(frozen=True)
+class TouchdownConfig:
+    """The touchdown standard (config/touchdown.yaml, DESIGN.md): what every tool that
+    says "success" means by it (standard.py judges it)."""
+
+    max_normal_speed_m_s: float = spec("m/s", 0.01, 5.0)
+    max_tangential_speed_m_s: float = spec("m/s", 0.01, 5.0)
+    max_pitch_mismatch_rad: float = spec("rad", 0.001, 0.5)
+    min_footprint_margin_m: float = spec("m", 0.0, 0.5)
+    dwell_s: float = spec("s", 0.1, 10.0)
+    max_slide_m: float = spec("m", 0.001, 1.0)
+    bounce_height_m: float = spec("m", 0.001, 0.5)
+    max_tilt_rad: float = spec("rad", 0.01, 1.6)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -443,6 +460,7 @@ SUBSYSTEMS: dict[str, type] = {
     "deck_control": DeckControlConfig,
     "baselines": BaselinesConfig,
     "supervisor": SupervisorConfig,
+    "touchdown": TouchdownConfig,
 }
 
 
@@ -461,6 +479,7 @@ class Config:
     deck_control: DeckControlConfig
     baselines: BaselinesConfig
     supervisor: SupervisorConfig
+    touchdown: TouchdownConfig
 
     @classmethod
     def from_dict(cls, data: object, where: str = "config") -> Config:
@@ -566,8 +585,8 @@ class WorldConfig:
     rough_bump_length_m: float = spec("m", 0.1, 10.0)
     gust_std_m_s: float = spec("m/s", 0.0, 20.0)
     gust_time_constant_s: float = spec("s", 0.05, 60.0)
-    landed_dwell_s: float = spec("s", 0.1, 10.0)
-    tip_over_angle_rad: float = spec("rad", 0.2, 1.6)
+    skid_friction: float = spec("", 0.05, 2.0)
+    skid_restitution: float = spec("", 0.0, 0.95)
     lockstep_latency_s: float = spec("s", 0.001, 0.1)
     lockstep_grace_s: float = spec("s", 0.1, 60.0)
 

@@ -34,10 +34,12 @@ from landing_watch import LandingWatch
 from nav_msgs.msg import Odometry
 from rostest_helpers import LatestMessage, wait_for
 
+from coop_landing.config import load_config
 from coop_landing.msg import FlightStatus
 
-MAX_PITCH_ERROR_DEG = 2.0
-MAX_NORMAL_SPEED_M_S = 0.5
+STANDARD = load_config().touchdown          # the one touchdown standard (config/touchdown.yaml)
+MAX_PITCH_ERROR_DEG = math.degrees(STANDARD.max_pitch_mismatch_rad)
+MAX_NORMAL_SPEED_M_S = STANDARD.max_normal_speed_m_s
 # Graph vs runner. The issue asks 2 % in lockstep. Session 7 (the old runner): +0.2 to
 # +1.5 % in 12 runs, but +2.8 % once. Session 8 (one sequencer in both): +0.1 to +1.7 % over
 # 3 runs of the five compared scenarios; the 1.3 m/s row sits at +1.7 % every time, 10 ms

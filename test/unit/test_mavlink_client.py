@@ -196,3 +196,24 @@ def test_acks_meant_for_another_station_are_not_ours(pair):
     drain(client, lambda: 176 in client.acks)
     assert client.acks[176] == 0
     assert [n.text for n in client.notices] == ["MAV_CMD_DO_SET_MODE: MAV_RESULT_ACCEPTED"]
+
+
+def test_touchdown_disarm_is_forced_retried_and_stops_once_disarmed(pair):
+    from coop_landing.link.mavlink import TouchdownDisarm
+
+    vehicle, client, _ = pair
+    disarm = TouchdownDisarm(client, retry_s=0.5)
+    client.status.armed = True
+    disarm.tick(0.0, motors_cut=False)
+    assert disarm.requests == 0                      # flying: never
+    disarm.tick(1.0, motors_cut=True)
+    msg = vehicle.recv_match(type="COMMAND_LONG", blocking=True, timeout=2.0)
+    assert msg.command == mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM
+    assert (msg.param1, msg.param2) == (0.0, 21196.0)   # disarm, PX4's force
+    disarm.tick(1.2, motors_cut=True)
+    assert disarm.requests == 1                      # not before retry_s
+    disarm.tick(1.5, motors_cut=True)
+    assert disarm.requests == 2
+    client.status.armed = False                      # the heartbeat says disarmed
+    disarm.tick(2.5, motors_cut=True)
+    assert disarm.requests == 2

@@ -84,7 +84,7 @@ def contacts(deck=False, agv=False, ground=False):
 
 
 def monitor():
-    return TouchdownMonitor(0.58, 0.15, 1.0, 0.9)
+    return TouchdownMonitor(CONFIG.touchdown, CONFIG.quadrotor, 0.58)
 
 
 def test_touchdown_figures_use_the_state_before_contact():
@@ -112,16 +112,16 @@ def test_wrong_contacts(kind, expected):
 
 def test_bounce_and_tip():
     m = monitor()
-    m.update(0.0, body([0, 0, 0.75]), deck_state(), contacts(deck=True))
+    m.update(0.0, body([0, 0, 0.75], v=[1, 0, 0]), deck_state(), contacts(deck=True))
     for k in range(1, 40):
-        m.update(0.01 * k, body([0, 0, 0.75 + 0.01 * k]), deck_state(), contacts())
+        m.update(0.01 * k, body([0, 0, 0.75 + 0.01 * k], v=[1, 0, 0]), deck_state(), contacts())
     assert m.outcome is Outcome.BOUNCED
     m = monitor()
     tilt = math.radians(60)
     R = np.array([[1, 0, 0], [0, math.cos(tilt), -math.sin(tilt)], [0, math.sin(tilt),
                                                                    math.cos(tilt)]])
-    m.update(0.0, body([0, 0, 0.75]), deck_state(), contacts(deck=True))
-    m.update(0.01, body([0, 0, 0.70], R=R), deck_state(), contacts(deck=True))
+    m.update(0.0, body([0, 0, 0.75], v=[1, 0, 0]), deck_state(), contacts(deck=True))
+    m.update(0.01, body([0, 0, 0.70], v=[1, 0, 0], R=R), deck_state(), contacts(deck=True))
     assert m.outcome is Outcome.TIPPED
 
 

@@ -2,7 +2,9 @@
 from its ground-truth trajectories, beside the figures the world published when it
 happened, and the paper's Fig. 6 plots (trajectory, drone vs deck pitch, alignment error);
 a field bag (no ground truth) from the drone's own odometry and platform estimate, said so
-(ros/field_evaluation.py)."""
+(ros/field_evaluation.py). The evaluated first contact is judged by the touchdown
+standard's bounds at contact (standard.py); what follows it (dwell, slide, bounce) is the
+world's monitor's to judge, in the recorded outcome."""
 from __future__ import annotations
 
 import argparse
@@ -12,7 +14,8 @@ from coop_landing.commands.common import UsageError, write_json
 from coop_landing.config import load_config
 
 FIGURES = ("landing_time_s", "pitch_error_deg", "quad_pitch_deg", "deck_pitch_deg",
-           "touchdown_normal_speed_mps", "touchdown_tangential_speed_mps", "touchdown_offset_m")
+           "touchdown_normal_speed_mps", "touchdown_tangential_speed_mps", "touchdown_offset_m",
+           "footprint_margin_m")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -26,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from coop_landing.ros.bag_evaluation import (
         BagError,
         has_truth,
+        judged,
         read_bag,
         recorded_figures,
         touchdown_figures,
@@ -33,14 +37,16 @@ def run(args: argparse.Namespace) -> int:
     )
     from coop_landing.ros.field_evaluation import SOURCE, field_touchdown_figures
 
-    gear = load_config(args.config_dir).quadrotor.gear_height_m
+    config = load_config(args.config_dir)
+    quad, deck, standard = config.quadrotor, config.platform.deck_size_m, config.touchdown
     try:
         if not has_truth(args.bag):
-            return _field(args, field_touchdown_figures(args.bag, gear), SOURCE)
+            return _field(args, judged(field_touchdown_figures(args.bag, quad, deck),
+                                       standard), SOURCE)
         rec = read_bag(args.bag)
     except BagError as exc:
         raise UsageError(str(exc)) from None
-    evaluated = touchdown_figures(rec, gear)
+    evaluated = judged(touchdown_figures(rec, quad, deck), standard)
     recorded = recorded_figures(rec)
     out = {"bag": str(args.bag), "evaluated": evaluated, "recorded": recorded,
            "evaluated_from": "the simulator's truth (/sim/quad/odometry, /sim/deck/state)"}
@@ -64,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
         r = recorded.get(key) if recorded else None
         print(f"{key:34s} {'-' if e is None else f'{e:10.3f}':>10s} "
               f"{'-' if r is None else f'{r:10.3f}':>10s}")
+    if evaluated:
+        print(verdict(evaluated))
     if "plot" in out:
         print(f"plot: {out['plot']}")
     return 0
@@ -87,4 +95,12 @@ def _field(args: argparse.Namespace, evaluated: dict | None, source: str) -> int
     print(f"contact from {evaluated['contact_from']}")
     for key in FIGURES:
         print(f"{key:34s} {evaluated[key]:10.3f}")
+    print(verdict(evaluated))
     return 0
+
+
+def verdict(evaluated: dict) -> str:
+    """The standard's word on the evaluated first contact, one line."""
+    if evaluated["within_standard"]:
+        return "first contact: within the touchdown standard (config/touchdown.yaml)"
+    return "first contact: outside the touchdown standard: " + "; ".join(evaluated["violations"])

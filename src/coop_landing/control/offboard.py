@@ -16,6 +16,7 @@ from coop_landing.link.mavlink import (
     MavlinkClient,
     OffboardHandshake,
     RateRequest,
+    TouchdownDisarm,
 )
 
 
@@ -41,8 +42,11 @@ class OffboardLoop:
     def __init__(self, client: MavlinkClient, controller: GeometricController,
                  odometry_timeout_s: float = 0.2, bias_time_constant_s: float = 0.5,
                  k_integral_1_s: float = 0.0, integral_max_m_s2: float = 0.0,
-                 odometry_rate_hz: float | None = None) -> None:
+                 odometry_rate_hz: float | None = None,
+                 disarm_at_touchdown: bool = False) -> None:
         self.client = client
+        # The graph's controller passes False: its bridge disarms on the cut setpoints.
+        self.disarm = TouchdownDisarm(client) if disarm_at_touchdown else None
         self.odometry_rate_hz = odometry_rate_hz
         self.rate_request: RateRequest | None = None
         self.controller = controller
@@ -91,6 +95,8 @@ class OffboardLoop:
             return None
         if thrust_override_m_s2 is not None:
             client.send_rates_thrust(t, np.zeros(3), thrust_override_m_s2)
+            if self.disarm is not None:
+                self.disarm.tick(t, True)
             out = None
         else:
             # The odometry is a few ms old: carry it forward to now with the acceleration

@@ -22,7 +22,7 @@ def run(config: Config, sim: SimConfig, jobs: int = 2, seed: int = 0,
     results = run_many(config, sim, scenarios, jobs, progress, scheduler=scheduler)
     rows = []
     for spec, result in zip(specs, results, strict=True):
-        kind = classify(result, config.platform.deck_size_m)
+        kind = classify(result)
         expected = EXPECTED[spec]
         matched = (kind == "success" if expected == "land" else
                    kind == "safe_abort" if expected == "abort" else kind != "unsafe")

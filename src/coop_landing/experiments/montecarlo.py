@@ -1,15 +1,19 @@
 """Monte Carlo over randomised landings: starts +-1 m around [-5, 0, 5], platform speeds
-0.5-3.0 m/s, camera noise, radio latency 50-300 ms and loss 0-30 %, gusts.
+0.5-3.0 m/s, camera noise, radio latency 50-300 ms and loss 0-30 %, gusts, skid friction
+0.35-0.7 on the deck.
 
-Each trial draws its own values from one seeded generator (trial i of seed S is the same
-on every machine and for any --jobs), runs the cooperative method with the fast camera
-and is classified:
+Each trial draws its own values from seeded generators (trial i of seed S is the same on
+every machine and for any --jobs; the conditions added since session 13 come from a second
+generator, so that the earlier draws of a seed stay what they were), runs the cooperative
+method with the fast camera and is classified:
 
-- success: landed (on the deck for the dwell time, no tip-over);
-- safe abort: the attempt ended without any deck or ground contact (target lost, aborted,
-  landing window closed, time limit) - the drone is still flying;
-- unsafe: any other end, or a touchdown with normal speed > 1 m/s, pitch mismatch
-  > 10 deg or the contact point off the deck.
+- success: landed within the touchdown standard (config/touchdown.yaml, standard.py);
+- safe abort: a named abort without any deck or ground contact (target lost, aborted,
+  landing window closed) - the drone is still flying;
+- failed: neither landed nor a named abort, and no contact (the time limit ran out, the
+  run raised);
+- unsafe: any contact that was not a landing within the standard (unsafe, bounced, slid,
+  tipped, missed, crashed).
 
 The success rate comes with a 95 % Wilson score interval.
 """
@@ -38,9 +42,10 @@ CAMERA_NOISE = (1.0, 8.0)           # [grey levels]
 LATENCY_S = (0.05, 0.30)
 LOSS = (0.0, 0.30)
 GUST_STD_M_S = (0.0, 1.5)
-UNSAFE_NORMAL_SPEED_M_S = 1.0
-UNSAFE_MISMATCH_DEG = 10.0
-SAFE_ABORTS = {Outcome.TARGET_LOST, Outcome.ABORTED, Outcome.WINDOW_MISSED, Outcome.TIMEOUT}
+SKID_FRICTION = (0.35, 0.7)
+SAFE_ABORTS = {Outcome.TARGET_LOST, Outcome.ABORTED, Outcome.WINDOW_MISSED}
+NO_CONTACT_FAILURES = {Outcome.TIMEOUT, Outcome.ERROR}
+CLASSES = ("success", "safe_abort", "failed", "unsafe")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,6 +56,7 @@ class Trial:
     latency_s: float
     loss: float
     gust_std_m_s: float
+    skid_friction: float
 
 
 def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
@@ -58,6 +64,7 @@ def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
     """Trial i depends on (seed, i) only. faults: injected in every trial; random_faults:
     one more fault per trial drawn from the catalogue (faults.EXPECTED)."""
     rng = np.random.default_rng(seed)
+    later = np.random.default_rng([seed, 1])      # the conditions added later
     catalogue = sorted(EXPECTED)
     out = []
     for i in range(trials):
@@ -68,25 +75,27 @@ def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
             i, Scenario(round(speed, 3), tuple(round(float(c), 3) for c in start),
                         CameraMode.FAST, seed=seed * 100003 + i, faults=faults + drawn),
             float(rng.uniform(*CAMERA_NOISE)), float(rng.uniform(*LATENCY_S)),
-            float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S))))
+            float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S)),
+            float(later.uniform(*SKID_FRICTION))))
     return out
 
 
 def trial_configs(config: Config, sim: SimConfig, trial: Trial) -> tuple[Config, SimConfig]:
     return with_conditions(config, sim, radio_loss=trial.loss, radio_latency_s=trial.latency_s,
-                           camera_noise=trial.camera_noise, gust_std_m_s=trial.gust_std_m_s)
+                           camera_noise=trial.camera_noise, gust_std_m_s=trial.gust_std_m_s,
+                           skid_friction=trial.skid_friction)
 
 
-def classify(result: Result, deck_size_m: float) -> str:
-    """'success', 'safe_abort' or 'unsafe' (module docstring)."""
+def classify(result: Result) -> str:
+    """One of CLASSES (module docstring): the touchdown monitor has judged the contact
+    against the standard already; a first contact leaves its figures in the result."""
     if result.outcome is Outcome.LANDED:
-        if (result.touchdown_normal_speed_mps or 0.0) > UNSAFE_NORMAL_SPEED_M_S or \
-                (result.pitch_error_deg or 0.0) > UNSAFE_MISMATCH_DEG or \
-                (result.touchdown_offset_m or 0.0) > 0.5 * deck_size_m:
-            return "unsafe"
         return "success"
-    if result.outcome in SAFE_ABORTS and result.touchdown_normal_speed_mps is None:
+    contact = result.touchdown_normal_speed_mps is not None
+    if not contact and result.outcome in SAFE_ABORTS:
         return "safe_abort"
+    if not contact and result.outcome in NO_CONTACT_FAILURES:
+        return "failed"
     return "unsafe"
 
 
@@ -107,15 +116,17 @@ def trial_inputs(trial: Trial) -> dict:
             "start": list(sc.start), "camera": sc.camera.value, "scenario_seed": sc.seed,
             "camera_noise": trial.camera_noise, "radio_latency_s": trial.latency_s,
             "radio_loss": trial.loss, "gust_std_mps": trial.gust_std_m_s,
+            "skid_friction": trial.skid_friction,
             "faults": list(sc.faults)}
 
 
-def figures(result: Result, deck_size_m: float) -> dict:
+def figures(result: Result) -> dict:
     """What a trial gave (its row's figures)."""
     return {"outcome": result.outcome.value, "reason": result.reason,
-            "class": classify(result, deck_size_m), "landing_time_s": result.landing_time_s,
+            "class": classify(result), "landing_time_s": result.landing_time_s,
             "pitch_error_deg": result.pitch_error_deg,
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
             "touchdown_offset_m": result.touchdown_offset_m}
 
 
@@ -137,10 +148,9 @@ def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 
     finishes, and the trials already in it (a resumed file) are not run again."""
     drawn = draw(seed, trials, faults, random_faults)
     tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
-    deck = config.platform.deck_size_m
     rows, resumed = run_rows(tasks, [f"trial={t.index}" for t in drawn],
                              [trial_inputs(t) for t in drawn],
-                             lambda result: figures(result, deck), jobs, scheduler, out,
+                             figures, jobs, scheduler, out,
                              progress)
     report = summarise(rows, seed)
     report["resumed"] = resumed
@@ -154,8 +164,7 @@ def summarise(rows: list[dict], seed: int) -> dict:
     worst = sorted(landed, key=lambda r: -r["touchdown_normal_speed_mps"])[:5]
     return {
         "trials": len(rows), "seed": seed,
-        "success": classes["success"], "safe_abort": classes["safe_abort"],
-        "unsafe": classes["unsafe"],
+        **{name: classes[name] for name in CLASSES},
         "success_rate": classes["success"] / len(rows) if rows else 0.0,
         "success_ci95": [lo, hi],
         "outcomes": dict(Counter(r["outcome"] for r in rows)),
@@ -171,7 +180,8 @@ def format_report(report: dict) -> str:
     lines = [f"trials {report['trials']} (seed {report['seed']}){resumed}: success "
              f"{report['success']} ({100 * report['success_rate']:.1f} %, 95 % CI "
              f"{100 * report['success_ci95'][0]:.1f}-{100 * report['success_ci95'][1]:.1f} %), "
-             f"safe aborts {report['safe_abort']}, unsafe {report['unsafe']}",
+             f"safe aborts {report['safe_abort']}, failed {report.get('failed', 0)}, "
+             f"unsafe {report['unsafe']}",
              "outcomes:"]
     width = max(report["outcomes"].values(), default=1)
     for name, count in sorted(report["outcomes"].items(), key=lambda kv: -kv[1]):

@@ -78,7 +78,8 @@ class LandingRun:
                                  bias_time_constant_s=c.feedback_bias_time_constant_s,
                                  k_integral_1_s=c.k_integral_1_s,
                                  integral_max_m_s2=c.integral_max_m_s2,
-                                 odometry_rate_hz=c.odometry_rate_hz)
+                                 odometry_rate_hz=c.odometry_rate_hz,
+                                 disarm_at_touchdown=c.disarm_at_touchdown)
         # proposed: bidirectional (platform state, z^p, deck tilt over the radio); falanga:
         # the same planner on a level deck, drone-only sensing (guidance/baselines.py).
         self.bidirectional = scenario.method == "proposed"
@@ -297,6 +298,7 @@ class LandingRun:
             f.tangential_speed if f else None, f.offset if f else None, seq.replans,
             self.detections, self.harness.trace)
         result.phases = seq.sup.reasons
+        result.touchdown_footprint_margin_m = f.footprint_margin if f else None
         result.detector_searches = self.detector.counts.as_dict() if self.detector else {}
         return result
 

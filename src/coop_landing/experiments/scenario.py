@@ -37,6 +37,7 @@ class Result:
     trace: dict = field(default_factory=dict)
     phases: list[str] = field(default_factory=list)   # supervisor transitions, with reasons
     detector_searches: dict = field(default_factory=dict)   # drone camera: roi/fallback/full
+    touchdown_footprint_margin_m: float | None = None   # the gear outline inside the deck
 
     @property
     def success(self) -> bool:

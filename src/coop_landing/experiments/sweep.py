@@ -175,10 +175,9 @@ def run(config: Config, sim: SimConfig, grid: dict[str, tuple[float, ...]], seed
     todo = trials(grid, seeds)
     if len(todo) > MAX_TRIALS:
         raise GridError(f"--grid x --seeds: {len(todo)} trials, at most {MAX_TRIALS}")
-    deck = config.platform.deck_size_m
     rows, resumed = run_rows([task(config, sim, t, base_seed) for t in todo],
                              [t.key for t in todo], [trial_inputs(t, base_seed) for t in todo],
-                             lambda result: figures(result, deck), jobs, scheduler, out,
+                             figures, jobs, scheduler, out,
                              progress)
     return summarise(grid, seeds, base_seed, rows, resumed)
 
@@ -190,6 +189,7 @@ def _cell_stats(rows: list[dict]) -> dict:
     times = [r["landing_time_s"] for r in rows if r["class"] == "success"]
     return {"trials": n, "success": success,
             "safe_abort": sum(r["class"] == "safe_abort" for r in rows),
+            "failed": sum(r["class"] == "failed" for r in rows),
             "unsafe": sum(r["class"] == "unsafe" for r in rows),
             "success_rate": success / n if n else 0.0, "success_ci95": [lo, hi],
             "median_landing_time_s": statistics.median(times) if times else None}
@@ -205,8 +205,8 @@ def summarise(grid: dict, seeds: int, base_seed: int, rows: list[dict],
     total = _cell_stats(rows)
     return {"grid": {a: list(v) for a, v in grid.items()}, "seeds": seeds, "seed": base_seed,
             "trials": len(rows), "resumed": resumed, "success": total["success"],
-            "safe_abort": total["safe_abort"], "unsafe": total["unsafe"],
-            "cells": cells, "rows": rows}
+            "safe_abort": total["safe_abort"], "failed": total["failed"],
+            "unsafe": total["unsafe"], "cells": cells, "rows": rows}
 
 
 def format_report(report: dict) -> str:
@@ -214,16 +214,17 @@ def format_report(report: dict) -> str:
     resumed = f" ({report['resumed']} from the resumed file)" if report["resumed"] else ""
     lines = [f"sweep: {report['trials']} landings{resumed}, {report['seeds']} per cell; "
              f"success {report['success']}, safe aborts {report['safe_abort']}, "
-             f"unsafe {report['unsafe']}",
+             f"failed {report['failed']}, unsafe {report['unsafe']}",
              "  ".join(f"{a:>14s}" for a in axes)
-             + "   success   rate  95 % CI        safe  unsafe  median time"]
+             + "   success   rate  95 % CI        safe  failed  unsafe  median time"]
     for c in report["cells"]:
         lo, hi = c["success_ci95"]
         t = c["median_landing_time_s"]
         lines.append("  ".join(f"{c[a]:>14g}" for a in axes)
                      + f"   {c['success']:3d}/{c['trials']:<3d} {100 * c['success_rate']:5.1f} %"
                      + f"  {100 * lo:5.1f}-{100 * hi:5.1f} %  {c['safe_abort']:4d}  "
-                     + f"{c['unsafe']:6d}  " + (f"{t:.2f} s" if t is not None else "-"))
+                     + f"{c['failed']:6d}  {c['unsafe']:6d}  "
+                     + (f"{t:.2f} s" if t is not None else "-"))
     return "\n".join(lines)
 
 

@@ -165,8 +165,9 @@ def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Conf
 
 def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float | None = None,
                     radio_latency_s: float | None = None, camera_noise: float | None = None,
-                    gust_std_m_s: float | None = None) -> tuple[Config, SimConfig]:
-    """The configuration with the given sensing, link and wind conditions (None: as
+                    gust_std_m_s: float | None = None,
+                    skid_friction: float | None = None) -> tuple[Config, SimConfig]:
+    """The configuration with the given sensing, link, wind and contact conditions (None: as
     configured): what Monte Carlo draws and what the link and weather faults set. sim may
     be None (a node without the simulator): None comes back."""
     radio, cams = config.radio, config.camera
@@ -181,5 +182,7 @@ def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float 
             platform=dataclasses.replace(cams.platform, noise_std=camera_noise))
     if gust_std_m_s is not None and world is not None:
         world = dataclasses.replace(world, gust_std_m_s=gust_std_m_s)
+    if skid_friction is not None and world is not None:
+        world = dataclasses.replace(world, skid_friction=skid_friction)
     return (dataclasses.replace(config, radio=radio, camera=cams),
             dataclasses.replace(sim, sim=world) if sim is not None else None)

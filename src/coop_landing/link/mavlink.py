@@ -226,8 +226,11 @@ class MavlinkClient:
         self.conn.mav.command_long_send(self.target_system, self.target_component, command,
                                         0, *p)
 
-    def arm(self, arm: bool = True) -> None:
-        self._command(mav.MAV_CMD_COMPONENT_ARM_DISARM, 1.0 if arm else 0.0)
+    def arm(self, arm: bool = True, force: bool = False) -> None:
+        """Arm or disarm; force: PX4's 21196 (disarm even where its land detector has not
+        seen the vehicle land, e.g. on a deck that moves)."""
+        self._command(mav.MAV_CMD_COMPONENT_ARM_DISARM, 1.0 if arm else 0.0,
+                      FORCE_ARM_DISARM if force else 0.0)
 
     def set_offboard(self) -> None:
         self._command(mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
@@ -247,6 +250,28 @@ class MavlinkClient:
 
     def close(self) -> None:
         self.conn.close()
+
+
+FORCE_ARM_DISARM = 21196.0    # MAV_CMD_COMPONENT_ARM_DISARM param2: PX4's "force"
+
+
+class TouchdownDisarm:
+    """Once the motors are cut at touchdown, disarm (forced), retried every `retry_s` while
+    the vehicle reports armed: at idle the rotors still lift ~10 % of the weight off the
+    skids, which on a deck tilted ~23 deg with skid friction 0.5 is the margin between
+    holding and sliding (docs/RESULTS.md, "The touchdown standard")."""
+
+    def __init__(self, client: MavlinkClient, retry_s: float = 0.5) -> None:
+        self.client = client
+        self.retry_s = retry_s
+        self.requests = 0
+        self._last = -math.inf
+
+    def tick(self, t: float, motors_cut: bool) -> None:
+        if motors_cut and self.client.status.armed and t - self._last >= self.retry_s:
+            self.client.arm(False, force=True)
+            self.requests += 1
+            self._last = t
 
 
 class HandshakePhase(enum.Enum):

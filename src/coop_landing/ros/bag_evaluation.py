@@ -2,8 +2,9 @@
 figures computed again from the ground-truth trajectories (the quadrotor at every physics
 step): the contact is the first step near the deck where the normal velocity jumps (the
 contact impulse), and the figures are those of TouchdownMonitor (pitch alignment error,
-normal and tangential speed, offset) at the step before it. Used by `coop-landing
-evaluate` and the record/replay rostest."""
+normal and tangential speed, offset, the gear's margin inside the deck) at the step before
+it, judged by the touchdown standard's first-contact bounds (standard.py). Used by
+`coop-landing evaluate` and the record/replay rostest."""
 from __future__ import annotations
 
 import math
@@ -12,9 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from coop_landing.config import QuadrotorConfig, TouchdownConfig
 from coop_landing.link.frames import rot_zyx
 from coop_landing.ros.convert import MessageError, deck_state_from_msg, odometry_from_msg
 from coop_landing.sim.touchdown import plane_pitch
+from coop_landing.standard import footprint_margin, violations
 
 NEAR_M = 0.02                # the gear this close to the deck (CoM height measure) and
 IMPULSE_M_S = 0.1            # its normal velocity jumping by this in one physics step: contact
@@ -148,12 +151,13 @@ def first_impact(height: np.ndarray, jump: np.ndarray, after: np.ndarray) -> int
     return int(touching[0]) if touching.size else None
 
 
-def figures_at(k: int, command_t: float, t, p, v, R, deck_p, deck_v, normals,
-               headings) -> dict:
+def figures_at(k: int, command_t: float, t, p, v, R, deck_p, deck_v, deck_R, headings,
+               quad: QuadrotorConfig, deck_size_m: float) -> dict:
     """The touchdown figures of TouchdownMonitor for a contact at sample k, taken at the
-    sample before it (the recorder drops samples under load: the contact lies between)."""
+    sample before it (the recorder drops samples under load: the contact lies between).
+    deck_R: (N, 3, 3) the deck's attitude (its normal the third column)."""
     i = max(k - 1, 0)
-    n = normals[i]
+    n = deck_R[i][:, 2]
     rel = p[i] - deck_p[i]
     v_rel = v[i] - deck_v[i]
     v_n = float(v_rel @ n)
@@ -167,20 +171,40 @@ def figures_at(k: int, command_t: float, t, p, v, R, deck_p, deck_v, normals,
             "pitch_error_deg": math.degrees(abs(quad_pitch - deck_pitch)),
             "touchdown_normal_speed_mps": -v_n,
             "touchdown_tangential_speed_mps": float(np.linalg.norm(v_rel - v_n * n)),
-            "touchdown_offset_m": float(np.linalg.norm(in_plane))}
+            "touchdown_offset_m": float(np.linalg.norm(in_plane)),
+            "footprint_margin_m": footprint_margin(p[i], R[i], quad.gear_height_m,
+                                                   quad.gear_footprint_m, deck_p[i],
+                                                   deck_R[i], deck_size_m)}
 
 
-def touchdown_figures(rec: RecordedLanding, gear_height_m: float) -> dict | None:
+def judged(figures: dict | None, standard: TouchdownConfig) -> dict | None:
+    """The figures with the standard's first-contact judgement added: `within_standard`
+    and the `violations` (standard.py); None stays None."""
+    if figures is None:
+        return None
+    broken = violations(standard, figures["touchdown_normal_speed_mps"],
+                        figures["touchdown_tangential_speed_mps"],
+                        math.radians(figures["pitch_error_deg"]),
+                        figures["footprint_margin_m"])
+    return {**figures, "within_standard": not broken, "violations": broken}
+
+
+def deck_attitudes(pitch, heading) -> np.ndarray:
+    """(N, 3, 3) the deck's attitude from its pitch and heading samples (roll level)."""
+    return np.array([rot_zyx(0.0, a, h) for a, h in zip(pitch, heading, strict=True)])
+
+
+def touchdown_figures(rec: RecordedLanding, quad: QuadrotorConfig,
+                      deck_size_m: float) -> dict | None:
     """The figures at the first deck contact found in the trajectories, or None."""
-    normals = np.array([rot_zyx(0.0, pitch, h)[:, 2] for pitch, h in
-                        zip(rec.deck_pitch, rec.deck_heading, strict=True)])
-    height, jump = contact_signals(rec.p, rec.v, rec.deck_p, rec.deck_v, normals,
-                                   gear_height_m)
+    deck_R = deck_attitudes(rec.deck_pitch, rec.deck_heading)
+    height, jump = contact_signals(rec.p, rec.v, rec.deck_p, rec.deck_v, deck_R[:, :, 2],
+                                   quad.gear_height_m)
     k = first_impact(height, jump, rec.t >= rec.command_t)
     if k is None:
         return None
     return figures_at(k, rec.command_t, rec.t, rec.p, rec.v, rec.R, rec.deck_p, rec.deck_v,
-                      normals, rec.deck_heading)
+                      deck_R, rec.deck_heading, quad, deck_size_m)
 
 
 def recorded_figures(rec: RecordedLanding) -> dict | None:

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
-from coop_landing.estimation.estimate import deck_normal
+from coop_landing.config import QuadrotorConfig
 from coop_landing.msg import SupervisorStatus
 from coop_landing.ros.bag_evaluation import (
     BagError,
     contact_signals,
+    deck_attitudes,
     figures_at,
     first_impact,
     messages,
@@ -29,7 +30,8 @@ SOURCE = ("the drone's odometry and its platform estimate (no ground truth in th
 CUT_NEAR_M = 0.1
 
 
-def field_touchdown_figures(path: str, gear_height_m: float) -> dict | None:
+def field_touchdown_figures(path: str, quad: QuadrotorConfig,
+                            deck_size_m: float) -> dict | None:
     """The touchdown figures from the drone's own estimates, or None (no contact seen)."""
     od, est, commands, cuts = [], [], [], []
     valid = 0
@@ -77,8 +79,8 @@ def field_touchdown_figures(path: str, gear_height_m: float) -> dict | None:
     v = np.array([o.v for o in od])
     deck_p = np.array([e.p + e.v * (ti - e.t) for e, ti in zip(pick, t, strict=True)])
     deck_v = np.array([e.v for e in pick])
-    normals = np.array([deck_normal(e.deck_pitch, e.heading) for e in pick])
-    height, jump = contact_signals(p, v, deck_p, deck_v, normals, gear_height_m)
+    deck_R = deck_attitudes([e.deck_pitch for e in pick], [e.heading for e in pick])
+    height, jump = contact_signals(p, v, deck_p, deck_v, deck_R[:, :, 2], quad.gear_height_m)
     k = first_impact(height, jump, np.ones(len(t), bool))
     how = "the gear's impact in the odometry"
     if k is None:
@@ -88,6 +90,6 @@ def field_touchdown_figures(path: str, gear_height_m: float) -> dict | None:
         if height[k] > CUT_NEAR_M:
             return None
         how = "the supervisor's motor cut (no impact seen in the odometry)"
-    figures = figures_at(k, command, t, p, v, [o.R for o in od], deck_p, deck_v, normals,
-                         [e.heading for e in pick])
+    figures = figures_at(k, command, t, p, v, [o.R for o in od], deck_p, deck_v, deck_R,
+                         [e.heading for e in pick], quad, deck_size_m)
     return {**figures, "contact_from": how}

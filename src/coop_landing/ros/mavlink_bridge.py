@@ -33,6 +33,7 @@ from coop_landing.link.mavlink import (
     MavlinkClient,
     OffboardHandshake,
     RateRequest,
+    TouchdownDisarm,
 )
 from coop_landing.msg import FlightStatus, RatesThrust
 from coop_landing.ros import node
@@ -65,6 +66,9 @@ class MavlinkBridgeNode:
         self.rates = (RateRequest(self.client, self.cfg.controller.odometry_rate_hz)
                       if ask_rate else None)
         self.guard = node.InputGuard()
+        # The controller cuts the motors at touchdown (RatesThrust.motors_cut): disarm then.
+        self.disarm = (TouchdownDisarm(self.client) if self.cfg.controller.disarm_at_touchdown
+                       else None)
         self.handshake: OffboardHandshake | None = None
         self.setpoints = 0
         self.t_command: float | None = None
@@ -99,6 +103,8 @@ class MavlinkBridgeNode:
             # Stamped with the odometry it answers (SET_ATTITUDE_TARGET.time_boot_ms): the
             # lockstep world waits for that answer (sim/lockstep.py); PX4 ignores the field.
             self.client.send_rates_thrust(msg.header.stamp.to_sec(), rates, float(msg.thrust))
+            if self.disarm is not None:
+                self.disarm.tick(t, msg.motors_cut)
             self.setpoints += 1
             if self.auto_offboard and self.handshake is None:
                 self.handshake = OffboardHandshake(self.client, t)

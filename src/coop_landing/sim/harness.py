@@ -45,9 +45,7 @@ class SimHarness:
             self.world.deck.rate_limit *= faults.get("deck_slow")
         self.rig = None if camera is CameraMode.TRUTH else CameraRig(
             self.world, c.camera, camera, c.platform.tag_id, seed=seed)
-        self.monitor = TouchdownMonitor(c.platform.deck_size_m, c.quadrotor.gear_height_m,
-                                        self.sim.sim.landed_dwell_s,
-                                        self.sim.sim.tip_over_angle_rad)
+        self.monitor = TouchdownMonitor(c.touchdown, c.quadrotor, c.platform.deck_size_m)
         self.deck_imu = DeckAccelerometer()
         self.t_command: float | None = None
         self.deck_target = 0.0                 # [rad] the deck's last command

@@ -1,17 +1,22 @@
-"""Touchdown figures and the landing outcome, from physics contacts (DESIGN.md).
+"""Touchdown figures and the landing outcome, from physics contacts, judged by the one
+touchdown standard (DESIGN.md, config/touchdown.yaml, standard.py).
 
 At the first contact between the landing gear and the deck the figures are taken: drone
 and deck pitch in the platform's plane of travel (pitch of the thrust axis / deck normal,
 FLU sign: atan2(n . x_platform, n . z_world)), their difference, the relative velocity
-split along the deck normal and in the deck plane, and the offset of the drone from the
-deck centre in the deck plane. The outcome is then decided:
+split along the deck normal and in the deck plane, the offset of the drone from the deck
+centre in the deck plane, and the gear outline's margin inside the deck's edges. The
+outcome is then decided:
 
-    landed   on the deck for `landed_dwell_s` after first contact, never tipped
-    bounced  left the deck (> 5 cm above it) for more than 0.2 s after touching it
-    tipped   body axis more than `tip_over_angle_rad` from the deck normal
-    missed   touched the ground, or slid off the deck, without a landing
-    crashed  hit the AGV's chassis or the ground hard (> 2 m/s), or fell over on it
-Pure: the world feeds it its states and contacts every step.
+    unsafe   the first contact broke the standard (speeds, pitch mismatch, footprint)
+    landed   on the deck for `dwell_s` after the first contact, none of the below
+    bounced  the gear more than `bounce_height_m` above the deck after touching it
+    slid     moved more than `max_slide_m` over the deck (relative to it), or off it
+    tipped   body axis more than `max_tilt_rad` from the deck normal
+    missed   touched the ground, not the deck
+    crashed  hit the AGV's chassis or the ground hard (> 2 m/s)
+Every one but `landed` is a contact outside the standard. Pure: the world feeds it its
+states and contacts every step.
 """
 from __future__ import annotations
 
@@ -21,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BOUNCE_GAP_S = 0.2
-BOUNCE_HEIGHT_M = 0.05
+from coop_landing.config import QuadrotorConfig, TouchdownConfig
+from coop_landing.standard import footprint_margin, violations
+
 CRASH_SPEED_M_S = 2.0
 
 
@@ -33,7 +39,9 @@ class Outcome(enum.Enum):
     LANDED = "landed"
     MISSED = "missed"
     BOUNCED = "bounced"
+    SLID = "slid"
     TIPPED = "tipped"
+    UNSAFE = "unsafe"                    # a first contact outside the touchdown standard
     TIMEOUT = "timeout"
     ABORTED = "aborted"
     CRASHED = "crashed"
@@ -53,6 +61,7 @@ class TouchdownFigures:
     normal_speed: float
     tangential_speed: float
     offset: float
+    footprint_margin: float = math.nan   # [m] the gear outline inside the deck's edges
 
 
 def plane_pitch(axis: np.ndarray, heading: float) -> float:
@@ -64,16 +73,17 @@ def plane_pitch(axis: np.ndarray, heading: float) -> float:
 class TouchdownMonitor:
     """Feed `update` every physics step after the landing has started."""
 
-    def __init__(self, deck_size_m: float, gear_height_m: float, landed_dwell_s: float,
-                 tip_over_angle_rad: float) -> None:
+    def __init__(self, standard: TouchdownConfig, quad: QuadrotorConfig,
+                 deck_size_m: float) -> None:
+        self.standard = standard
         self.half = deck_size_m / 2.0
-        self.gear = gear_height_m
-        self.dwell = landed_dwell_s
-        self.tip = tip_over_angle_rad
+        self.deck_size = deck_size_m
+        self.gear = quad.gear_height_m
+        self.footprint = quad.gear_footprint_m
         self.figures: TouchdownFigures | None = None
         self.outcome = Outcome.PENDING
         self.reason = ""
-        self._last_deck_contact = -math.inf
+        self._contact_at: np.ndarray | None = None   # the body in deck coordinates then
         self._before: tuple | None = None   # (quad, deck) of the previous step
 
     @property
@@ -89,8 +99,7 @@ class TouchdownMonitor:
         if not self.done:
             self.outcome, self.reason = outcome, reason
 
-    @staticmethod
-    def _figures(t: float, quad, deck) -> TouchdownFigures:
+    def _figures(self, t: float, quad, deck) -> TouchdownFigures:
         rel = quad.p - deck.centre
         v_rel = quad.v - deck.velocity - np.cross(deck.omega_world, rel)
         v_n = float(v_rel @ deck.normal)
@@ -98,26 +107,33 @@ class TouchdownMonitor:
         in_plane = rel - float(rel @ deck.normal) * deck.normal
         quad_pitch = plane_pitch(quad.R[:, 2], deck.heading)
         deck_pitch = plane_pitch(deck.normal, deck.heading)
+        margin = footprint_margin(quad.p, quad.R, self.gear, self.footprint, deck.centre,
+                                  deck.R, self.deck_size)
         return TouchdownFigures(t, quad_pitch, deck_pitch, abs(quad_pitch - deck_pitch),
-                                -v_n, tangential, float(np.linalg.norm(in_plane)))
+                                -v_n, tangential, float(np.linalg.norm(in_plane)), margin)
 
     def update(self, t: float, quad, deck, contacts) -> Outcome:
         """quad: BodyState; deck: DeckTruth; contacts: Contacts (sim.world)."""
         if self.done:
             return self.outcome
+        std = self.standard
         before, self._before = self._before, (quad, deck)
         z_body = quad.R[:, 2]
         rel = quad.p - deck.centre
-        height = float(rel @ deck.normal)
-        in_plane = rel - height * deck.normal
+        in_deck = deck.R.T @ rel                 # x, y in the deck plane, height along n
+        height = float(in_deck[2])
         tilt = math.acos(max(-1.0, min(1.0, float(z_body @ deck.normal))))
         speed = float(np.linalg.norm(quad.v - deck.platform_velocity))
-        if contacts.deck:
-            self._last_deck_contact = t
-            if self.figures is None:
-                # The physics step that made the contact has already resolved it: the
-                # figures are the state just before that step.
-                self.figures = self._figures(t, *(before or (quad, deck)))
+        if contacts.deck and self.figures is None:
+            # The physics step that made the contact has already resolved it: the
+            # figures are the state just before that step.
+            f = self.figures = self._figures(t, *(before or (quad, deck)))
+            self._contact_at = in_deck
+            broken = violations(std, f.normal_speed, f.tangential_speed, f.pitch_error,
+                                f.footprint_margin)
+            if broken:
+                self._finish(Outcome.UNSAFE, "touched the deck outside the touchdown "
+                                             "standard: " + "; ".join(broken))
         if contacts.agv_body:
             self._finish(Outcome.CRASHED, "hit the AGV's chassis")
         elif contacts.ground:
@@ -126,16 +142,20 @@ class TouchdownMonitor:
             else:
                 self._finish(Outcome.MISSED, "touched the ground, not the deck")
         elif self.figures is not None:
-            off_deck = max(abs(float(in_plane @ deck.R[:, 0])),
-                           abs(float(in_plane @ deck.R[:, 1]))) > self.half
-            if tilt > self.tip:
+            off_deck = max(abs(float(in_deck[0])), abs(float(in_deck[1]))) > self.half
+            slide = float(np.linalg.norm(in_deck[:2] - self._contact_at[:2]))
+            if tilt > std.max_tilt_rad:
                 self._finish(Outcome.TIPPED, f"body {math.degrees(tilt):.0f} deg from the "
                                              f"deck normal")
-            elif off_deck and height < self.gear + BOUNCE_HEIGHT_M:
-                self._finish(Outcome.MISSED, "slid off the deck")
-            elif (t - self._last_deck_contact > BOUNCE_GAP_S
-                  and height > self.gear + BOUNCE_HEIGHT_M):
-                self._finish(Outcome.BOUNCED, f"left the deck {height - self.gear:.2f} m")
-            elif t - self.figures.time_s >= self.dwell and contacts.deck:
-                self._finish(Outcome.LANDED, f"on the deck for {self.dwell:.1f} s")
+            elif height - self.gear > std.bounce_height_m:
+                self._finish(Outcome.BOUNCED, f"left the deck {height - self.gear:.2f} m "
+                                              f"after touching it")
+            elif off_deck:
+                self._finish(Outcome.SLID, "slid off the deck")
+            elif slide > std.max_slide_m:
+                self._finish(Outcome.SLID, f"slid {100 * slide:.0f} cm over the deck after "
+                                           f"touching it")
+            elif t - self.figures.time_s >= std.dwell_s and contacts.deck:
+                self._finish(Outcome.LANDED, f"on the deck for {std.dwell_s:.1f} s within "
+                                             f"the touchdown standard")
         return self.outcome

@@ -113,9 +113,13 @@ class World:
         self._quad_links = self._link_indices(self.quad)
         # Bullet damps every body by default (0.04 1/s, linear and angular): an air drag
         # nobody configured. The quadrotor's aerodynamics are the model's rotor drag only.
+        # Bullet's contact coefficient is the product of the two bodies': the drone carries
+        # 1.0, the deck the configured skid-on-deck values.
         for link in self._quad_links.values():
             p.changeDynamics(self.quad, link, linearDamping=0.0, angularDamping=0.0,
-                             physicsClientId=self.cid)
+                             lateralFriction=1.0, restitution=1.0, physicsClientId=self.cid)
+        p.changeDynamics(self.agv, self.deck_link, lateralFriction=cfg.skid_friction,
+                         restitution=cfg.skid_restitution, physicsClientId=self.cid)
         info = p.getDynamicsInfo(self.quad, -1, physicsClientId=self.cid)
         mass = info[0]
         self.quad_mass = mass
