@@ -9,6 +9,8 @@ uint8 CRASHED=6
 uint8 TARGET_LOST=7
 uint8 WINDOW_MISSED=8
 uint8 ERROR=9
+uint8 SLID=10
+uint8 UNSAFE=11
 
 std_msgs/Header header
 uint8 outcome
@@ -22,4 +24,5 @@ float64 pitch_error           # [rad] |quad pitch - deck pitch|
 float64 normal_speed          # [m/s] relative, along the deck normal
 float64 tangential_speed      # [m/s] relative, in the deck plane
 float64 offset                # [m] from the deck centre
+float64 footprint_margin      # [m] the gear outline inside the deck's edges (negative: over)
 string reason

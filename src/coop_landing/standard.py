@@ -25,23 +25,26 @@ import numpy as np
 from coop_landing.config import TouchdownConfig
 
 
+def gear_corners(p: np.ndarray, R: np.ndarray, gear_height_m: float,
+                 footprint_m) -> np.ndarray:
+    """(4, 3) the gear outline's corners in the world: the rectangle `footprint_m` (length
+    along body x, width along body y) gear_height_m below the body's reference point."""
+    R = np.asarray(R, float)
+    foot = np.asarray(p, float) - gear_height_m * R[:, 2]
+    length, width = float(footprint_m[0]), float(footprint_m[1])
+    return np.array([foot + R @ np.array([sx * length, sy * width, 0.0])
+                     for sx in (-0.5, 0.5) for sy in (-0.5, 0.5)])
+
+
 def footprint_margin(p: np.ndarray, R: np.ndarray, gear_height_m: float,
                      footprint_m, deck_centre: np.ndarray, deck_R: np.ndarray,
                      deck_size_m: float) -> float:
     """[m] the gear outline's least distance inside the deck's square (negative: over the
     edge). p, R: the body's position and attitude (world); deck_R's columns: the deck's
     x, y axes and normal."""
-    length, width = float(footprint_m[0]), float(footprint_m[1])
-    half = 0.5 * deck_size_m
-    foot = np.asarray(p, float) - gear_height_m * np.asarray(R, float)[:, 2]
-    margin = math.inf
-    for sx in (-0.5, 0.5):
-        for sy in (-0.5, 0.5):
-            corner = foot + np.asarray(R, float) @ np.array([sx * length, sy * width, 0.0])
-            rel = corner - np.asarray(deck_centre, float)
-            for axis in (0, 1):
-                margin = min(margin, half - abs(float(rel @ np.asarray(deck_R, float)[:, axis])))
-    return margin
+    rel = gear_corners(p, R, gear_height_m, footprint_m) - np.asarray(deck_centre, float)
+    in_plane = rel @ np.asarray(deck_R, float)[:, :2]
+    return float(0.5 * deck_size_m - np.max(np.abs(in_plane)))
 
 
 def violations(standard: TouchdownConfig, normal_speed: float, tangential_speed: float,

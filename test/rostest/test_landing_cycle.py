@@ -34,12 +34,8 @@ from landing_watch import LandingWatch
 from nav_msgs.msg import Odometry
 from rostest_helpers import LatestMessage, wait_for
 
-from coop_landing.config import load_config
 from coop_landing.msg import FlightStatus
 
-STANDARD = load_config().touchdown          # the one touchdown standard (config/touchdown.yaml)
-MAX_PITCH_ERROR_DEG = math.degrees(STANDARD.max_pitch_mismatch_rad)
-MAX_NORMAL_SPEED_M_S = STANDARD.max_normal_speed_m_s
 # Graph vs runner. The issue asks 2 % in lockstep. Session 7 (the old runner): +0.2 to
 # +1.5 % in 12 runs, but +2.8 % once. Session 8 (one sequencer in both): +0.1 to +1.7 % over
 # 3 runs of the five compared scenarios; the 1.3 m/s row sits at +1.7 % every time, 10 ms
@@ -115,10 +111,9 @@ class LandingCycleTest(unittest.TestCase):
 
     def assert_touchdown_limits(self, report):
         w = self.watch
+        # success = landed within the one touchdown standard (config/touchdown.yaml), as
+        # the world's monitor judged it from the contacts
         self.assertTrue(report.success, w.describe())
-        self.assertLessEqual(math.degrees(report.pitch_error), MAX_PITCH_ERROR_DEG,
-                             w.describe())
-        self.assertLessEqual(report.normal_speed, MAX_NORMAL_SPEED_M_S, w.describe())
 
     def test_landing_cycle(self):
         getattr(self, f"case_{self.expect}")()
@@ -246,6 +241,9 @@ class LandingCycleTest(unittest.TestCase):
         self.assertAlmostEqual(ev["touchdown_normal_speed_mps"], report.normal_speed,
                                delta=0.08)
         self.assertAlmostEqual(ev["touchdown_offset_m"], report.offset, delta=0.01)
+        self.assertAlmostEqual(ev["footprint_margin_m"], report.footprint_margin, delta=0.01)
+        if report.success:                  # evaluate's first-contact verdict agrees
+            self.assertTrue(ev["within_standard"], ev["violations"])
         self.check_offline_replay(cli, bag)
         self.check_replay(bag)
 

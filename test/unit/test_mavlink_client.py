@@ -199,14 +199,14 @@ def test_acks_meant_for_another_station_are_not_ours(pair):
 
 
 def test_touchdown_disarm_is_forced_retried_and_stops_once_disarmed(pair):
-    from coop_landing.link.mavlink import TouchdownDisarm
+    from coop_landing.link.mavlink import PX4_MAIN_OFFBOARD, TouchdownDisarm
 
     vehicle, client, _ = pair
-    disarm = TouchdownDisarm(client, retry_s=0.5)
-    client.status.armed = True
+    disarm = TouchdownDisarm(client, retry_s=0.5, attempts=3)
+    client.status.armed, client.status.main_mode = True, PX4_MAIN_OFFBOARD
     disarm.tick(0.0, motors_cut=False)
     assert disarm.requests == 0                      # flying: never
-    disarm.tick(1.0, motors_cut=True)
+    disarm.tick(1.0, motors_cut=True)                # the cut begins, armed in OFFBOARD
     msg = vehicle.recv_match(type="COMMAND_LONG", blocking=True, timeout=2.0)
     assert msg.command == mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM
     assert (msg.param1, msg.param2) == (0.0, 21196.0)   # disarm, PX4's force
@@ -215,5 +215,26 @@ def test_touchdown_disarm_is_forced_retried_and_stops_once_disarmed(pair):
     disarm.tick(1.5, motors_cut=True)
     assert disarm.requests == 2
     client.status.armed = False                      # the heartbeat says disarmed
-    disarm.tick(2.5, motors_cut=True)
-    assert disarm.requests == 2
+    disarm.tick(2.0, motors_cut=True)
+    client.status.armed = True                       # a pilot re-arms; cut setpoints go on
+    for k in range(10):
+        disarm.tick(2.5 + k, motors_cut=True)
+    assert disarm.requests == 2                      # never again
+
+
+def test_touchdown_disarm_only_for_a_cut_that_begins_in_offboard_and_gives_up(pair):
+    from coop_landing.link.mavlink import PX4_MAIN_OFFBOARD, TouchdownDisarm
+
+    _, client, _ = pair
+    disarm = TouchdownDisarm(client, retry_s=0.5, attempts=3)
+    client.status.armed, client.status.main_mode = True, 0     # a pilot's mode
+    for k in range(5):
+        disarm.tick(float(k), motors_cut=True)
+    assert disarm.requests == 0
+    client.status.main_mode = PX4_MAIN_OFFBOARD                # OFFBOARD mid-cut: no
+    disarm.tick(6.0, motors_cut=True)
+    assert disarm.requests == 0
+    disarm.tick(7.0, motors_cut=False)
+    for k in range(10):                                        # a new cut; the FC refuses
+        disarm.tick(8.0 + k, motors_cut=True)
+    assert disarm.requests == 3                                # attempts, then gives up

@@ -156,3 +156,58 @@ def test_monte_carlo_classes(outcome, normal_speed, kind):
 def test_a_looser_standard_is_a_config_change_not_code():
     loose = dataclasses.replace(STD, max_normal_speed_m_s=1.0)
     assert violations(loose, 0.7, 0.1, 0.0, 0.1) == []
+
+
+def test_every_outcome_has_its_touchdown_report_constant():
+    """sim_world sends each outcome as TouchdownReport's constant of the same name."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "msg" / "TouchdownReport.msg").read_text()
+    constants = dict(re.findall(r"^uint8 ([A-Z_]+)=(\d+)", text, flags=re.M))
+    missing = [o.name for o in Outcome if o is not Outcome.PENDING and o.name not in constants]
+    assert not missing
+    assert len(set(constants.values())) == len(constants)
+
+
+class RecordingClient:
+    """What OffboardLoop needs of a client; records each setpoint's motors_cut flag."""
+
+    def __init__(self):
+        from coop_landing.link.mavlink import PX4_MAIN_OFFBOARD, VehicleStatus
+
+        self.status = VehicleStatus(armed=True, main_mode=PX4_MAIN_OFFBOARD)
+        self.odometry = None
+        self.cuts, self.disarms = [], 0
+
+    def heartbeat(self, t):
+        pass
+
+    def poll(self, t):
+        return 0
+
+    def send_rates_thrust(self, t, omega, thrust, motors_cut=False):
+        self.cuts.append(motors_cut)
+
+    def arm(self, arm=True, force=False):
+        self.disarms += (not arm) and force
+
+
+def test_the_loop_flags_only_the_cut_and_disarms_only_then():
+    from coop_landing.control.geometric import GeometricController
+    from coop_landing.control.offboard import OffboardLoop, Reference
+    from coop_landing.link.mavlink import VehicleOdometry as Odometry
+
+    client = RecordingClient()
+    loop = OffboardLoop(client, GeometricController(CONFIG.controller),
+                        disarm_at_touchdown=True)
+    hold = Reference.hold([0.0, 0.0, 2.0])
+    for k in range(50):                  # flying, thrust clamped at its minimum: no cut
+        t = 0.01 * k
+        client.odometry = Odometry(t, np.array([0.0, 0.0, 40.0]), np.zeros(3), np.eye(3),
+                                   np.zeros(3))
+        loop.tick(t, hold)
+    assert not any(client.cuts) and client.disarms == 0
+    client.odometry = Odometry(0.5, np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3))
+    loop.tick(0.5, hold, thrust_override_m_s2=CONFIG.controller.thrust_min_m_s2)
+    assert client.cuts[-1] is True and client.disarms == 1

@@ -17,7 +17,8 @@ MAX_SETTINGS = 100
 # Subsystems a replay does not run: a --set there is accepted (it is valid configuration)
 # and said to change nothing.
 NOT_REPLAYED = {"controller": "no controller is replayed (the feedback bias is the bag's)",
-                "baselines": "the replay flies the cooperative method only"}
+                "baselines": "the replay flies the cooperative method only",
+                "touchdown": "the replay has no contact to judge (evaluate scores the bag)"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

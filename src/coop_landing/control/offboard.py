@@ -94,9 +94,7 @@ class OffboardLoop:
             self.stale_odometry += 1
             return None
         if thrust_override_m_s2 is not None:
-            client.send_rates_thrust(t, np.zeros(3), thrust_override_m_s2)
-            if self.disarm is not None:
-                self.disarm.tick(t, True)
+            client.send_rates_thrust(t, np.zeros(3), thrust_override_m_s2, motors_cut=True)
             out = None
         else:
             # The odometry is a few ms old: carry it forward to now with the acceleration
@@ -109,7 +107,9 @@ class OffboardLoop:
             out = self.controller.compute(p, v, odom.R, reference.p, reference.v,
                                           reference.a, reference.j, reference.yaw,
                                           a_integral=self.integral)
-            client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2)
+            client.send_rates_thrust(t, out.body_rates, out.thrust_m_s2, motors_cut=False)
+        if self.disarm is not None:
+            self.disarm.tick(t, thrust_override_m_s2 is not None)
         if self.handshake is not None:
             self.handshake.tick(t)
         if self.rate_request is not None:

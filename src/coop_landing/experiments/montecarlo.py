@@ -127,6 +127,7 @@ def figures(result: Result) -> dict:
             "pitch_error_deg": result.pitch_error_deg,
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
             "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
+            "estimate_error_m": result.estimate_error_m,
             "touchdown_offset_m": result.touchdown_offset_m}
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from coop_landing.config import Config, SimConfig
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
@@ -108,6 +110,7 @@ class LandingRun:
         self.est: Estimate | None = None
         self.t_command = math.inf
         self._next = {"drone_cam": 0.0, "plan": 0.0}
+        self.estimate_error: tuple[float, float] | None = None   # [m] error, sigma
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -156,6 +159,8 @@ class LandingRun:
             self.platform.step(t)
             est = self.drone_side(t)
             od = self.client.odometry
+            if monitor.figures is not None and self.estimate_error is None:
+                self.note_estimate_error(t, od, est)
             # The in-process planner is called in this loop: it is alive whenever it is due.
             step = seq.step(t, od, est, planner_alive_t=t)
             if step.go_around is not None:
@@ -282,6 +287,17 @@ class LandingRun:
         self.harness.record(self.vehicle.t - self.t_command,
                             plan.phi_opt if plan is not None else 0.0)
 
+    def note_estimate_error(self, t: float, od, est: Estimate | None) -> None:
+        """At the first control tick after the first contact: |relative position the
+        drone believes (its platform estimate minus its odometry, both carried to t) -
+        the true one| [m], and the estimate's relative sigma [m]."""
+        if od is None or est is None:
+            return
+        world = self.harness.world
+        believed = est.platform_at(t).p_deck_world - (od.p + od.v * max(t - od.t, 0.0))
+        true = world.deck_truth().centre - world.quad_state().p
+        self.estimate_error = (float(np.linalg.norm(believed - true)), est.sigma_relative)
+
     def finish(self, outcome: Outcome, reason: str) -> Result:
         """Score the run (truth: the touchdown monitor); the sequencer's phases are the
         drone's own account, closed with the score if it had not ended."""
@@ -299,6 +315,8 @@ class LandingRun:
             self.detections, self.harness.trace)
         result.phases = seq.sup.reasons
         result.touchdown_footprint_margin_m = f.footprint_margin if f else None
+        if self.estimate_error is not None:
+            result.estimate_error_m, result.estimate_sigma_m = self.estimate_error
         result.detector_searches = self.detector.counts.as_dict() if self.detector else {}
         return result
 

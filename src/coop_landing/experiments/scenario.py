@@ -38,6 +38,8 @@ class Result:
     phases: list[str] = field(default_factory=list)   # supervisor transitions, with reasons
     detector_searches: dict = field(default_factory=dict)   # drone camera: roi/fallback/full
     touchdown_footprint_margin_m: float | None = None   # the gear outline inside the deck
+    estimate_error_m: float | None = None     # |relative position estimate - truth| then
+    estimate_sigma_m: float | None = None     # the estimate's relative sigma then
 
     @property
     def success(self) -> bool:

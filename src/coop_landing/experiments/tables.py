@@ -64,8 +64,14 @@ def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
             "outcome": result.outcome.value, "reason": result.reason,
             "desired_pitch_deg": result.desired_pitch_deg,
             "quad_pitch_deg": result.quad_pitch_deg, "deck_pitch_deg": result.deck_pitch_deg,
-            "pitch_error_deg": result.pitch_error_deg, "landing_time_s": time,
-            "time_optimal_bound_s": bound,
+            "pitch_error_deg": result.pitch_error_deg,
+            "phi_opt_error_deg": (abs(result.quad_pitch_deg - result.desired_pitch_deg)
+                                  if result.quad_pitch_deg is not None
+                                  and result.desired_pitch_deg is not None else None),
+            "estimate_error_m": result.estimate_error_m,
+            "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
+            "landing_time_s": time, "time_optimal_bound_s": bound,
             "ratio_to_bound": time / bound if (time is not None and bound) else None,
             "paper_desired_pitch_deg": paper[0] if paper else None,
             "paper_quad_pitch_deg": paper[1] if paper else None,
@@ -79,19 +85,22 @@ def format_table1(rows: list[dict]) -> str:
         return "-" if v is None else format(v, fmt)
 
     lines = ["speed  start          outcome   des.pitch  quad.pitch  deck.pitch  error  "
-             "time     bound    ratio | paper: des.  quad.  time",
+             "vs.phi  est.err  time     bound    ratio | paper: des.  quad.  time",
              "[m/s]  [m]                      [deg]      [deg]       [deg]       [deg]  "
-             "[s]      [s]            |        [deg]  [deg]  [s]"]
+             "[deg]   [m]      [s]      [s]            |        [deg]  [deg]  [s]"]
     for r in rows:
         start = ",".join(f"{c:g}" for c in r["start"])
         lines.append(
             f"{r['platform_speed_mps']:<5.1f}  {start:<13s}  {r['outcome']:<8s}  "
             f"{f(r['desired_pitch_deg'], '9.2f')}  {f(r['quad_pitch_deg'], '10.2f')}  "
             f"{f(r['deck_pitch_deg'], '10.2f')}  {f(r['pitch_error_deg'], '5.2f')}  "
+            f"{f(r.get('phi_opt_error_deg'), '6.2f')}  {f(r.get('estimate_error_m'), '7.3f')}  "
             f"{f(r['landing_time_s'], '7.3f')}  {f(r['time_optimal_bound_s'], '7.3f')}  "
             f"{f(r['ratio_to_bound'], '5.2f')} |        {f(r['paper_desired_pitch_deg'], '5.2f')}"
             f"  {f(r['paper_quad_pitch_deg'], '5.2f')}  {f(r['paper_landing_time_s'], '5.3f')}")
-    lines.append("pitch: FLU sign (negative = nose up, braking); the paper gives magnitudes.")
+    lines.append("pitch: FLU sign (negative = nose up, braking); the paper gives magnitudes. "
+                 "error: drone vs deck; vs.phi: drone vs phi_opt; est.err: the relative "
+                 "position estimate's error at touchdown.")
     return "\n".join(lines)
 
 

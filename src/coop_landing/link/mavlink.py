@@ -207,7 +207,8 @@ class MavlinkClient:
         if ts1 is not None:
             self.conn.mav.timesync_send(0, ts1)
 
-    def send_rates_thrust(self, t: float, omega_flu: np.ndarray, thrust_m_s2: float) -> None:
+    def send_rates_thrust(self, t: float, omega_flu: np.ndarray, thrust_m_s2: float,
+                          motors_cut: bool = False) -> None:
         """Body rates [rad/s] FLU and mass-normalised collective thrust [m/s**2]. A
         non-finite value is never sent: zero rates at the same thrust go instead."""
         omega = np.asarray(omega_flu, dtype=float)
@@ -256,19 +257,36 @@ FORCE_ARM_DISARM = 21196.0    # MAV_CMD_COMPONENT_ARM_DISARM param2: PX4's "forc
 
 
 class TouchdownDisarm:
-    """Once the motors are cut at touchdown, disarm (forced), retried every `retry_s` while
-    the vehicle reports armed: at idle the rotors still lift ~10 % of the weight off the
-    skids, which on a deck tilted ~23 deg with skid friction 0.5 is the margin between
-    holding and sliding (docs/RESULTS.md, "The touchdown standard")."""
+    """When the motors are cut at touchdown, disarm (forced), so that the rotors stop: at
+    idle they still lift ~10 % of the weight off the skids, which on a deck tilted ~23 deg
+    with skid friction 0.5 is the margin between holding and sliding (docs/RESULTS.md,
+    "The touchdown standard"). Only for a cut that begins with the vehicle armed in
+    OFFBOARD, retried every `retry_s` up to `attempts` times, and never again once the
+    vehicle has reported disarmed: a pilot who re-arms (the cut setpoints may still be
+    streaming after a landing) or took over in another mode is never disarmed."""
 
-    def __init__(self, client: MavlinkClient, retry_s: float = 0.5) -> None:
+    def __init__(self, client: MavlinkClient, retry_s: float = 0.5, attempts: int = 6) -> None:
         self.client = client
         self.retry_s = retry_s
+        self.attempts = attempts
         self.requests = 0
+        self._cut = False            # the previous tick's cut
+        self._active = False         # this cut is to be disarmed
         self._last = -math.inf
 
     def tick(self, t: float, motors_cut: bool) -> None:
-        if motors_cut and self.client.status.armed and t - self._last >= self.retry_s:
+        status = self.client.status
+        if motors_cut and not self._cut:          # a cut begins
+            self._active = status.armed and status.offboard
+            self.requests = 0
+        self._cut = motors_cut
+        if not motors_cut or not self._active:
+            self._active = False
+            return
+        if not status.armed or self.requests >= self.attempts:
+            self._active = False                  # done (or given up): never again
+            return
+        if t - self._last >= self.retry_s:
             self.client.arm(False, force=True)
             self.requests += 1
             self._last = t

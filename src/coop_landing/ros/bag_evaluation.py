@@ -38,6 +38,7 @@ class RecordedLanding:
     deck_v: np.ndarray       # (N, 3) platform velocity
     deck_pitch: np.ndarray   # (N,)
     deck_heading: np.ndarray
+    deck_roll: np.ndarray
     plan_t: np.ndarray       # plan arrival times and their phi_opt (deck target) [rad]
     plan_phi: np.ndarray
     report: object | None    # the TouchdownReport recorded, if any
@@ -132,7 +133,7 @@ def read_bag(path: Path | str) -> RecordedLanding:
         command, t, np.array([q.p for q in quad]), np.array([q.v for q in quad]),
         np.array([q.R for q in quad]), centre,
         np.array([d["v"] for d in pick]), np.array([d["pitch"] for d in pick]),
-        np.array([d["heading"] for d in pick]),
+        np.array([d["heading"] for d in pick]), np.array([d["roll"] for d in pick]),
         np.array([p[0] for p in plans]), np.array([p[1] for p in plans]), report)
 
 
@@ -189,15 +190,17 @@ def judged(figures: dict | None, standard: TouchdownConfig) -> dict | None:
     return {**figures, "within_standard": not broken, "violations": broken}
 
 
-def deck_attitudes(pitch, heading) -> np.ndarray:
-    """(N, 3, 3) the deck's attitude from its pitch and heading samples (roll level)."""
-    return np.array([rot_zyx(0.0, a, h) for a, h in zip(pitch, heading, strict=True)])
+def deck_attitudes(pitch, heading, roll=None) -> np.ndarray:
+    """(N, 3, 3) the deck's attitude from its pitch, heading and roll samples (the roll
+    joint on the pitch joint: Rz(heading) Ry(pitch) Rx(roll); no roll given: level)."""
+    roll = np.zeros(len(pitch)) if roll is None else roll
+    return np.array([rot_zyx(r, a, h) for a, h, r in zip(pitch, heading, roll, strict=True)])
 
 
 def touchdown_figures(rec: RecordedLanding, quad: QuadrotorConfig,
                       deck_size_m: float) -> dict | None:
     """The figures at the first deck contact found in the trajectories, or None."""
-    deck_R = deck_attitudes(rec.deck_pitch, rec.deck_heading)
+    deck_R = deck_attitudes(rec.deck_pitch, rec.deck_heading, rec.deck_roll)
     height, jump = contact_signals(rec.p, rec.v, rec.deck_p, rec.deck_v, deck_R[:, :, 2],
                                    quad.gear_height_m)
     k = first_impact(height, jump, rec.t >= rec.command_t)

@@ -49,15 +49,14 @@ class RosSetpointClient:
     def poll(self, t: float) -> int:
         return 0
 
-    def send_rates_thrust(self, t: float, omega_flu, thrust_m_s2: float) -> None:
+    def send_rates_thrust(self, t: float, omega_flu, thrust_m_s2: float,
+                          motors_cut: bool = False) -> None:
         msg = RatesThrust(header=Header(stamp=rospy.Time.from_sec(t)), thrust=float(thrust_m_s2))
         msg.body_rate.x, msg.body_rate.y, msg.body_rate.z = (float(c) for c in omega_flu)
-        msg.motors_cut = bool(not np.any(omega_flu) and thrust_m_s2 <= self.cut_thrust)
+        msg.motors_cut = bool(motors_cut)       # the flight rules' cut, as OffboardLoop says
         msg.feedback_bias.x, msg.feedback_bias.y, msg.feedback_bias.z = (float(c)
                                                                          for c in self.bias)
         self.publisher.publish(msg)
-
-    cut_thrust = 0.0
 
 
 class ControllerNode:
@@ -67,7 +66,6 @@ class ControllerNode:
         pub = rospy.Publisher("mavros/setpoint_raw/rates_thrust", RatesThrust, queue_size=10,
                               tcp_nodelay=True)
         self.client = RosSetpointClient(pub)
-        self.client.cut_thrust = c.thrust_min_m_s2
         self.loop = OffboardLoop(self.client, GeometricController(c),
                                  bias_time_constant_s=c.feedback_bias_time_constant_s,
                                  k_integral_1_s=c.k_integral_1_s,

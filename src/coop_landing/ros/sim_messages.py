@@ -95,5 +95,6 @@ def touchdown_report_msg(t: float, outcome: Outcome, reason: str, figures, t_com
                                                            f.pitch_error)
         msg.normal_speed, msg.tangential_speed, msg.offset = (f.normal_speed,
                                                               f.tangential_speed, f.offset)
+        msg.footprint_margin = f.footprint_margin
     msg.desired_pitch = desired_pitch
     return msg

@@ -10,8 +10,10 @@ outcome is then decided:
 
     unsafe   the first contact broke the standard (speeds, pitch mismatch, footprint)
     landed   on the deck for `dwell_s` after the first contact, none of the below
-    bounced  the gear more than `bounce_height_m` above the deck after touching it
-    slid     moved more than `max_slide_m` over the deck (relative to it), or off it
+    bounced  out of contact, the gear's lowest corner more than `bounce_height_m` above
+             the deck, after touching it (rocking on one skid is not a bounce)
+    slid     the gear's centre moved more than `max_slide_m` over the deck (relative to
+             it) since the first contact, or the body's centre went past the deck's edge
     tipped   body axis more than `max_tilt_rad` from the deck normal
     missed   touched the ground, not the deck
     crashed  hit the AGV's chassis or the ground hard (> 2 m/s)
@@ -27,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop_landing.config import QuadrotorConfig, TouchdownConfig
-from coop_landing.standard import footprint_margin, violations
+from coop_landing.standard import footprint_margin, gear_corners, violations
 
 CRASH_SPEED_M_S = 2.0
 
@@ -83,7 +85,7 @@ class TouchdownMonitor:
         self.figures: TouchdownFigures | None = None
         self.outcome = Outcome.PENDING
         self.reason = ""
-        self._contact_at: np.ndarray | None = None   # the body in deck coordinates then
+        self._contact_at: np.ndarray | None = None   # the gear's centre in the deck then
         self._before: tuple | None = None   # (quad, deck) of the previous step
 
     @property
@@ -112,6 +114,11 @@ class TouchdownMonitor:
         return TouchdownFigures(t, quad_pitch, deck_pitch, abs(quad_pitch - deck_pitch),
                                 -v_n, tangential, float(np.linalg.norm(in_plane)), margin)
 
+    def _gear_on_deck(self, quad, deck) -> np.ndarray:
+        """(2,) the gear's centre in the deck plane (deck coordinates)."""
+        foot = quad.p - self.gear * quad.R[:, 2]
+        return (deck.R.T @ (foot - deck.centre))[:2]
+
     def update(self, t: float, quad, deck, contacts) -> Outcome:
         """quad: BodyState; deck: DeckTruth; contacts: Contacts (sim.world)."""
         if self.done:
@@ -119,16 +126,15 @@ class TouchdownMonitor:
         std = self.standard
         before, self._before = self._before, (quad, deck)
         z_body = quad.R[:, 2]
-        rel = quad.p - deck.centre
-        in_deck = deck.R.T @ rel                 # x, y in the deck plane, height along n
-        height = float(in_deck[2])
+        in_deck = deck.R.T @ (quad.p - deck.centre)     # x, y in the deck plane, n height
         tilt = math.acos(max(-1.0, min(1.0, float(z_body @ deck.normal))))
         speed = float(np.linalg.norm(quad.v - deck.platform_velocity))
         if contacts.deck and self.figures is None:
             # The physics step that made the contact has already resolved it: the
-            # figures are the state just before that step.
-            f = self.figures = self._figures(t, *(before or (quad, deck)))
-            self._contact_at = in_deck
+            # figures (and the gear's place on the deck) are the state just before it.
+            q0, d0 = before or (quad, deck)
+            f = self.figures = self._figures(t, q0, d0)
+            self._contact_at = self._gear_on_deck(q0, d0)
             broken = violations(std, f.normal_speed, f.tangential_speed, f.pitch_error,
                                 f.footprint_margin)
             if broken:
@@ -143,13 +149,15 @@ class TouchdownMonitor:
                 self._finish(Outcome.MISSED, "touched the ground, not the deck")
         elif self.figures is not None:
             off_deck = max(abs(float(in_deck[0])), abs(float(in_deck[1]))) > self.half
-            slide = float(np.linalg.norm(in_deck[:2] - self._contact_at[:2]))
+            slide = float(np.linalg.norm(self._gear_on_deck(quad, deck) - self._contact_at))
+            lowest = float(np.min((gear_corners(quad.p, quad.R, self.gear, self.footprint)
+                                   - deck.centre) @ deck.normal))
             if tilt > std.max_tilt_rad:
                 self._finish(Outcome.TIPPED, f"body {math.degrees(tilt):.0f} deg from the "
                                              f"deck normal")
-            elif height - self.gear > std.bounce_height_m:
-                self._finish(Outcome.BOUNCED, f"left the deck {height - self.gear:.2f} m "
-                                              f"after touching it")
+            elif not contacts.deck and lowest > std.bounce_height_m:
+                self._finish(Outcome.BOUNCED, f"left the deck {lowest:.2f} m after "
+                                              f"touching it")
             elif off_deck:
                 self._finish(Outcome.SLID, "slid off the deck")
             elif slide > std.max_slide_m:
