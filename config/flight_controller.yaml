@@ -14,3 +14,27 @@ attitude_rate_hz: 10.0                # [Hz] ATTITUDE, ATTITUDE_QUATERNION, LOCA
 heartbeat_rate_hz: 1.0                # [Hz] HEARTBEAT
 system_id: 1                          # [-] MAVLink system id of the vehicle
 component_id: 1                       # [-] MAVLink component id (autopilot)
+# What the FC's estimator (PX4 EKF2) reports instead of the truth (sim/odometry_error.py):
+# per axis, the reported position = truth + a random-walk bias + a slow (Gauss-Markov)
+# error + a little white noise; the velocity = truth + a slow error + white noise; in gps
+# an estimator reset (a bias jump, ODOMETRY.reset_counter + 1) about every
+# reset_interval_s. truth: the state as it is (every session before 14).
+odometry: rtk                         # [rtk|gps|truth] the estimator's quality
+odometry_rtk:                         # RTK GNSS + IMU: centimetres, a slow drift, no resets
+  position_noise_m: 0.003             # [m] white noise per axis
+  velocity_noise_m_s: 0.005           # [m/s] white noise per axis
+  position_error_m: 0.02              # [m] slow position error per axis (standard deviation)
+  velocity_error_m_s: 0.02            # [m/s] slow velocity error per axis (standard deviation)
+  error_time_constant_s: 2.0          # [s] correlation time of the slow errors
+  drift_m_sqrt_s: 0.003               # [m/s^0.5] random walk of the position bias per axis
+  reset_interval_s: 0.0               # [s] about this often an estimator reset (0: never)
+  reset_jump_m: 0.0                   # [m] a reset moves the bias by up to this per horizontal axis
+odometry_gps:                         # plain GNSS + IMU: decimetres that wander, and resets
+  position_noise_m: 0.01              # [m] white noise per axis
+  velocity_noise_m_s: 0.02            # [m/s] white noise per axis
+  position_error_m: 0.3               # [m] slow position error per axis (standard deviation)
+  velocity_error_m_s: 0.1             # [m/s] slow velocity error per axis (standard deviation)
+  error_time_constant_s: 10.0         # [s] correlation time of the slow errors
+  drift_m_sqrt_s: 0.05                # [m/s^0.5] random walk of the position bias per axis
+  reset_interval_s: 20.0              # [s] about this often an estimator reset (0: never)
+  reset_jump_m: 0.5                   # [m] a reset moves the bias by up to this per horizontal axis

@@ -599,6 +599,23 @@ class WorldConfig:
         return getattr(self, self.airframe)
 
 
+ODOMETRY_MODES = ("rtk", "gps", "truth")
+
+
+@dataclasses.dataclass(frozen=True)
+class OdometryQualityConfig:
+    """The FC estimator's error in one mode (sim/odometry_error.py)."""
+
+    position_noise_m: float = spec("m", 0.0, 10.0)
+    velocity_noise_m_s: float = spec("m/s", 0.0, 10.0)
+    position_error_m: float = spec("m", 0.0, 50.0)
+    velocity_error_m_s: float = spec("m/s", 0.0, 10.0)
+    error_time_constant_s: float = spec("s", 0.05, 3600.0)
+    drift_m_sqrt_s: float = spec("m/s^0.5", 0.0, 10.0)
+    reset_interval_s: float = spec("s", 0.0, 3600.0)
+    reset_jump_m: float = spec("m", 0.0, 50.0)
+
+
 @dataclasses.dataclass(frozen=True)
 class FlightControllerConfig:
     """The simulated PX4-like flight controller (config/flight_controller.yaml)."""
@@ -618,6 +635,19 @@ class FlightControllerConfig:
     heartbeat_rate_hz: float = spec("Hz", 0.2, 50.0)
     system_id: int = spec("", 1, 255)
     component_id: int = spec("", 1, 255)
+    odometry: str = spec("rtk|gps|truth")
+    odometry_rtk: OdometryQualityConfig
+    odometry_gps: OdometryQualityConfig
+
+    def validate(self) -> None:
+        if self.odometry not in ODOMETRY_MODES:
+            raise ConfigError(f"odometry {self.odometry!r} is not one of "
+                              f"{', '.join(ODOMETRY_MODES)}")
+
+    @property
+    def odometry_quality(self) -> OdometryQualityConfig | None:
+        """The selected mode's error model (None: truth)."""
+        return None if self.odometry == "truth" else getattr(self, f"odometry_{self.odometry}")
 
 
 SIM_SUBSYSTEMS: dict[str, type] = {

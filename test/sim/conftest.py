@@ -16,12 +16,15 @@ SIM = load_sim_config()
 
 
 class Flight:
-    """A vehicle flown through the whole MAVLink path at the controller's rate."""
+    """A vehicle flown through the whole MAVLink path at the controller's rate; its FC
+    reports the true state unless `odometry` names an estimator mode (rtk, gps): these
+    tests are about the link and the controller."""
 
-    def __init__(self, start, airframe="paper"):
+    def __init__(self, start, airframe="paper", odometry="truth"):
         world_cfg = dataclasses.replace(SIM.sim, airframe=airframe)
         self.world = World(world_cfg, CONFIG.platform)
-        self.vehicle = SimulatedVehicle(self.world, SIM.flight_controller)
+        self.vehicle = SimulatedVehicle(
+            self.world, dataclasses.replace(SIM.flight_controller, odometry=odometry))
         self.vehicle.spawn_hovering(np.asarray(start, float))
         # The companion knows the airframe's thrust-to-weight (quadrotor.yaml in the field).
         twr = world_cfg.selected_airframe.thrust_to_weight
@@ -56,8 +59,8 @@ class Flight:
 def flight_at():
     made = []
 
-    def make(start, airframe="paper"):
-        made.append(Flight(start, airframe))
+    def make(start, airframe="paper", odometry="truth"):
+        made.append(Flight(start, airframe, odometry))
         return made[-1]
 
     yield make

@@ -1,5 +1,12 @@
 """A whole cooperative landing in process (true platform state): the planner's phi_opt,
-the deck tilted to it within its limits, and the drone touching down on it."""
+the deck tilted to it within its limits, and the drone touching down on it.
+
+The mechanics tests (the truth camera, the baselines' own logic) fly on the FC's true
+odometry (`odometry: truth`, SENSED_TRUTH): they test the planning, control and the
+baselines' state machines, not the sensing. The configured odometry (rtk: the honest
+world) flies the fast-camera landing and the determinism test here, and every table,
+Monte Carlo and rostest; what it costs each method is measured there (docs/RESULTS.md)."""
+import dataclasses
 import math
 
 import pytest
@@ -12,11 +19,14 @@ from coop_landing.sim.touchdown import Outcome
 
 CONFIG = load_config()
 SIM = load_sim_config()
+SENSED_TRUTH = dataclasses.replace(
+    SIM, flight_controller=dataclasses.replace(SIM.flight_controller, odometry="truth"))
 
 
 @pytest.mark.parametrize("speed", [0.8, 1.3])
 def test_cooperative_landing_on_the_tilted_deck(speed):
-    result = run_landing(CONFIG, SIM, Scenario(speed, (-5.0, 0.0, 5.0), CameraMode.TRUTH))
+    result = run_landing(CONFIG, SENSED_TRUTH, Scenario(speed, (-5.0, 0.0, 5.0),
+                                                        CameraMode.TRUTH))
     assert result.outcome is Outcome.LANDED, result.reason
     # Braking at touchdown: nose up, the deck tilted back towards the drone to match.
     assert -30.0 < result.desired_pitch_deg < -15.0
@@ -53,14 +63,15 @@ def test_falanga_baseline_lands_level_and_loses_a_far_tag():
     velocity. From 16 m the 0.40 m tag is too small for its drone-only sensing: no detection,
     and whatever the outcome, a landing or a named loss of the target (no test asserts
     that a baseline fails)."""
-    near = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
-                                             method="falanga"))
+    near = run_landing(CONFIG, SENSED_TRUTH, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                                      method="falanga"))
     assert near.outcome is Outcome.LANDED, near.reason
     assert abs(near.deck_pitch_deg) < 0.5 and abs(near.quad_pitch_deg) < 3.0
-    proposed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
+    proposed = run_landing(CONFIG, SENSED_TRUTH, Scenario(1.0, (-5.0, 0.0, 5.0),
+                                                          CameraMode.FAST))
     assert proposed.landing_time_s < near.landing_time_s - 0.5
-    far = run_landing(CONFIG, SIM, Scenario(2.0, (-16.0, 0.0, 3.0), CameraMode.FAST,
-                                            method="falanga"))
+    far = run_landing(CONFIG, SENSED_TRUTH, Scenario(2.0, (-16.0, 0.0, 3.0), CameraMode.FAST,
+                                                     method="falanga"))
     assert far.detections == 0
     assert far.outcome in (Outcome.LANDED, Outcome.TARGET_LOST), far.reason
 
@@ -68,15 +79,16 @@ def test_falanga_baseline_lands_level_and_loses_a_far_tag():
 def test_slow_baselines_land_and_a_short_lane_ends_ibvs():
     """hover_descend and ibvs land at 1.0 m/s, many seconds after the cooperative method;
     on a 25 m lane the platform reaches the no-landing zone before IBVS touches down."""
-    import dataclasses
-
-    proposed = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST))
-    hover = run_landing(CONFIG, SIM, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
-                                              time_limit_s=60.0, method="hover_descend"))
+    proposed = run_landing(CONFIG, SENSED_TRUTH, Scenario(1.0, (-5.0, 0.0, 5.0),
+                                                          CameraMode.FAST))
+    hover = run_landing(CONFIG, SENSED_TRUTH, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
+                                                       time_limit_s=60.0,
+                                                       method="hover_descend"))
     assert hover.outcome is Outcome.LANDED, hover.reason
     assert hover.landing_time_s > proposed.landing_time_s + 5.0
     assert abs(hover.deck_pitch_deg) < 0.5
-    short = dataclasses.replace(SIM, sim=dataclasses.replace(SIM.sim, flat_length_m=25.0))
+    short = dataclasses.replace(SENSED_TRUTH,
+                                sim=dataclasses.replace(SIM.sim, flat_length_m=25.0))
     ibvs = run_landing(CONFIG, short, Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST,
                                                time_limit_s=60.0, method="ibvs"))
     assert ibvs.outcome is Outcome.WINDOW_MISSED, ibvs.reason

@@ -31,6 +31,20 @@ def test_hover_10_s_drifts_less_than_5_cm(flight_at, airframe):
     assert abs(ts.offset_s) <= ts.rtt_s / 2 + 1e-6
 
 
+def test_hover_on_rtk_odometry_holds_within_its_error(flight_at):
+    """With the default estimator error (rtk: 2 cm slow error, a slow drift), the drone
+    holds the odometry's point: the truth stays within a few of those centimetres, and the
+    odometry it sees differs from the truth by the model's error, not more."""
+    f = flight_at(START, odometry="rtk")
+    f.loop.start(f.vehicle.t)
+    f.fly(2.0, lambda t: Reference.hold(START))
+    samples = f.fly(10.0, lambda t: Reference.hold(START))
+    drift = max(np.linalg.norm(p - START) for _, p, _ in samples)
+    seen = np.linalg.norm(f.client.odometry.p - f.world.quad_state().p)
+    assert drift < 0.12, f"drift {drift:.4f} m"
+    assert 0.0 < seen < 0.12, f"odometry off the truth by {seen:.4f} m"
+
+
 def test_tracks_a_5_m_s2_min_jerk_primitive(flight_at):
     f = flight_at(START)
     f.loop.start(f.vehicle.t)

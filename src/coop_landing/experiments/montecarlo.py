@@ -128,6 +128,7 @@ def figures(result: Result) -> dict:
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
             "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
             "estimate_error_m": result.estimate_error_m,
+            "estimate_sigma_m": result.estimate_sigma_m, "nees_mean": result.nees_mean,
             "touchdown_offset_m": result.touchdown_offset_m}
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from coop_landing.config import Config, SimConfig
 from coop_landing.control.geometric import GeometricController
 from coop_landing.control.offboard import OffboardLoop, Reference
+from coop_landing.estimation.ekf import CHI2_3
 from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.estimation.front import EstimatorFront
 from coop_landing.experiments.fc_failsafe import watch_failsafe
@@ -111,6 +112,7 @@ class LandingRun:
         self.t_command = math.inf
         self._next = {"drone_cam": 0.0, "plan": 0.0}
         self.estimate_error: tuple[float, float] | None = None   # [m] error, sigma
+        self.nees: list[float] = []      # the EKF's relative NEES each tick of the approach
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -161,6 +163,8 @@ class LandingRun:
             od = self.client.odometry
             if monitor.figures is not None and self.estimate_error is None:
                 self.note_estimate_error(t, od, est)
+            elif monitor.figures is None:
+                self.sample_nees(t, od)
             # The in-process planner is called in this loop: it is alive whenever it is due.
             step = seq.step(t, od, est, planner_alive_t=t)
             if step.go_around is not None:
@@ -298,10 +302,30 @@ class LandingRun:
         true = world.deck_truth().centre - world.quad_state().p
         self.estimate_error = (float(np.linalg.norm(believed - true)), est.sigma_relative)
 
+    def sample_nees(self, t: float, od) -> None:
+        """One NEES sample of the EKF's relative estimate against the truth, e^T P^-1 e
+        (3 degrees of freedom), its state carried from its own time to t at the relative
+        velocity. Truth-camera runs have no EKF to score."""
+        ekf = self.front.ekf
+        if self.truth or od is None or not ekf.initialised:
+            return
+        z, P = ekf.relative()
+        z = z + (ekf.v_p - od.v) * max(t - ekf.t, 0.0)
+        world = self.harness.world
+        e = z - (world.deck_truth().centre - world.quad_state().p)
+        try:
+            nees = float(e @ np.linalg.solve(P, e))
+        except np.linalg.LinAlgError:
+            return
+        if math.isfinite(nees):
+            self.nees.append(nees)
+
     def finish(self, outcome: Outcome, reason: str) -> Result:
         """Score the run (truth: the touchdown monitor); the sequencer's phases are the
         drone's own account, closed with the score if it had not ended."""
         seq, f = self.seq, self.harness.monitor.figures
+        if f is not None and self.estimate_error is None:     # the contact ended the run
+            self.note_estimate_error(self.vehicle.t, self.client.odometry, self.est)
         if seq.phase not in DONE:
             seq.sup.to(self.vehicle.t, Phase.LANDED if outcome is Outcome.LANDED else
                        Phase.ABORT, f"{outcome.value}: {reason}")
@@ -317,6 +341,9 @@ class LandingRun:
         result.touchdown_footprint_margin_m = f.footprint_margin if f else None
         if self.estimate_error is not None:
             result.estimate_error_m, result.estimate_sigma_m = self.estimate_error
+        if self.nees:
+            result.nees_mean = float(np.mean(self.nees))
+            result.nees_within_95 = float(np.mean(np.array(self.nees) <= CHI2_3[0.95]))
         result.detector_searches = self.detector.counts.as_dict() if self.detector else {}
         return result
 

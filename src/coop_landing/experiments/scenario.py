@@ -40,6 +40,8 @@ class Result:
     touchdown_footprint_margin_m: float | None = None   # the gear outline inside the deck
     estimate_error_m: float | None = None     # |relative position estimate - truth| then
     estimate_sigma_m: float | None = None     # the estimate's relative sigma then
+    nees_mean: float | None = None            # the EKF's relative NEES over the approach (3 dof)
+    nees_within_95: float | None = None       # share of its samples <= chi2_3(0.95) = 7.815
 
     @property
     def success(self) -> bool:

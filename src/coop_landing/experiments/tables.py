@@ -69,6 +69,8 @@ def table1(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
                                   if result.quad_pitch_deg is not None
                                   and result.desired_pitch_deg is not None else None),
             "estimate_error_m": result.estimate_error_m,
+            "estimate_sigma_m": result.estimate_sigma_m, "nees_mean": result.nees_mean,
+            "nees_within_95": result.nees_within_95,
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
             "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
             "landing_time_s": time, "time_optimal_bound_s": bound,

@@ -35,6 +35,7 @@ from coop_landing.link.mavlink import (
     mav,
     mavutil,
 )
+from coop_landing.sim.odometry_error import OdometryError
 from coop_landing.sim.quad_model import QuadModel
 
 G = 9.81
@@ -126,8 +127,13 @@ class SimFlightController:
     messages, `step()` runs the controller for one physics step and streams telemetry."""
 
     def __init__(self, cfg: FlightControllerConfig, model: QuadModel, inertia: np.ndarray,
-                 url: str = "udpin:127.0.0.1:0") -> None:
+                 url: str = "udpin:127.0.0.1:0",
+                 odometry_rng: np.random.Generator | None = None) -> None:
         self.cfg = cfg
+        # What its estimator gets wrong (config odometry: rtk | gps | truth)
+        self.odometry_error = OdometryError(
+            cfg.odometry_quality,
+            odometry_rng if odometry_rng is not None else np.random.default_rng(0))
         self.model = model
         self.rates = RateController(cfg, model, inertia)
         self.conn = mavutil.mavlink_connection(url, source_system=cfg.system_id,
@@ -408,8 +414,9 @@ class SimFlightController:
         R_ned_frd = frames.rot_enu_flu_to_ned_frd(state.R)
         qx, qy, qz, qw = frames.rot_to_quat(R_ned_frd)
         w = frames.flu_to_frd(state.omega_body)
-        p_ned = frames.enu_to_ned(state.p + self.position_offset)
-        v_ned = frames.enu_to_ned(state.v)
+        dp, dv = self.odometry_error.sample(t)
+        p_ned = frames.enu_to_ned(state.p + dp + self.position_offset)
+        v_ned = frames.enu_to_ned(state.v + dv)
         v_frd = R_ned_frd.T @ v_ned
         roll, pitch, yaw = frames.euler_zyx(R_ned_frd)
         if t >= self._next_attitude:
@@ -422,7 +429,8 @@ class SimFlightController:
         nan21 = [float("nan")] * 21
         self.conn.mav.odometry_send(int(t * 1e6), mav.MAV_FRAME_LOCAL_NED,
                                     mav.MAV_FRAME_BODY_FRD, *p_ned, [qw, qx, qy, qz],
-                                    *v_frd, *w, nan21, nan21)
+                                    *v_frd, *w, nan21, nan21,
+                                    reset_counter=self.odometry_error.resets % 256)
         self.odometry_sent_t = int(t * 1e6) * 1e-6
 
     def close(self) -> None:

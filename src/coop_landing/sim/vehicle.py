@@ -4,6 +4,8 @@ run is deterministic; the ROS sim_world node runs the same thing against the wal
 """
 from __future__ import annotations
 
+import numpy as np
+
 from coop_landing.config import FlightControllerConfig
 from coop_landing.sim.flight_controller import SimFlightController
 from coop_landing.sim.world import World
@@ -13,7 +15,10 @@ class SimulatedVehicle:
     def __init__(self, world: World, fc_cfg: FlightControllerConfig,
                  url: str = "udpin:127.0.0.1:0") -> None:
         self.world = world
-        self.fc = SimFlightController(fc_cfg, world.model, world.quad_inertia, url)
+        # The FC's estimator error from its own generator of the world's seed: the other
+        # draws of a seed stay what they were.
+        self.fc = SimFlightController(fc_cfg, world.model, world.quad_inertia, url,
+                                      odometry_rng=np.random.default_rng([world.seed, 17]))
         self.step_hooks = []     # callables(world) run after every physics step
 
     @property

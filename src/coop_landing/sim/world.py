@@ -85,6 +85,7 @@ class World:
         self.platform_cfg = platform
         self.dt = 1.0 / cfg.physics_rate_hz
         self.t = 0.0
+        self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.cid = p.connect(p.GUI if gui else p.DIRECT)
         if self.cid < 0:
