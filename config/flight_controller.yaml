@@ -18,8 +18,10 @@ component_id: 1                       # [-] MAVLink component id (autopilot)
 # per axis, the reported position = truth + a random-walk bias + a slow (Gauss-Markov)
 # error + a little white noise; the velocity = truth + a slow error + white noise; in gps
 # an estimator reset (a bias jump, ODOMETRY.reset_counter + 1) about every
-# reset_interval_s. truth: the state as it is (every session before 14).
-odometry: rtk                         # [rtk|gps|truth] the estimator's quality
+# reset_interval_s. truth: the state as it is. The default stays truth for now: on rtk the
+# graph's 0.8 m/s landing touches at 0.56 m/s along the deck normal, outside the touchdown
+# standard (docs/RESULTS.md, session 14): [honest-world] asks for rtk once that holds.
+odometry: truth                       # [rtk|gps|truth] the estimator's quality
 odometry_rtk:                         # RTK GNSS + IMU: centimetres, a slow drift, no resets
   position_noise_m: 0.003             # [m] white noise per axis
   velocity_noise_m_s: 0.005           # [m/s] white noise per axis

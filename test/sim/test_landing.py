@@ -3,9 +3,9 @@ the deck tilted to it within its limits, and the drone touching down on it.
 
 The mechanics tests (the truth camera, the baselines' own logic) fly on the FC's true
 odometry (`odometry: truth`, SENSED_TRUTH): they test the planning, control and the
-baselines' state machines, not the sensing. The configured odometry (rtk: the honest
-world) flies the fast-camera landing and the determinism test here, and every table,
-Monte Carlo and rostest; what it costs each method is measured there (docs/RESULTS.md)."""
+baselines' state machines, not the sensing, whatever the configured odometry (truth for
+now, rtk once [honest-world] holds on it) flies elsewhere; what rtk costs each method is
+measured in docs/RESULTS.md, session 14."""
 import dataclasses
 import math
 

@@ -42,7 +42,24 @@ def test_hover_on_rtk_odometry_holds_within_its_error(flight_at):
     drift = max(np.linalg.norm(p - START) for _, p, _ in samples)
     seen = np.linalg.norm(f.client.odometry.p - f.world.quad_state().p)
     assert drift < 0.12, f"drift {drift:.4f} m"
-    assert 0.0 < seen < 0.12, f"odometry off the truth by {seen:.4f} m"
+    assert 0.002 < seen < 0.12, f"odometry off the truth by {seen:.4f} m"
+
+
+def test_gps_resets_reach_the_client_as_reset_counter_changes(flight_at):
+    """An estimator reset (gps mode, here every ~1 s) moves ODOMETRY.reset_counter; the
+    client counts each change and logs it (link/mavlink.py)."""
+    import dataclasses
+
+    from coop_landing.sim.odometry_error import OdometryError
+
+    f = flight_at(START, odometry="gps")
+    gps = dataclasses.replace(f.vehicle.fc.cfg.odometry_gps, reset_interval_s=1.0)
+    f.vehicle.fc.odometry_error = OdometryError(gps, np.random.default_rng(3))
+    f.loop.start(f.vehicle.t)
+    f.fly(6.0, lambda t: Reference.hold(START))
+    resets = f.vehicle.fc.odometry_error.resets
+    assert resets >= 3
+    assert f.client.odometry_resets in (resets, resets - 1)   # the first sample sets it
 
 
 def test_tracks_a_5_m_s2_min_jerk_primitive(flight_at):

@@ -124,3 +124,10 @@ def test_the_estimate_is_given_in_the_odometry_frame_the_flight_flies():
                                atol=1e-12)
     z, _ = ekf.relative()
     np.testing.assert_allclose(est.p - od.p, z, atol=1e-9)
+    # A measurement stamped after the odometry moves the EKF on (at the odometry's
+    # velocity): the odometry is carried there too, and the relative position holds.
+    f.on_detection(od.t + 0.02, np.array([0.0, 0.0, 5.0]))
+    assert ekf.t > od.t
+    est = f.estimate()
+    z, _ = ekf.relative()
+    np.testing.assert_allclose(est.p - (od.p + od.v * (ekf.t - od.t)), z, atol=1e-9)

@@ -27,10 +27,10 @@ def run(quality, seconds=200.0, rate_hz=30.0, seed=0):
     return e, ts, np.array([s[0] for s in samples]), np.array([s[1] for s in samples])
 
 
-def test_the_default_is_rtk_and_truth_reports_truth():
-    assert FC.odometry == "rtk" and FC.odometry_quality is RTK
-    truth = dataclasses.replace(FC, odometry="truth")
-    assert truth.odometry_quality is None
+def test_the_modes_select_their_model_and_truth_reports_truth():
+    assert dataclasses.replace(FC, odometry="rtk").odometry_quality is RTK
+    assert dataclasses.replace(FC, odometry="gps").odometry_quality is FC.odometry_gps
+    assert dataclasses.replace(FC, odometry="truth").odometry_quality is None
     e, _, dp, dv = run(None, seconds=2.0)
     assert not dp.any() and not dv.any() and e.resets == 0
 

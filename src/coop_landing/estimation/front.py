@@ -138,7 +138,7 @@ class EstimatorFront:
         # not in the EKF's world, which the cameras have pulled away from the odometry's
         # by the odometry's own error (decimetres with plain GPS).
         p, v = ekf.p_p.copy(), ekf.v_p.copy()
-        if self.od is not None:
+        if self.od is not None:       # (start() resets both: none only before odometry)
             p = p + (self.od.p + self.od.v * (ekf.t - self.od.t) - ekf.p_b)
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
             return None

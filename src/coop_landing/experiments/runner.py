@@ -261,8 +261,12 @@ class LandingRun:
             self.drone_camera(t, od)
         self.est = self.front.estimate()
         if self.truth:
+            # The true relative position, given in the odometry's frame as the EKF's
+            # estimate is (front.estimate): the drone flies its odometry.
             d, r = self.harness.world.deck_truth(), self.front.report
-            self.est = Estimate(t, d.centre, d.platform_velocity, d.heading, 0.0, 0.0,
+            centre = d.centre if od is None else \
+                d.centre + od.p + od.v * (t - od.t) - self.harness.world.quad_state().p
+            self.est = Estimate(t, centre, d.platform_velocity, d.heading, 0.0, 0.0,
                                 None if r is None else r.t, d.pitch, d.pitch_rate,
                                 0.0 if r is None else r.pitch_target,
                                 None if r is None else r.lane_remaining_m)
