@@ -1,6 +1,5 @@
-# The drone's estimate of the platform (bidirectional EKF, Eq. 11-12), in the frame of the
-# drone's odometry (ENU: where the odometry puts the drone plus the EKF's relative position
-# p_p - p_b; estimation/front.py), with what the radio last reported of the deck.
+# The drone's estimate of the platform (bidirectional EKF, Eq. 11-12), world ENU, with what
+# the radio last reported of the deck.
 std_msgs/Header header           # stamp: time the estimate is valid at
 bool valid                       # initialised and finite
 geometry_msgs/Point position     # [m] deck centre

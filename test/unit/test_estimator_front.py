@@ -107,27 +107,3 @@ def test_the_tag_prediction_velocity_is_the_rate_of_its_position_as_the_drone_tu
     np.testing.assert_allclose((later.p_cam - now.p_cam) / dt, now.v_cam, atol=1e-4)
     assert np.linalg.norm(now.v_cam) > 1.0
 
-
-def test_the_estimate_is_given_in_the_odometry_frame_the_flight_flies():
-    """The EKF's own world drifts from the odometry's when the cameras correct the
-    relative position: the estimate goes out as odometry + (p_p - p_b), so that the
-    relative position the flight sees is the EKF's."""
-    f = front()
-    f.start(1.0)
-    f.on_platform_report(report(1.05))
-    f.on_odometry(odometry(1.06))
-    ekf = f.ekf
-    ekf.x[0:3] += np.array([0.3, -0.2, 0.1])        # the EKF's p_b pulled off the odometry
-    est = f.estimate()
-    od = f.od
-    np.testing.assert_allclose(est.p - (od.p + od.v * (ekf.t - od.t)), ekf.p_p - ekf.p_b,
-                               atol=1e-12)
-    z, _ = ekf.relative()
-    np.testing.assert_allclose(est.p - od.p, z, atol=1e-9)
-    # A measurement stamped after the odometry moves the EKF on (at the odometry's
-    # velocity): the odometry is carried there too, and the relative position holds.
-    f.on_detection(od.t + 0.02, np.array([0.0, 0.0, 5.0]))
-    assert ekf.t > od.t
-    est = f.estimate()
-    z, _ = ekf.relative()
-    np.testing.assert_allclose(est.p - (od.p + od.v * (ekf.t - od.t)), z, atol=1e-9)

@@ -133,13 +133,7 @@ class EstimatorFront:
         ekf, r = self.ekf, self.report
         if not ekf.initialised or (self.bidirectional and r is None):
             return None
-        # The flight flies the odometry: the platform goes out where the EKF puts it
-        # relative to the drone, from where the odometry puts the drone (od.p + p_p - p_b),
-        # not in the EKF's world, which the cameras have pulled away from the odometry's
-        # by the odometry's own error (decimetres with plain GPS).
         p, v = ekf.p_p.copy(), ekf.v_p.copy()
-        if self.od is not None:       # (start() resets both: none only before odometry)
-            p = p + (self.od.p + self.od.v * (ekf.t - self.od.t) - ekf.p_b)
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
             return None
         sigma_rel = largest_sigma(ekf.relative()[1])

@@ -261,8 +261,8 @@ class LandingRun:
             self.drone_camera(t, od)
         self.est = self.front.estimate()
         if self.truth:
-            # The true relative position, given in the odometry's frame as the EKF's
-            # estimate is (front.estimate): the drone flies its odometry.
+            # The true relative position, given in the odometry's frame: the drone flies
+            # its odometry (with odometry truth, the deck's true centre).
             d, r = self.harness.world.deck_truth(), self.front.report
             centre = d.centre if od is None else \
                 d.centre + od.p + od.v * (t - od.t) - self.harness.world.quad_state().p
