@@ -35,10 +35,12 @@ on_deck_height_m: 0.06           # [m] gear within this of the deck
 on_deck_speed_m_s: 0.3           # [m/s] and moving with it within this
 # Aborts
 acquire_limit_s: 3.0             # [s] no estimate of the platform by then: abort
+acquire_sigma_m: 0.25            # [m] a camera has fixed the platform: relative sigma this small
+acquire_before_touchdown_s: 2.0  # [s] no such fix this long before a planned touchdown: abort
+max_go_arounds: 3                # [-] after this many go-arounds: abort
 planner_silent_s: 1.0            # [s] no sign of the planner for this long before the commit
 climb_m: 1.5                     # [m] abort: climb this far above where the drone is
 climb_s: 2.0                     # [s] and hold for this long (no contact may follow)
 # The estimator's front (estimation/front.py)
 odom_position_period_s: 0.1      # [s] odometry position into the EKF this often
 odom_position_sigma_m: 0.05      # [m] with this standard deviation
-platform_velocity_sigma_m_s: 0.05  # [m/s] the radio's platform velocity

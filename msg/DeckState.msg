@@ -6,8 +6,11 @@ float64 roll           # [rad]
 float64 pitch_rate     # [rad/s]
 float64 roll_rate      # [rad/s]
 float64 pitch_target   # [rad] what the deck is currently driving to
-geometry_msgs/Point position     # [m] deck centre, world ENU
+geometry_msgs/Point position     # [m] deck centre, world ENU (without a fix: the AGV's own odometry frame)
 geometry_msgs/Vector3 velocity   # [m/s] platform velocity, world ENU
+bool position_known              # the AGV has an absolute fix (GNSS): position is in the world frame
+float64 position_sigma           # [m] the fix's standard deviation per axis (position_known)
+float64 velocity_sigma           # [m/s] the velocity's standard deviation per axis
 float64 heading        # [rad] platform yaw, world ENU
 uint8 mode             # DeckCommand.MODE_*
 bool lane_known                  # the platform knows its landing lane (sim, map)

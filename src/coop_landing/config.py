@@ -366,12 +366,14 @@ class SupervisorConfig:
     on_deck_height_m: float = spec("m", 0.0, 0.5)
     on_deck_speed_m_s: float = spec("m/s", 0.0, 5.0)
     acquire_limit_s: float = spec("s", 0.1, 60.0)
+    acquire_sigma_m: float = spec("m", 0.01, 10.0)
+    acquire_before_touchdown_s: float = spec("s", 0.1, 60.0)
+    max_go_arounds: int = spec("", 1, 100)
     planner_silent_s: float = spec("s", 0.05, 10.0)
     climb_m: float = spec("m", 0.0, 20.0)
     climb_s: float = spec("s", 0.0, 30.0)
     odom_position_period_s: float = spec("s", 0.001, 5.0)
     odom_position_sigma_m: float = spec("m", 0.001, 10.0)
-    platform_velocity_sigma_m_s: float = spec("m/s", 0.001, 10.0)
 
     def validate(self) -> None:
         if self.cut_height_m > self.settled_height_m or \
@@ -394,6 +396,7 @@ class EstimatorConfig:
     k_vib_m2_per_m_s2: float = spec("m^2/(m/s^2)", 0.0, 10.0)
     q_drone_velocity_m2_s: float = spec("m^2/s", 1.0e-8, 10.0)
     q_platform_accel_m2_s3: float = spec("m^2/s^3", 1.0e-8, 100.0)
+    q_report_bias_m2_s3: float = spec("m^2/s^3", 0.0, 10.0)
     gate_probability: float = spec("", 0.9, 0.99999)
     history_s: float = spec("s", 0.05, 10.0)
 
@@ -650,9 +653,53 @@ class FlightControllerConfig:
         return None if self.odometry == "truth" else getattr(self, f"odometry_{self.odometry}")
 
 
+PLATFORM_LOCALISATION_MODES = ("none", "gps", "rtk")
+
+
+@dataclasses.dataclass(frozen=True)
+class GnssQualityConfig:
+    """The AGV's own GNSS fix in one mode (sim/agv_localisation.py)."""
+
+    horizontal_error_m: float = spec("m", 0.0, 50.0)
+    vertical_error_m: float = spec("m", 0.0, 50.0)
+    error_time_constant_s: float = spec("s", 0.05, 3600.0)
+    reported_sigma_m: float = spec("m", 0.001, 100.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class AgvConfig:
+    """What the simulated AGV knows of its own motion (config/agv.yaml)."""
+
+    platform_localisation: str = spec("none|gps|rtk")
+    wheel_slip_min: float = spec("", 0.0, 0.5)
+    wheel_slip_max: float = spec("", 0.0, 0.5)
+    wheel_speed_noise_m_s: float = spec("m/s", 0.0, 5.0)
+    heading_error_rad: float = spec("rad", 0.0, 1.0)
+    heading_drift_rad_sqrt_s: float = spec("rad/s^0.5", 0.0, 1.0)
+    reported_velocity_sigma_m_s: float = spec("m/s", 0.001, 10.0)
+    reported_speed_fraction: float = spec("", 0.0, 1.0)
+    gps: GnssQualityConfig
+    rtk: GnssQualityConfig
+
+    def validate(self) -> None:
+        if self.platform_localisation not in PLATFORM_LOCALISATION_MODES:
+            raise ConfigError(f"platform_localisation {self.platform_localisation!r} is not "
+                              f"one of {', '.join(PLATFORM_LOCALISATION_MODES)}")
+        if self.wheel_slip_min > self.wheel_slip_max:
+            raise ConfigError(f"wheel_slip_min {self.wheel_slip_min} > wheel_slip_max "
+                              f"{self.wheel_slip_max}")
+
+    @property
+    def gnss(self) -> GnssQualityConfig | None:
+        """The selected mode's GNSS (None: no GNSS, the AGV's own odometry frame only)."""
+        mode = self.platform_localisation
+        return None if mode == "none" else getattr(self, mode)
+
+
 SIM_SUBSYSTEMS: dict[str, type] = {
     "sim": WorldConfig,
     "flight_controller": FlightControllerConfig,
+    "agv": AgvConfig,
 }
 
 
@@ -662,13 +709,14 @@ class SimConfig:
 
     sim: WorldConfig
     flight_controller: FlightControllerConfig
+    agv: AgvConfig
 
     def to_dict(self) -> dict:
         return {name: to_dict(getattr(self, name)) for name in SIM_SUBSYSTEMS}
 
 
 def load_sim_config(directory: Path | str = CONFIG_DIR) -> SimConfig:
-    """Load config/sim.yaml and config/flight_controller.yaml."""
+    """Load config/sim.yaml, config/flight_controller.yaml and config/agv.yaml."""
     out = {}
     for name, kind in SIM_SUBSYSTEMS.items():
         path = Path(directory) / f"{name}.yaml"

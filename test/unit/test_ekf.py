@@ -91,3 +91,27 @@ def test_fusion_weight_prefers_the_less_noisy_camera():
                         "platform_camera", accel_platform_norm=3.0)
     # The platform camera sees from 3x as far with vibration: alpha = tr(R^p) / sum > 0.5.
     assert ekf.alpha > 0.8
+
+
+def test_a_biased_velocity_report_does_not_overrule_the_cameras():
+    """The platform reports 1.1 m/s while it drives 1.0 (wheel slip): with relative fixes
+    from a camera, v_p goes to the truth and the bias state takes the 0.1 m/s; the vertical
+    has no bias (an AGV on the ground)."""
+    cfg = load_config().estimator
+    ekf = BidirectionalEKF(cfg)
+    v_true, bias = np.array([1.0, 0.0, 0.0]), np.array([0.1, 0.0, 0.0])
+    ekf.initialise(0.0, np.zeros(3), np.array([5.0, 0.0, -4.0]), v_true + bias, 0.05, 0.15)
+    rng = np.random.default_rng(0)
+    R = 0.02**2 * np.eye(3)
+    for k in range(1, 601):                          # 6 s at 100 Hz, the drone hovering
+        t = 0.01 * k
+        ekf.predict_to(t, np.zeros(3))
+        ekf.update_drone_position(t, np.zeros(3), 0.01)
+        if k % 5 == 0:
+            ekf.update_platform_velocity(t, v_true + bias + rng.normal(0, 0.02, 3), 0.05)
+        if k % 3 == 0:
+            z = np.array([5.0, 0.0, -4.0]) + v_true * t + rng.normal(0, 0.02, 3)
+            ekf.update_relative_covariance(t, z, R, "drone_camera")
+    np.testing.assert_allclose(ekf.v_p, v_true, atol=0.02)
+    np.testing.assert_allclose(ekf.x[9:12], bias, atol=0.02)
+    assert ekf.P[11, 11] == 0.0

@@ -22,9 +22,10 @@ def front(bidirectional=True):
                           c.camera.drone.fx_px, bidirectional=bidirectional)
 
 
-def report(t, lane=12.0):
+def report(t, lane=12.0, sigma_p=0.3):
+    """A report with an absolute fix of sigma_p [m] (None: the AGV's own frame only)."""
     return PlatformReport(t, np.array([t, 0.0, 0.6]), np.array([1.0, 0.0, 0.0]), 0.0,
-                          math.radians(-10.0), 0.1, math.radians(-15.0), lane)
+                          math.radians(-10.0), 0.1, math.radians(-15.0), lane, sigma_p, 0.05)
 
 
 def odometry(t):
@@ -107,3 +108,36 @@ def test_the_tag_prediction_velocity_is_the_rate_of_its_position_as_the_drone_tu
     np.testing.assert_allclose((later.p_cam - now.p_cam) / dt, now.v_cam, atol=1e-4)
     assert np.linalg.norm(now.v_cam) > 1.0
 
+
+
+def test_without_a_fix_the_ekf_starts_at_the_first_camera_observation():
+    """The AGV's own odometry frame says nothing of where it is: no estimate from reports
+    alone; the first z^p starts the EKF at the drone plus the observation, with the
+    observation's covariance as the relative one, and the AGV's velocity at its sigma."""
+    f = front()
+    f.start(1.0)
+    for t in (1.05, 1.10, 1.15):
+        f.on_platform_report(report(t, sigma_p=None))
+        f.on_odometry(odometry(t + 0.01))
+    assert f.estimate() is None and not f.ekf.initialised
+    C = np.diag([0.01, 0.02, 0.04])
+    od = f.od
+    z_tag = np.array([4.9, 0.1, -4.4])                  # deck centre from the drone's tag
+    f.on_relative(1.17, z_tag, C)
+    est = f.estimate()
+    assert est is not None
+    from coop_landing.perception.extrinsics import DRONE_TAG_IN_BODY
+    rel, S = f.ekf.relative()
+    np.testing.assert_allclose(rel, z_tag + od.R @ DRONE_TAG_IN_BODY, atol=1e-9)
+    np.testing.assert_allclose(S, C, atol=1e-12)
+    np.testing.assert_allclose(f.ekf.P[6:9, 6:9], 0.05**2 * np.eye(3), atol=1e-12)
+
+
+def test_a_gnss_fix_starts_the_ekf_at_its_own_sigma():
+    f = front()
+    f.start(1.0)
+    f.on_platform_report(report(1.05, sigma_p=1.5))
+    f.on_odometry(odometry(1.06))
+    P = f.ekf.P
+    assert P[3, 3] == pytest.approx(1.5**2) and P[0, 3] == 0.0
+    assert f.estimate().sigma_relative > 1.5                 # not a camera's fix

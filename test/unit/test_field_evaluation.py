@@ -53,7 +53,7 @@ def write_field_bag(path: Path, pitch_deg: float = 3.0, estimates: bool = True,
                 (float(c) for c in v_body)
             bag.write("/drone/mavros/odometry", msg, stamp)
             report = PlatformReport(t, deck, np.array([1.0, 0.0, 0.0]), 0.0, 0.0, 0.0, 0.0,
-                                    30.0)
+                                    30.0, 1.5, 0.05)
             est = Estimate(t, deck, np.array([1.0, 0.0, 0.0]), 0.0, 0.01, 0.01, t)
             if estimates:
                 bag.write("/drone/platform_estimate", estimate_to_msg(t, est, report), stamp)

@@ -19,7 +19,8 @@ from coop_landing.link.radio_transport import EmulatedLink, LinkModel, UdpEmulat
 
 STATE = {"p": [1.0, 2.0, 0.6], "v": [1.0, 0.0, 0.0], "heading": 0.1, "deck_pitch": -0.3,
          "deck_roll": 0.0, "deck_pitch_rate": 0.2, "deck_roll_rate": 0.0, "accel_norm": 0.5,
-         "lane_remaining_m": 40.0, "deck_pitch_target": -0.3}
+         "lane_remaining_m": 40.0, "deck_pitch_target": -0.3, "position_sigma_m": 1.5,
+         "velocity_sigma_m_s": 0.05}
 OBS = {"source": 1, "p_rel": [-3.0, 0.1, -2.5], "covariance": [0.01, 0, 0, 0.01, 0, 0.04]}
 
 

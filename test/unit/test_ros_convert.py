@@ -170,6 +170,8 @@ def _random(rng, kind):
         for v in (m.position, m.velocity):
             v.x, v.y, v.z = _wild(rng, 3)
         m.mode = int(rng.integers(0, 256))
+        m.position_known = bool(rng.random() < 0.5)
+        m.position_sigma, m.velocity_sigma = _wild(rng, 2)
         return m, deck_state_from_msg
     if kind == "deck_command":
         m = DeckCommand()

@@ -53,7 +53,7 @@ def estimate(t, sigma=0.01, report_t=None, lane=None, pitch=0.0):
 
 def report(t, pitch, rate, target):
     """The platform's radio report with this deck (pitch [rad], rate [rad/s], target)."""
-    return PlatformReport(t, deck_at(t), V.copy(), 0.0, pitch, rate, target, None)
+    return PlatformReport(t, deck_at(t), V.copy(), 0.0, pitch, rate, target, None, 1.5, 0.05)
 
 
 def plan(t0, t_f=3.0, kind=PlanKind.COOPERATIVE, reason="ok", target=TARGET, sequence=1,
@@ -292,3 +292,45 @@ def test_flight_command_per_phase():
     np.testing.assert_allclose(climb.p, od.p + np.array([0.0, 0.0, CLIMB_M]))
     later = odometry(2.0, 5.0)
     assert f.reference(2.0, Phase.ABORT, later, p, est, hold)[0] is climb    # holds it
+
+
+def test_no_camera_fix_close_to_the_touchdown_is_target_lost():
+    """An estimate that only the AGV's GNSS placed (metre-level sigma) never lands: the
+    drone may fly toward it, but without a camera's fix by acquire_before_touchdown_s
+    before the planned touchdown it aborts."""
+    s = approaching(t_plan=0.5, t_f=10.0)                # touchdown at 10.5 s
+    gnss = RULES.acquire_sigma_m + 1.0
+    before = RULES.acquire_before_touchdown_s
+    t = 10.5 - before - 0.01
+    assert s.step(t, odometry(t, 3.0), estimate(t, sigma=gnss), t).phase is Phase.APPROACH
+    t = 10.5 - before + 0.01
+    step = s.step(t, odometry(t, 3.0), estimate(t, sigma=gnss), t)
+    assert step.phase is Phase.ABORT and step.outcome == "target_lost"
+    assert "no camera fix" in step.reason
+
+
+def test_a_camera_fix_once_is_enough_to_go_on():
+    """Once a camera fixed it, a sigma that grows again (tag out of view) is the commit's
+    matter, not an acquisition failure."""
+    s = approaching(t_f=10.0)
+    s.step(1.0, odometry(1.0, 3.0), estimate(1.0, sigma=RULES.acquire_sigma_m), 1.0)
+    t = ACQUIRE_LIMIT_S + 1.0
+    step = s.step(t, odometry(t, 3.0), estimate(t, sigma=1.0), t)
+    assert step.phase is Phase.APPROACH
+
+
+def test_go_arounds_without_a_landing_end_in_an_abort():
+    """Each plan's commit finds the position too uncertain: after max_go_arounds of them,
+    an abort (not go-arounds until the lane ends)."""
+    s = sequencer()
+    s.command(0.0)
+    for n in range(RULES.max_go_arounds):
+        t0 = 10.0 * n
+        assert s.on_plan(t0, plan(t0, t_f=3.0, sequence=n + 1))
+        t = t0 + 3.0 - COMMIT_S + 0.05                       # committed
+        step = s.step(t, odometry(t, 0.5), estimate(t, sigma=COMMIT_SIGMA_M + 0.01), t)
+        assert step.phase is Phase.GO_AROUND and s.sup.go_arounds == n + 1
+    t += 0.5
+    step = s.step(t, odometry(t, 0.5), estimate(t), t)
+    assert step.phase is Phase.ABORT and step.outcome == "aborted"
+    assert f"{RULES.max_go_arounds} go-arounds" in step.reason

@@ -22,6 +22,8 @@ from coop_landing.config import Config
 from coop_landing.estimation.ekf import BidirectionalEKF, camera_covariance
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 
+STATES = 9          # [p_b, p_p, v_p]
+
 ODOM_SIGMA = 0.05          # [m/s] odometry velocity noise
 RTK_SIGMA = 0.05           # [m]
 PLATFORM_V_SIGMA = 0.05    # [m/s]
@@ -107,9 +109,10 @@ def run_once(config: Config, radio_latency_s: float, use_stamps: bool, seed: int
             k = truth_index[round(arrival / dt)]
             x_true = np.concatenate([p_b[k], p_p[k], v_p[k]])
             # The filter has run to the newest input (= arrival): compare there.
-            err = ekf.x - x_true
+            # NEES of [p_b, p_p, v_p] (the reports' bias state is the filter's own device).
+            err = ekf.x[:STATES] - x_true
             rel_err.append(np.linalg.norm(err[3:6] - err[0:3]))
-            nees.append(float(err @ np.linalg.solve(ekf.P, err)))
+            nees.append(float(err @ np.linalg.solve(ekf.P[:STATES, :STATES], err)))
             next_eval += 0.05
     return np.array(rel_err), np.array(nees), ekf
 
@@ -128,7 +131,8 @@ def evaluate(config: Config, radio_latency_s: float, runs: int, seed: int = 0) -
         nees_mat = np.array([e[:n] for e in nees_runs])
         err = np.concatenate(errors)
         avg = nees_mat.mean(axis=0)
-        lo, hi = chi2.ppf(0.025, 9 * runs) / runs, chi2.ppf(0.975, 9 * runs) / runs
+        lo, hi = (chi2.ppf(0.025, STATES * runs) / runs,
+                  chi2.ppf(0.975, STATES * runs) / runs)
         out[label] = {
             "relative_rmse_m": float(np.sqrt(np.mean(err**2))),
             "mean_nees": float(nees_mat.mean()),

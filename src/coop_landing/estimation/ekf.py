@@ -1,7 +1,12 @@
 """Bidirectional EKF of the paper's relative state estimation (Sec. IV-A.3, Eq. 11-12).
 
-State x = [p_b, p_p, v_p] in the world frame (ENU) [m, m, m/s]: the drone's and the
-platform's positions, and (beyond the paper) the platform's velocity. Prediction is driven
+State x = [p_b, p_p, v_p, b_v] in the world frame (ENU) [m, m, m/s, m/s]: the drone's and
+the platform's positions, and (beyond the paper) the platform's velocity and the bias of
+the velocity the platform reports over the radio (its wheel slip and heading error: slow,
+so a report is v_p + b_v + white noise; b_v a random walk, q_report_bias_m2_s3, in the
+horizontal only: an AGV on the ground knows it does not climb). Without
+it, 20 reports a second at their own sigma would pin v_p to the AGV's biased figure and
+overrule the cameras. Prediction is driven
 by the drone's odometry velocity u = v_b and the platform velocity state; updates fuse the
 two relative observations of z = p_p - p_b:
 
@@ -29,11 +34,13 @@ import numpy as np
 
 from coop_landing.config import EstimatorConfig
 
-N = 9
+N = 12
 I3 = np.eye(3)
-H_RELATIVE = np.hstack([-I3, I3, np.zeros((3, 3))])
-H_DRONE_POSITION = np.hstack([I3, np.zeros((3, 6))])
-H_PLATFORM_VELOCITY = np.hstack([np.zeros((3, 6)), I3])
+Z3 = np.zeros((3, 3))
+H_RELATIVE = np.hstack([-I3, I3, Z3, Z3])
+H_DRONE_POSITION = np.hstack([I3, Z3, Z3, Z3])
+H_PLATFORM_VELOCITY = np.hstack([Z3, Z3, I3, I3])
+HORIZONTAL = np.diag([1.0, 1.0, 0.0])
 # Chi-square quantiles for 3 degrees of freedom.
 CHI2_3 = {0.95: 7.815, 0.99: 11.345, 0.999: 16.266, 0.9999: 21.108}
 
@@ -109,15 +116,34 @@ class BidirectionalEKF:
 
     # -- set-up ---------------------------------------------------------------------------
     def initialise(self, t: float, p_b, p_p, v_p, sigma_p_m: float, sigma_v_m_s: float,
-                   v_b=(0.0, 0.0, 0.0)) -> None:
+                   v_b=(0.0, 0.0, 0.0), sigma_platform_m: float | None = None,
+                   relative_covariance=None) -> None:
+        """The state at t [s]; sigma_p_m [m] for both positions unless sigma_platform_m
+        gives the platform's own, independent of the drone's; or, relative_covariance
+        [m^2] given (p_p started as p_b plus a relative observation of that covariance),
+        p_p = p_b + z: the platform as uncertain as the drone plus the observation and
+        correlated with it, so that the relative covariance is the observation's. The
+        report bias starts at zero with sigma_v_m_s in the horizontal (v_p's: a report is
+        all it knows), none in the vertical."""
         values = np.concatenate([np.asarray(p_b, float), np.asarray(p_p, float),
                                  np.asarray(v_p, float), np.asarray(v_b, float)])
         if not (math.isfinite(t) and np.all(np.isfinite(values))):
             raise ValueError(f"initial state must be finite, got t={t} {values.tolist()}")
         self.t = t
-        self.x = values[:N].copy()
-        self.u = values[N:].copy()
-        self.P = np.diag([sigma_p_m**2] * 6 + [sigma_v_m_s**2] * 3)
+        self.x = np.concatenate([values[:9], np.zeros(3)])
+        self.u = values[9:].copy()
+        sigma_pp = sigma_p_m if sigma_platform_m is None else sigma_platform_m
+        if not (math.isfinite(sigma_pp) and sigma_pp > 0 and math.isfinite(sigma_v_m_s)):
+            raise ValueError(f"initial sigmas must be finite and > 0, got {sigma_pp}, "
+                             f"{sigma_v_m_s}")
+        self.P = np.diag([sigma_p_m**2] * 3 + [sigma_pp**2] * 3 + [sigma_v_m_s**2] * 5 + [0.0])
+        if relative_covariance is not None:
+            C = np.asarray(relative_covariance, float)
+            if C.shape != (3, 3) or not np.all(np.isfinite(C)):
+                raise ValueError(f"relative_covariance must be a finite 3x3, got {C.tolist()}")
+            Pb = sigma_p_m**2 * I3
+            self.P[0:3, 3:6] = self.P[3:6, 0:3] = Pb
+            self.P[3:6, 3:6] = Pb + 0.5 * (C + C.T)
         self._events.clear()
         self._snapshots = [(t, self.x.copy(), self.P.copy(), self.u.copy())]
 
@@ -156,6 +182,7 @@ class BidirectionalEKF:
         Q[3:6, 3:6] = q * dt**3 / 3 * I3
         Q[3:6, 6:9] = Q[6:9, 3:6] = q * dt**2 / 2 * I3
         Q[6:9, 6:9] = q * dt * I3
+        Q[9:12, 9:12] = cfg.q_report_bias_m2_s3 * dt * HORIZONTAL
         return x, F @ P @ F.T + Q
 
     def _update(self, x, P, z, H, R):
@@ -284,5 +311,6 @@ class BidirectionalEKF:
         return self._measure(t, p, H_DRONE_POSITION, sigma_m**2 * I3, "drone_position")
 
     def update_platform_velocity(self, t: float, v, sigma_m_s: float) -> UpdateResult:
+        """The platform's own velocity report v [m/s] = v_p + b_v, white noise sigma_m_s."""
         return self._measure(t, v, H_PLATFORM_VELOCITY, sigma_m_s**2 * I3,
                              "platform_velocity")

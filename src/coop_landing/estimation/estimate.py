@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop_landing.link.frames import rot_zyx
-from coop_landing.link.radio import LANE_UNKNOWN_M
+from coop_landing.link.radio import LANE_UNKNOWN_M, POSITION_UNKNOWN_SIGMA_M
 from coop_landing.planning.plan import PlatformState
 
 
@@ -19,7 +19,9 @@ from coop_landing.planning.plan import PlatformState
 class PlatformReport:
     """One PLATFORM_STATE frame of the radio: stamp t [s], deck centre p [m] and velocity v
     [m/s] (world), heading [rad], deck pitch [rad], its rate [rad/s] and the target it is
-    driving to [rad], how much landing lane is left ahead [m] (None: not known)."""
+    driving to [rad], how much landing lane is left ahead [m] (None: not known), the
+    standard deviations the AGV gives its position [m] (None: no absolute fix, p is in the
+    AGV's own odometry frame and says nothing of where it is) and its velocity [m/s]."""
 
     t: float
     p: np.ndarray
@@ -29,16 +31,24 @@ class PlatformReport:
     pitch_rate: float
     pitch_target: float
     lane_remaining_m: float | None
+    position_sigma_m: float | None
+    velocity_sigma_m_s: float
 
     @classmethod
     def from_radio(cls, stamp_s: float, fields: dict) -> PlatformReport:
         """From the decoded fields of a radio PLATFORM_STATE frame (link/radio.py; a lane of
-        LANE_UNKNOWN_M or more: not known)."""
+        LANE_UNKNOWN_M or more: not known; a position sigma of POSITION_UNKNOWN_SIGMA_M or
+        more: no fix). Raises ValueError on a sigma that is not positive."""
         lane = float(fields["lane_remaining_m"])
+        sigma_p, sigma_v = float(fields["position_sigma_m"]), float(fields["velocity_sigma_m_s"])
+        if not (sigma_p > 0.0 and sigma_v > 0.0):
+            raise ValueError(f"PLATFORM_STATE: position_sigma_m {sigma_p} and "
+                             f"velocity_sigma_m_s {sigma_v} must be > 0")
         return cls(stamp_s, np.asarray(fields["p"], float), np.asarray(fields["v"], float),
                    float(fields["heading"]), float(fields["deck_pitch"]),
                    float(fields["deck_pitch_rate"]), float(fields["deck_pitch_target"]),
-                   lane if lane < LANE_UNKNOWN_M else None)
+                   lane if lane < LANE_UNKNOWN_M else None,
+                   sigma_p if sigma_p < POSITION_UNKNOWN_SIGMA_M else None, sigma_v)
 
 
 @dataclass(frozen=True)

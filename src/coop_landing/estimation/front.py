@@ -4,9 +4,15 @@ what the drone really receives, in one object for the in-process runner and the 
 - odometry (the FC's, world ENU): drives the prediction with the drone's velocity, and its
   position goes in as a pseudo-measurement every odom_position_period_s (sigma
   odom_position_sigma_m, config/supervisor.yaml);
-- the radio's platform reports: the platform velocity (platform_velocity_sigma_m_s) and the deck
-  figures the estimate carries; the first report after the landing command starts the EKF
-  at the reported platform state (bidirectional sensing);
+- the radio's platform reports (what the AGV knows of itself, never the truth): the
+  platform velocity at the sigma the AGV gives it, and the deck figures the estimate
+  carries. Where the platform is, relative to the drone, comes from the cameras: the EKF
+  starts at the first relative observation after the landing command (z^b or z^p: the
+  platform at the drone plus it, the relative covariance the observation's), or -
+  when the AGV has an absolute fix (its own GNSS) - at the first report after the command,
+  at the fix's sigma (metre-level for plain GNSS: the cameras still have to find the
+  deck). A fix is used to start the EKF only: its error is slow, fusing it every frame
+  would make the filter believe it far more than it is worth;
 - z^p from the platform's upward camera (over the radio, deck centre relative to the drone's
   tag, world frame, with its covariance): the tag's offset in the body is added;
 - z^b from the drone's downward camera (the tag in the camera frame): rotated into the
@@ -21,7 +27,7 @@ import math
 import numpy as np
 
 from coop_landing.config import EstimatorConfig, SupervisorConfig
-from coop_landing.estimation.ekf import BidirectionalEKF
+from coop_landing.estimation.ekf import BidirectionalEKF, observation_covariance
 from coop_landing.estimation.estimate import (
     Estimate,
     PlatformReport,
@@ -35,9 +41,8 @@ from coop_landing.perception.extrinsics import (
 )
 from coop_landing.perception.roi import TagPrediction
 
-START_SIGMA_M = 0.3              # [m] position sigma of both vehicles at the start
-START_SIGMA_V_RADIO = 0.3        # [m/s] platform velocity sigma, started from a report
-START_SIGMA_V_UNKNOWN = 2.0      # [m/s] and started from a first tag detection
+START_SIGMA_M = 0.3              # [m] position sigma at the start (beyond a camera's own)
+START_SIGMA_V_UNKNOWN = 2.0      # [m/s] platform velocity sigma when no report has come
 HEADING_FROM_SPEED_M_S = 0.3     # unilateral: heading from the velocity above this speed
 
 
@@ -64,9 +69,9 @@ class EstimatorFront:
         self.od = od
         ekf, r = self.ekf, self.report
         if self.bidirectional and not ekf.initialised and r is not None and \
-                r.t >= self.t_command:
-            ekf.initialise(min(r.t, od.t), od.p, r.p, r.v, START_SIGMA_M, START_SIGMA_V_RADIO,
-                           od.v)
+                r.position_sigma_m is not None and r.t >= self.t_command:
+            ekf.initialise(min(r.t, od.t), od.p, r.p, r.v, START_SIGMA_M, r.velocity_sigma_m_s,
+                           od.v, sigma_platform_m=r.position_sigma_m)
         if not ekf.initialised:
             return
         ekf.predict_to(od.t, od.v)
@@ -78,14 +83,31 @@ class EstimatorFront:
     def on_platform_report(self, report: PlatformReport) -> None:
         self.report = report
         if self.ekf.initialised:
-            self.ekf.update_platform_velocity(report.t, report.v,
-                                              self.rules.platform_velocity_sigma_m_s)
+            self.ekf.update_platform_velocity(report.t, report.v, report.velocity_sigma_m_s)
+
+    def _start_from_camera(self, t: float, z: np.ndarray, covariance: np.ndarray) -> None:
+        """Start the EKF at a first relative observation z [m] at t [s] (bidirectional, no
+        absolute fix of the platform): the platform at the drone plus z, the velocity from
+        the last report (none yet: unknown)."""
+        od, r = self.od, self.report
+        C = np.asarray(covariance, float)
+        if not (C.shape == (3, 3) and np.all(np.isfinite(C)) and np.all(np.isfinite(z))):
+            return
+        v, sigma_v = (np.zeros(3), START_SIGMA_V_UNKNOWN) if r is None else \
+            (r.v, r.velocity_sigma_m_s)
+        self.ekf.initialise(min(t, od.t), od.p, od.p + z, v, START_SIGMA_M, sigma_v, od.v,
+                            relative_covariance=C)
 
     def on_relative(self, t: float, p_rel: np.ndarray, covariance: np.ndarray) -> None:
         """z^p at t [s]: the deck centre relative to the drone's tag [m, world]."""
-        if self.ekf.initialised and self.od is not None:
-            z = np.asarray(p_rel, float) + self.od.R @ DRONE_TAG_IN_BODY
-            self.ekf.update_relative_covariance(t, z, covariance, "platform_camera")
+        if self.od is None:
+            return
+        z = np.asarray(p_rel, float) + self.od.R @ DRONE_TAG_IN_BODY
+        if not self.ekf.initialised:
+            if self.bidirectional and t >= self.t_command:
+                self._start_from_camera(t, z, covariance)
+            return
+        self.ekf.update_relative_covariance(t, z, covariance, "platform_camera")
 
     def on_detection(self, t: float, p_cam_tag: np.ndarray) -> None:
         """z^b at t [s]: the deck tag in the drone camera's optical frame [m]."""
@@ -96,7 +118,15 @@ class EstimatorFront:
         R_wc = od.R @ self.R_body_optical
         z = od.R @ T_BODY_DRONE_CAMERA + R_wc @ p_cam_tag
         if not self.ekf.initialised:
-            if not self.bidirectional and t >= self.t_command:
+            if t < self.t_command:
+                return
+            if self.bidirectional:
+                R = observation_covariance(self.config, "drone_camera", R_wc,
+                                           float(p_cam_tag[2]), self.fx_px,
+                                           od.R @ od.omega_body)
+                if R is not None:
+                    self._start_from_camera(t, z, R)
+            else:
                 self.ekf.initialise(min(t, od.t), od.p, od.p + z, np.zeros(3), START_SIGMA_M,
                                     START_SIGMA_V_UNKNOWN, od.v)
             return

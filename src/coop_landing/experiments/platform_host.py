@@ -40,11 +40,12 @@ class PlatformHost:
                                                  int(round(float(f["plan_sequence"])))))
         if not self.active:
             return
-        deck, lane, accel = self.harness.deck_state(t)
+        deck, lane, accel, fix = self.harness.deck_state(t)
         if self.schedule.due(t, deck.platform_velocity):
             self.radio.to_drone(t, MessageType.PLATFORM_STATE, t, platform_state_fields(
                 deck.centre, deck.platform_velocity, deck.heading, deck.pitch, deck.roll,
-                deck.pitch_rate, deck.roll_rate, accel, lane, self.side.target or 0.0))
+                deck.pitch_rate, deck.roll_rate, accel, lane, self.side.target or 0.0,
+                fix.position_sigma_m, fix.velocity_sigma_m_s))
         if self.detector is not None and t + 1e-9 >= self.next_frame:
             self.next_frame = max(self.next_frame + self.camera_period_s, t)
             self.camera(t, deck.centre, accel)
@@ -57,8 +58,9 @@ class PlatformHost:
         found, _ = self.detector.detect(frame.image, frame.camera.K)
         if not found:
             return
-        p_rel, R = relative_observation(self.cfg.estimator, deck_centre, frame.p_world_cam,
-                                        frame.R_world_cam, found[0].p_cam_tag,
+        p_cam, R_cam = self.harness.platform_camera_pose(t, frame)
+        p_rel, R = relative_observation(self.cfg.estimator, deck_centre, p_cam, R_cam,
+                                        found[0].p_cam_tag,
                                         float(frame.camera.K[0, 0]), accel)
         self.radio.to_drone(t, MessageType.RELATIVE_OBSERVATION, frame.stamp,
                             {"source": 1, "p_rel": p_rel, "covariance": pack_covariance(R)})

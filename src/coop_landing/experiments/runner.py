@@ -247,7 +247,10 @@ class LandingRun:
         for message in self.radio.at_drone(t):
             f = message.fields
             if message.kind is MessageType.PLATFORM_STATE:
-                report = PlatformReport.from_radio(message.stamp_s, f)
+                try:
+                    report = PlatformReport.from_radio(message.stamp_s, f)
+                except ValueError:
+                    continue              # the graph's InputGuard refuses it the same way
                 self.front.on_platform_report(report)
                 self.seq.on_deck_report(report)
             elif message.kind is MessageType.RELATIVE_OBSERVATION:

@@ -11,7 +11,10 @@ moving with it, for landed_dwell_s; thresholds: config/supervisor.yaml); GO_AROU
 (commit blocked: guidance/supervisor.py) and back to APPROACH with the next plan; ABORT
 from any phase. Checks each step, in this order:
 the landing lane (radio) ran out, odometry jump, radio link stale, planner silent, no
-estimate by acquire_limit_s; then the commit checks, the commit, the motor cut, the dwell.
+estimate by acquire_limit_s, a plan's touchdown within acquire_before_touchdown_s and no
+relative sigma yet down to acquire_sigma_m (no camera has fixed where the deck is: the
+drone may fly toward the AGV's GNSS fix, but a GNSS fix alone never lands), more than
+max_go_arounds go-arounds; then the commit checks, the commit, the motor cut, the dwell.
 An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
 """
 from __future__ import annotations
@@ -148,6 +151,7 @@ class LandingSequencer:
         self.t_go_around = -math.inf
         self.plan_before_go_around: Plan | None = None
         self._on_deck_since: float | None = None
+        self.fixed = False                    # a relative sigma down to acquire_sigma_m seen
         self._closing_prev: tuple[float, float] | None = None    # (odometry t, [m/s])
 
     @property
@@ -230,6 +234,16 @@ class LandingSequencer:
                 return self.abort(t, TARGET_LOST, f"no platform estimate after "
                                   f"{rules.acquire_limit_s} s")
             return self.result()
+        self.fixed = self.fixed or est.sigma_relative <= rules.acquire_sigma_m
+        if self.commit_checks and not self.fixed and not self.cut and plan is not None and \
+                plan.kind is not PlanKind.HOLD and \
+                plan.touchdown_time - t < rules.acquire_before_touchdown_s:
+            return self.abort(t, TARGET_LOST, f"no camera fix of the platform "
+                              f"{plan.touchdown_time - t:.2f} s before the planned "
+                              f"touchdown: relative sigma {est.sigma_relative:.2f} m > "
+                              f"{rules.acquire_sigma_m} m")
+        if sup.go_arounds >= rules.max_go_arounds and not self.cut:
+            return self.abort(t, ABORTED, f"{sup.go_arounds} go-arounds without a landing")
         platform = est.platform_at(t)
         p_deck, v_deck = np.asarray(platform.p_deck_world), np.asarray(platform.v_world)
         cooperative = plan is not None and plan.kind is not PlanKind.HOLD

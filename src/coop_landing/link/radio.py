@@ -33,13 +33,16 @@ from dataclasses import dataclass
 import numpy as np
 
 SYNC = b"\xa5\x5a"
-FRAME_VERSION = 2        # 2: time fields relative to the stamp, stamp unwrapped
+FRAME_VERSION = 3        # 2: time fields relative to the stamp, stamp unwrapped; 3: sigmas
 HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, length
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
 MAX_PAYLOAD = 96
 # PLATFORM_STATE.lane_remaining_m when the platform knows no landing lane (fields are finite).
 LANE_UNKNOWN_M = 1e8
+# PLATFORM_STATE.position_sigma_m when the platform has no absolute fix (its position is in
+# its own odometry frame): this or more.
+POSITION_UNKNOWN_SIGMA_M = 1e8
 # Sequence numbers within this distance ahead of the last one count as newer.
 SEQUENCE_WINDOW = 1 << 15
 
@@ -56,7 +59,8 @@ LAYOUTS = {
     MessageType.PLATFORM_STATE: (
         ("p", 3), ("v", 3), ("heading", 1), ("deck_pitch", 1), ("deck_roll", 1),
         ("deck_pitch_rate", 1), ("deck_roll_rate", 1), ("accel_norm", 1),
-        ("lane_remaining_m", 1), ("deck_pitch_target", 1)),
+        ("lane_remaining_m", 1), ("deck_pitch_target", 1), ("position_sigma_m", 1),
+        ("velocity_sigma_m_s", 1)),
     MessageType.DECK_COMMAND: (
         ("mode", 1), ("pitch_target", 1), ("roll_target", 1), ("needed_by", 1),
         ("plan_sequence", 1)),

@@ -15,7 +15,7 @@ import numpy as np
 
 from coop_landing.config import EstimatorConfig
 from coop_landing.estimation.ekf import observation_covariance
-from coop_landing.link.radio import LANE_UNKNOWN_M
+from coop_landing.link.radio import LANE_UNKNOWN_M, POSITION_UNKNOWN_SIGMA_M
 
 VELOCITY_CHANGE_M_S = 0.2   # the platform's speed changed this much: send its state now
 
@@ -43,13 +43,18 @@ class StateSchedule:
 
 def platform_state_fields(p: np.ndarray, v: np.ndarray, heading: float, pitch: float,
                           roll: float, pitch_rate: float, roll_rate: float, accel_norm: float,
-                          lane_remaining_m: float | None, pitch_target: float) -> dict:
-    """The fields of a PLATFORM_STATE frame (link/radio.py); no lane known: LANE_UNKNOWN_M."""
+                          lane_remaining_m: float | None, pitch_target: float,
+                          position_sigma_m: float | None, velocity_sigma_m_s: float) -> dict:
+    """The fields of a PLATFORM_STATE frame (link/radio.py); no lane known: LANE_UNKNOWN_M;
+    a position in the AGV's own odometry frame only (no absolute fix, position_sigma_m
+    None): POSITION_UNKNOWN_SIGMA_M."""
     return {"p": p, "v": v, "heading": heading, "deck_pitch": pitch, "deck_roll": roll,
             "deck_pitch_rate": pitch_rate, "deck_roll_rate": roll_rate,
             "accel_norm": accel_norm,
             "lane_remaining_m": LANE_UNKNOWN_M if lane_remaining_m is None
-            else lane_remaining_m, "deck_pitch_target": pitch_target}
+            else lane_remaining_m, "deck_pitch_target": pitch_target,
+            "position_sigma_m": POSITION_UNKNOWN_SIGMA_M if position_sigma_m is None
+            else position_sigma_m, "velocity_sigma_m_s": velocity_sigma_m_s}
 
 
 def relative_observation(config: EstimatorConfig, deck_centre: np.ndarray,

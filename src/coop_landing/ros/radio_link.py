@@ -151,7 +151,8 @@ class RadioLinkNode:
             return
         self.send(MessageType.PLATFORM_STATE, d["t"], platform_state_fields(
             d["p"], d["v"], d["heading"], d["pitch"], d["roll"], d["pitch_rate"],
-            d["roll_rate"], d["accel_norm"], d["lane_remaining_m"], d["pitch_target"]))
+            d["roll_rate"], d["accel_norm"], d["lane_remaining_m"], d["pitch_target"],
+            d["position_sigma_m"], d["velocity_sigma_m_s"]))
 
     def on_relative(self, msg) -> None:
         t, source, p_rel, C = relative_observation_from_msg(msg)

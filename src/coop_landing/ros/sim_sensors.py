@@ -80,19 +80,21 @@ class SimSensors:
         if self.due("platform_cam", t, 1.0 / cams.platform.rate_hz):
             frame = h.capture("platform", t)
             pose = PoseStamped(header=Header(stamp=stamp(frame.stamp), frame_id="world"))
-            set_pose(pose.pose, frame.p_world_cam, frame.R_world_cam)
+            set_pose(pose.pose, *h.platform_camera_pose(t, frame))
             self.pub["platform_pose"].publish(pose)
             self.pub["platform_image"].publish(image_msg(frame, "platform/camera_optical"))
             if self.link:
                 self.link.frame_sent("platform", frame.stamp)
             self.pub["platform_info"].publish(info_msg(frame, "platform/camera_optical"))
         if self.due("state", t, 1.0 / STATE_RATE_HZ):
-            deck, lane, accel = h.deck_state(t)
-            msg = deck_state_to_msg(t, deck, h.deck_target, h.deck_mode, lane, accel)
-            self.pub["deck"].publish(msg)
+            deck, lane, accel, fix = h.deck_state(t)
+            self.pub["deck"].publish(deck_state_to_msg(
+                t, deck, h.deck_target, h.deck_mode, lane, accel, fix.position_sigma_m,
+                fix.velocity_sigma_m_s))
             if self.link:
                 self.link.deck_state_sent(t)
-            self.pub["truth_deck"].publish(msg)
+            self.pub["truth_deck"].publish(deck_state_to_msg(
+                t, h.world.deck_truth(), h.deck_target, h.deck_mode, lane, accel))
         # Ground truth every physics step (evaluation from a bag), TF at TF_RATE_HZ.
         self.pub["truth_quad"].publish(truth_odometry_msg(t, h.world.quad_state()))
         if self.due("tf", t, 1.0 / TF_RATE_HZ):

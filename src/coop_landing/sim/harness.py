@@ -13,6 +13,7 @@ would fail:
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ import numpy as np
 from coop_landing.config import Config, SimConfig
 from coop_landing.control.deck import DeckMode
 from coop_landing.faults.spec import FaultSet, apply_faults
+from coop_landing.sim.agv_localisation import AgvLocalisation
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
 from coop_landing.sim.deck_imu import DeckAccelerometer
@@ -47,6 +49,9 @@ class SimHarness:
             self.world, c.camera, camera, c.platform.tag_id, seed=seed)
         self.monitor = TouchdownMonitor(c.touchdown, c.quadrotor, c.platform.deck_size_m)
         self.deck_imu = DeckAccelerometer()
+        # The AGV's own localisation from its own generator of the seed (earlier draws of a
+        # seed stay what they were).
+        self.agv = AgvLocalisation(self.sim.agv, np.random.default_rng([seed, 23]))
         self.t_command: float | None = None
         self.deck_target = 0.0                 # [rad] the deck's last command
         self.deck_mode = DeckMode.LEVEL
@@ -103,11 +108,23 @@ class SimHarness:
         self.world.deck.command(self.world.t, target, 0.0)
 
     def deck_state(self, t: float):
-        """(deck truth, landing lane left [m], |a_p| [m/s**2]): what the platform's encoders,
-        route map and IMU give."""
+        """(deck, landing lane left [m], |a_p| [m/s**2], fix): what the platform's encoders,
+        route map, IMU and localisation give - the deck's joints as they are, its centre,
+        velocity and heading as the AGV knows them (sim/agv_localisation.py; the fix says
+        with what sigma). Truth for scoring: world.deck_truth()."""
         deck = self.world.deck_truth()
-        return deck, self.world.landing_lane_remaining_m(), \
-            self.deck_imu.update(t, deck.velocity)
+        accel = self.deck_imu.update(t, deck.velocity)
+        fix = self.agv.update(t, deck.centre, deck.platform_velocity, deck.heading)
+        known = dataclasses.replace(deck, centre=fix.p, platform_velocity=fix.v,
+                                    heading=fix.heading)
+        return known, self.world.landing_lane_remaining_m(), accel, fix
+
+    def platform_camera_pose(self, t: float, frame) -> tuple[np.ndarray, np.ndarray]:
+        """The upward camera's pose at a frame captured now (t [s]) as the AGV knows it: its
+        localisation's error at the deck centre and in heading."""
+        deck = self.world.deck_truth()
+        fix = self.agv.update(t, deck.centre, deck.platform_velocity, deck.heading)
+        return self.agv.known_pose(fix, frame.p_world_cam, frame.R_world_cam)
 
     def record(self, t_rel: float, phi_opt: float) -> None:
         """One trace sample of the world as it is now (truth, for plots and scoring): t_rel

@@ -7,7 +7,7 @@ from genpy import Time
 
 from coop_landing.control.deck import DeckMode
 from coop_landing.estimation.estimate import PlatformReport
-from coop_landing.link.radio import LANE_UNKNOWN_M, unpack_covariance
+from coop_landing.link.radio import LANE_UNKNOWN_M, POSITION_UNKNOWN_SIGMA_M, unpack_covariance
 from coop_landing.msg import DeckCommand, DeckState, RelativeObservation
 from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
@@ -33,9 +33,19 @@ def deck_state_from_msg(msg) -> dict:
     accel = number(kind, "accel_norm", msg.accel_norm)
     if accel < 0.0 or accel > 1e3:
         raise MessageError(f"{kind}.accel_norm: {accel} m/s^2 not in [0, 1000]")
+    sigma_v = number(kind, "velocity_sigma", msg.velocity_sigma)
+    if not 0.0 < sigma_v <= 100.0:
+        raise MessageError(f"{kind}.velocity_sigma: {sigma_v} m/s not in (0, 100]")
+    sigma_p = None
+    if msg.position_known:
+        sigma_p = number(kind, "position_sigma", msg.position_sigma)
+        if not 0.0 < sigma_p < POSITION_UNKNOWN_SIGMA_M:
+            raise MessageError(f"{kind}.position_sigma: {sigma_p} m not in (0, "
+                               f"{POSITION_UNKNOWN_SIGMA_M:g})")
     out.update(t=stamp(kind, "header.stamp", msg.header.stamp),
                p=xyz(kind, "position", msg.position), v=xyz(kind, "velocity", msg.velocity),
-               mode=DeckMode(msg.mode), lane_remaining_m=lane, accel_norm=accel)
+               mode=DeckMode(msg.mode), lane_remaining_m=lane, accel_norm=accel,
+               position_sigma_m=sigma_p, velocity_sigma_m_s=sigma_v)
     return out
 
 
@@ -43,7 +53,8 @@ def platform_report_from_msg(msg) -> PlatformReport:
     """The radio's PLATFORM_STATE as the drone got it (radio/platform_state, checked)."""
     d = deck_state_from_msg(msg)
     return PlatformReport(d["t"], d["p"], d["v"], d["heading"], d["pitch"], d["pitch_rate"],
-                          d["pitch_target"], d["lane_remaining_m"])
+                          d["pitch_target"], d["lane_remaining_m"], d["position_sigma_m"],
+                          d["velocity_sigma_m_s"])
 
 
 def deck_command_from_msg(msg) -> dict:
@@ -72,8 +83,11 @@ def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float
 
 
 def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
-                      lane_remaining_m: float | None = None, accel_norm: float = 0.0
-                      ) -> DeckState:
+                      lane_remaining_m: float | None = None, accel_norm: float = 0.0,
+                      position_sigma_m: float | None = None,
+                      velocity_sigma_m_s: float = 1e-3) -> DeckState:
+    """position_sigma_m None: no absolute fix (deck.centre in the AGV's own frame); the
+    defaults fit the truth (the simulator's own /sim/deck_state)."""
     msg = DeckState()
     msg.header.stamp = Time.from_sec(t)
     msg.pitch, msg.roll = float(deck.pitch), float(deck.roll)
@@ -86,6 +100,9 @@ def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
     msg.lane_known = lane_remaining_m is not None
     msg.lane_remaining = float(lane_remaining_m) if lane_remaining_m is not None else 0.0
     msg.accel_norm = float(accel_norm)
+    msg.position_known = position_sigma_m is not None
+    msg.position_sigma = float(position_sigma_m) if position_sigma_m is not None else 0.0
+    msg.velocity_sigma = float(velocity_sigma_m_s)
     return msg
 
 
@@ -97,7 +114,11 @@ def radio_state_to_msg(t: float, f: dict) -> DeckState:
                     pitch_target=float(f["deck_pitch_target"]), heading=float(f["heading"]),
                     mode=int(DeckMode.LEVEL), lane_known=lane < LANE_UNKNOWN_M,
                     lane_remaining=lane if lane < LANE_UNKNOWN_M else 0.0,
-                    accel_norm=float(f["accel_norm"]))
+                    accel_norm=float(f["accel_norm"]),
+                    position_known=float(f["position_sigma_m"]) < POSITION_UNKNOWN_SIGMA_M,
+                    velocity_sigma=float(f["velocity_sigma_m_s"]))
+    if msg.position_known:
+        msg.position_sigma = float(f["position_sigma_m"])
     msg.header.stamp, msg.header.frame_id = Time.from_sec(t), "world"
     msg.position.x, msg.position.y, msg.position.z = (float(c) for c in f["p"])
     msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in f["v"])
