@@ -1,10 +1,7 @@
 # What the simulated AGV knows of its own motion (sim/agv_localisation.py): the platform's
 # nodes and its radio see only this, never the simulator's truth.
-# Default rtk, not gps as [honest-world] asks: with a metre-level fix the drone flies its
-# approach toward a deck 1-2 m from where it is, and from Table I's 16 m start at 2.0 m/s
-# the cameras saw the tag once before 2 s to the touchdown (target_lost, no contact;
-# docs/RESULTS.md, session 15): gps needs an acquisition phase that waits for a camera's fix.
-platform_localisation: rtk          # [none|gps|rtk] the AGV's own absolute position fix
+platform_localisation: gps          # [none|gps|rtk] the AGV's own absolute position fix (gps: the
+                                    #  drone flies to where the cameras can see, then lands on their fix)
 # Wheel odometry along the IMU's heading
 wheel_slip_min: 0.01                # [-] wheel speed reads high by a slip drawn per run
 wheel_slip_max: 0.03                # [-] between these fractions (1-3 %)

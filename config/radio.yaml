@@ -5,5 +5,5 @@ latency_s: 0.05                     # [s] one-way latency (emulator)
 jitter_s: 0.01                      # [s] latency standard deviation (emulator)
 loss: 0.02                          # [-] frame loss probability (emulator)
 bandwidth_bps: 19200.0              # [bit/s] air data rate (emulator)
-platform_state_rate_hz: 20.0        # [Hz] platform state frames per second
+platform_state_rate_hz: 15.0        # [Hz] platform state frames per second (20: 86 % of the air rate with z^p at 30 Hz)
 link_timeout_s: 1.0                 # [s] no frame for this long: link lost

@@ -35,8 +35,9 @@ on_deck_height_m: 0.06           # [m] gear within this of the deck
 on_deck_speed_m_s: 0.3           # [m/s] and moving with it within this
 # Aborts
 acquire_limit_s: 3.0             # [s] no estimate of the platform by then: abort
-acquire_sigma_m: 0.25            # [m] a camera has fixed the platform: relative sigma this small
-acquire_before_touchdown_s: 2.0  # [s] no such fix this long before a planned touchdown: abort
+acquire_sigma_m: 0.25            # [m] a camera has fixed the platform: relative sigma this small;
+acquire_fix_limit_s: 10.0        # [s] until then the drone flies to where the cameras can see; no fix by then: abort
+acquire_elevation_rad: 0.6       # [rad] that is, this far above the deck's horizon, at its own height (34 deg)
 max_go_arounds: 3                # [-] after this many go-arounds: abort
 planner_silent_s: 1.0            # [s] no sign of the planner for this long before the commit
 climb_m: 1.5                     # [m] abort: climb this far above where the drone is

@@ -18,5 +18,6 @@ float64 deck_pitch_error   # [rad] |deck pitch - phi_opt| at the last check
 float64 time_to_touchdown  # [s] negative when not planned
 uint32 go_arounds
 bool level_fallback         # a deck that never moved: plans for a level touchdown
+bool camera_fixed           # a camera has fixed where the platform is (relative sigma <= acquire_sigma_m): landings are planned
 time landing_command        # when the landing began (ACQUIRE), zero before
 bool ready                  # the planner is warm and ticking: a landing command is taken now

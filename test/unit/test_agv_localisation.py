@@ -106,3 +106,20 @@ def test_bad_agv_config_is_named():
     with pytest.raises(ConfigError, match="wheel_slip_min"):
         from_dict(AgvConfig, {**data, "wheel_slip_min": 0.05, "wheel_slip_max": 0.01},
                   "agv.yaml")
+
+
+def test_the_heading_sigma_widens_z_p_across_the_line_of_sight():
+    """R^p gains sigma^2 (e_z x z)(e_z x z)^T: the heading error turns z^p about the
+    vertical, so along z (and vertically) nothing changes."""
+    centre, p_cam = np.array([0.0, 0.0, 0.61]), np.array([0.2, 0.0, 0.66])
+    p_tag = np.array([0.0, 0.0, 3.0])
+    z0, R0 = relative_observation(ESTIMATOR, centre, p_cam, np.eye(3), p_tag, 400.0, 0.0)
+    z1, R1 = relative_observation(ESTIMATOR, centre, p_cam, np.eye(3), p_tag, 400.0, 0.0,
+                                  heading_sigma_rad=0.02)
+    np.testing.assert_allclose(z1, z0)
+    turn = np.array([-z0[1], z0[0], 0.0])
+    np.testing.assert_allclose(R1 - R0, 0.02**2 * np.outer(turn, turn), atol=1e-15)
+    assert (R1 - R0) @ np.array([z0[0], z0[1], 0.0]) == pytest.approx(np.zeros(3), abs=1e-15)
+    fix = drive(AgvLocalisation(AGV, np.random.default_rng(0)), 1.0, 0.0, 4.0)
+    assert fix.heading_sigma_rad == pytest.approx(math.sqrt(
+        AGV.heading_error_rad**2 + AGV.heading_drift_rad_sqrt_s**2 * 4.0))

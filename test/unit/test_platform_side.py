@@ -86,7 +86,8 @@ def test_state_frames_at_the_rate_and_at_once_on_a_speed_change():
     late_sent = [t for t in np.arange(0.37, 1.0, 0.01) if late.due(float(t), v)]
     assert late_sent[0] == pytest.approx(0.37)               # the first state heard
     assert late_sent[1:] == pytest.approx([t for t in sent if t > 0.37 + 1e-9])
-    assert all(abs(t / period - round(t / period)) < 1e-6 for t in late_sent[1:])
+    # Each is the first state (100 Hz here) at or after a multiple of the period.
+    assert all(t - math.floor(t / period + 1e-6) * period < 0.01 - 1e-9 for t in late_sent[1:])
     fields = platform_state_fields(v, v, 0.0, 0.1, 0.0, 0.0, 0.0, 0.5, None, 0.2, None, 0.05)
     assert fields["lane_remaining_m"] >= 1e8 and fields["deck_pitch_target"] == 0.2
     assert fields["position_sigma_m"] >= 1e8 and fields["velocity_sigma_m_s"] == 0.05

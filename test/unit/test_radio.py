@@ -21,7 +21,7 @@ STATE = {"p": [1.0, 2.0, 0.6], "v": [1.0, 0.0, 0.0], "heading": 0.1, "deck_pitch
          "deck_roll": 0.0, "deck_pitch_rate": 0.2, "deck_roll_rate": 0.0, "accel_norm": 0.5,
          "lane_remaining_m": 40.0, "deck_pitch_target": -0.3, "position_sigma_m": 1.5,
          "velocity_sigma_m_s": 0.05}
-OBS = {"source": 1, "p_rel": [-3.0, 0.1, -2.5], "covariance": [0.01, 0, 0, 0.01, 0, 0.04]}
+OBS = {"source": 1, "p_rel": [-3.0, 0.1, -2.5], "covariance": [0.1, 0.1, 0.2, 0.0, 0.3, -0.2]}
 
 
 def _crc16_ccitt_false_bitwise(data: bytes) -> int:
@@ -104,6 +104,59 @@ def test_encoder_refuses_bad_values_with_the_field_named():
         encode(MessageType.PLATFORM_STATE, 0, 0.0, {**STATE, "deck_pitch": float("nan")})
     with pytest.raises(ValueError, match="'p' has 2 values"):
         encode(MessageType.PLATFORM_STATE, 0, 0.0, {**STATE, "p": [1.0, 2.0]})
+
+
+def test_packed_fields_keep_their_step_and_refuse_what_they_cannot_carry():
+    """Velocity in mm/s, angles in 0.1 mrad, z^p in mm, its covariance as float16 sigmas
+    and int16 correlations: back within half a step; beyond the packing: refused by name."""
+    from coop_landing.link.radio import pack_covariance, unpack_covariance
+    state = {**STATE, "v": [1.23456, -0.0004, 0.0], "heading": 3.1, "deck_pitch": -0.41234}
+    (m,) = FrameDecoder().feed(encode(MessageType.PLATFORM_STATE, 0, 1.0, state))
+    np.testing.assert_allclose(m.fields["v"], state["v"], atol=0.5e-3 + 1e-12)
+    assert m.fields["heading"] == pytest.approx(3.1, abs=0.5e-4)
+    assert m.fields["deck_pitch"] == pytest.approx(-0.41234, abs=0.5e-4)
+    np.testing.assert_allclose(m.fields["p"], STATE["p"], rtol=1e-6)      # float32
+    A = np.random.default_rng(3).normal(size=(3, 3))
+    C = A @ A.T * 1e-3 + 1e-6 * np.eye(3)
+    obs = {"source": 1, "p_rel": [-3.0004, 0.1, -2.5], "covariance": pack_covariance(C)}
+    (m,) = FrameDecoder().feed(encode(MessageType.RELATIVE_OBSERVATION, 0, 1.0, obs))
+    np.testing.assert_allclose(m.fields["p_rel"], obs["p_rel"], atol=0.5e-3 + 1e-12)
+    back = unpack_covariance(m.fields["covariance"])
+    np.testing.assert_allclose(back, C, rtol=2e-3, atol=1e-3 * np.sqrt(np.outer(np.diag(C),
+                                                                             np.diag(C))).max())
+    assert np.all(np.linalg.eigvalsh(back) > 0.0)
+    with pytest.raises(ValueError, match="'v' value 40.0 is beyond"):
+        encode(MessageType.PLATFORM_STATE, 0, 0.0, {**STATE, "v": [40.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="'p_rel'"):
+        encode(MessageType.RELATIVE_OBSERVATION, 0, 0.0, {**obs, "p_rel": [50.0, 0.0, 0.0]})
+    with pytest.raises(ValueError, match="variance <= 0"):
+        pack_covariance(np.zeros((3, 3)))
+
+
+def test_the_downlink_budget_stays_under_80_percent_of_the_air_rate():
+    """Offered load at the configured rates (PLATFORM_STATE at radio/platform_state_rate_hz,
+    z^p at the upward camera's rate, every frame with its header and CRC) under 80 % of the
+    air rate; on the emulator at that load the queueing delay stays bounded (no backlog:
+    the last frame of 20 s waits no longer than the first)."""
+    from coop_landing.config import load_config
+    from coop_landing.link.radio import CRC_SIZE, HEADER_SIZE, STRUCTS
+    cfg = load_config()
+    radio, cam_hz = cfg.radio, cfg.camera.platform.rate_hz
+    state_bytes = HEADER_SIZE + STRUCTS[MessageType.PLATFORM_STATE].size + CRC_SIZE
+    obs_bytes = HEADER_SIZE + STRUCTS[MessageType.RELATIVE_OBSERVATION].size + CRC_SIZE
+    load = 8 * (state_bytes * radio.platform_state_rate_hz + obs_bytes * cam_hz)
+    assert load < 0.8 * radio.bandwidth_bps, (state_bytes, obs_bytes, load)
+    link = EmulatedLink(LinkModel(radio.latency_s, 0.0, 0.0, radio.bandwidth_bps))
+    state, obs = b"s" * state_bytes, b"o" * obs_bytes
+    events = sorted([(k / radio.platform_state_rate_hz, state)
+                     for k in range(int(20 * radio.platform_state_rate_hz))]
+                    + [(k / cam_hz, obs) for k in range(int(20 * cam_hz))])
+    for t, data in events:
+        link.send(data, t)
+    delays = np.array(link.delays)
+    worst_wait = (state_bytes + obs_bytes) * 8 / radio.bandwidth_bps   # one frame ahead
+    assert delays.max() <= radio.latency_s + worst_wait + 1e-9
+    assert delays[-50:].max() <= delays[:50].max() + 1e-9
 
 
 def test_fuzz_100k_random_and_mutated_frames():

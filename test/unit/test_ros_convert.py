@@ -171,7 +171,7 @@ def _random(rng, kind):
             v.x, v.y, v.z = _wild(rng, 3)
         m.mode = int(rng.integers(0, 256))
         m.position_known = bool(rng.random() < 0.5)
-        m.position_sigma, m.velocity_sigma = _wild(rng, 2)
+        m.position_sigma, m.velocity_sigma, m.heading_sigma = _wild(rng, 3)
         return m, deck_state_from_msg
     if kind == "deck_command":
         m = DeckCommand()

@@ -294,19 +294,46 @@ def test_flight_command_per_phase():
     assert f.reference(2.0, Phase.ABORT, later, p, est, hold)[0] is climb    # holds it
 
 
-def test_no_camera_fix_close_to_the_touchdown_is_target_lost():
+def test_no_camera_fix_by_the_fix_limit_is_target_lost():
     """An estimate that only the AGV's GNSS placed (metre-level sigma) never lands: the
-    drone may fly toward it, but without a camera's fix by acquire_before_touchdown_s
-    before the planned touchdown it aborts."""
-    s = approaching(t_plan=0.5, t_f=10.0)                # touchdown at 10.5 s
+    drone flies toward it (acquisition holds), but without a camera's fix by
+    acquire_fix_limit_s after the command it aborts."""
+    s = sequencer()
+    s.command(0.0)
     gnss = RULES.acquire_sigma_m + 1.0
-    before = RULES.acquire_before_touchdown_s
-    t = 10.5 - before - 0.01
-    assert s.step(t, odometry(t, 3.0), estimate(t, sigma=gnss), t).phase is Phase.APPROACH
-    t = 10.5 - before + 0.01
+    limit = RULES.acquire_fix_limit_s
+    t = limit - 0.01
+    step = s.step(t, odometry(t, 3.0), estimate(t, sigma=gnss), t)
+    assert step.phase is Phase.ACQUIRE and not s.fixed
+    t = limit + 0.01
     step = s.step(t, odometry(t, 3.0), estimate(t, sigma=gnss), t)
     assert step.phase is Phase.ABORT and step.outcome == "target_lost"
     assert "no camera fix" in step.reason
+
+
+def test_before_a_camera_fix_the_plan_is_a_hold_to_where_the_cameras_see():
+    from coop_landing.guidance.reference import acquisition_goal
+    from coop_landing.guidance.sequencer import acquisition_plan, camera_fixed
+    from coop_landing.planning.planner import CooperativePlanner
+    est = estimate(1.0, sigma=1.5)
+    assert not camera_fixed(RULES, est)
+    assert camera_fixed(RULES, estimate(1.0, sigma=RULES.acquire_sigma_m))
+    od = odometry(1.0, 8.0, dx=-12.0)
+    hold = acquisition_plan(RULES, CooperativePlanner(CONFIG), 1.0, od, None, est)
+    assert hold.kind is PlanKind.HOLD and hold.reason.startswith("acquire: no camera fix")
+    assert hold.status is PlanStatus.ACQUIRE
+    assert may_replan(RULES, 1.01, Phase.ACQUIRE, hold)       # replanned every period
+    goal, T = acquisition_goal(RULES, od.p, est.platform_at(1.0))
+    np.testing.assert_allclose(hold.touchdown_point, goal)
+    # At the drone's height, acquire_elevation_rad above the deck's horizon (heading +x).
+    deck = est.platform_at(1.0 + T).p_deck_world
+    rel = goal - deck
+    assert rel[2] == pytest.approx(od.p[2] - deck_at(1.0)[2])
+    assert math.atan2(rel[2], -rel[0]) == pytest.approx(RULES.acquire_elevation_rad)
+    assert hold.touchdown_time == pytest.approx(1.0 + T)
+    np.testing.assert_allclose(hold.terminal_velocity, V)          # moving with the deck
+    stale = odometry(1.0 - ODOMETRY_TOO_OLD_S - 0.01, 8.0, dx=-12.0)
+    assert acquisition_plan(RULES, CooperativePlanner(CONFIG), 1.0, stale, None, est) is None
 
 
 def test_a_camera_fix_once_is_enough_to_go_on():

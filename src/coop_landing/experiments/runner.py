@@ -36,6 +36,8 @@ from coop_landing.guidance.sequencer import (
     DONE,
     FlightCommand,
     LandingSequencer,
+    acquisition_plan,
+    camera_fixed,
     closes_window,
     go_around_plan,
     may_replan,
@@ -203,6 +205,11 @@ class LandingRun:
                 return reference
         if not (self.due("plan", t, self.cfg.planner.replan_period_s)
                 and may_replan(self.rules, t, seq.phase, seq.plan)):
+            return None
+        if self.baseline is None and not (seq.fixed or camera_fixed(self.rules, est)):
+            hold = acquisition_plan(self.rules, self.planner(), t, od, seq.plan, est)
+            if hold is not None and seq.on_plan(t, hold):
+                self.send_plan(t, hold)
             return None
         start = replan_from(self.rules, t, seq.plan, od)
         if start is None:

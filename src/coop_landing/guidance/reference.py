@@ -62,6 +62,25 @@ def window_end(report_t: float, lane_remaining_m: float | None, v_platform: np.n
     return report_t + max(lane_remaining_m - 0.5 * deck_size_m, 0.0) / speed
 
 
+def acquisition_goal(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState
+                     ) -> tuple[np.ndarray, float]:
+    """(world point [m], duration [s]) to fly to before a camera has fixed the platform: at
+    the drone's own height (never lower: the platform's height may be metres off), behind
+    the deck by as much as puts the drone acquire_elevation_rad above the deck's horizon -
+    in the middle of the upward camera's view and of the drone camera's, whose forward tilt
+    looks down about as steeply - at least go_around_back_m; where the deck will be by then,
+    closing at most go_around_speed_m_s relative to it."""
+    heading = platform.heading_rad
+    p_deck = np.asarray(platform.p_deck_world, float)
+    v = np.asarray(platform.v_world, float)
+    height = max(float(p_drone[2] - p_deck[2]), 0.0)
+    back = max(height / math.tan(rules.acquire_elevation_rad), rules.go_around_back_m)
+    rel_goal = np.array([-math.cos(heading) * back, -math.sin(heading) * back, height])
+    T = max(rules.go_around_s, float(np.linalg.norm(rel_goal - (p_drone - p_deck)))
+            / rules.go_around_speed_m_s)
+    return p_deck + v * T + rel_goal, T
+
+
 def go_around_goal(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState
                    ) -> tuple[np.ndarray, float]:
     """(world point [m], duration [s]) of a go-around: back to where both cameras see their

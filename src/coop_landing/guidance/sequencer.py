@@ -11,9 +11,11 @@ moving with it, for landed_dwell_s; thresholds: config/supervisor.yaml); GO_AROU
 (commit blocked: guidance/supervisor.py) and back to APPROACH with the next plan; ABORT
 from any phase. Checks each step, in this order:
 the landing lane (radio) ran out, odometry jump, radio link stale, planner silent, no
-estimate by acquire_limit_s, a plan's touchdown within acquire_before_touchdown_s and no
-relative sigma yet down to acquire_sigma_m (no camera has fixed where the deck is: the
-drone may fly toward the AGV's GNSS fix, but a GNSS fix alone never lands), more than
+estimate by acquire_limit_s, no relative sigma down to acquire_sigma_m by
+acquire_fix_limit_s (no camera has fixed where the deck is: until then the drone flies
+to where the cameras can find the deck of the AGV's fix, `acquisition_plan`, and a fix as
+coarse as a
+plain GNSS one never lands), more than
 max_go_arounds go-arounds; then the commit checks, the commit, the motor cut, the dwell.
 An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
 """
@@ -30,7 +32,12 @@ from coop_landing.control.offboard import Reference
 from coop_landing.control.offboard_entry import yaw_of
 from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.guidance.landing import motors_to_idle
-from coop_landing.guidance.reference import go_around_goal, plan_reference, replan_start
+from coop_landing.guidance.reference import (
+    acquisition_goal,
+    go_around_goal,
+    plan_reference,
+    replan_start,
+)
 from coop_landing.guidance.supervisor import DeckReport, Phase, Supervisor
 from coop_landing.planning.plan import DroneState, Plan, PlanKind, PlanStatus
 
@@ -62,10 +69,12 @@ def committed(rules: SupervisorConfig, t: float, plan: Plan | None) -> bool:
 
 def may_replan(rules: SupervisorConfig, t: float, phase: Phase, plan: Plan | None) -> bool:
     """Whether a replan (when its period is due) may run now: the landing is under way and
-    not committed, and a go-around's hold is flown to within hold_flown_s of its end."""
+    not committed, and a hold (a go-around's) is flown to within hold_flown_s of its end -
+    except the acquisition hold, replanned at every period (a camera's fix ends it)."""
     if phase not in PLANNING_PHASES or committed(rules, t, plan):
         return False
     return not (plan is not None and plan.kind is PlanKind.HOLD
+                and plan.status is not PlanStatus.ACQUIRE
                 and t < plan.touchdown_time - rules.hold_flown_s)
 
 
@@ -87,6 +96,29 @@ def replan_from(rules: SupervisorConfig, t: float, plan: Plan | None, od
     if age > rules.odometry_too_old_s:
         return None
     return replan_start(rules, t, plan, od.p + od.v * max(age, 0.0), od.v)
+
+
+def camera_fixed(rules: SupervisorConfig, estimate: Estimate) -> bool:
+    """Whether the relative position is known as well as a camera knows it
+    (acquire_sigma_m): a landing may be planned."""
+    return estimate.sigma_relative <= rules.acquire_sigma_m
+
+
+def acquisition_plan(rules: SupervisorConfig, planner, t: float, od, plan: Plan | None,
+                     estimate: Estimate) -> Plan | None:
+    """Before a camera has fixed the platform (camera_fixed): not a landing but a hold to
+    where both cameras can find their tags (acquisition_goal, guidance/reference.py: behind
+    the estimated deck at the drone's height), moving with the platform - replanned as any
+    hold, from the state replan_from gives (None: odometry too old)."""
+    start = replan_from(rules, t, plan, od)
+    if start is None:
+        return None
+    platform = estimate.platform_at(t)
+    target, T = acquisition_goal(rules, np.asarray(start.p_world, float), platform)
+    hold = planner.go_around(t, start, target, platform.v_world, T,
+                             f"acquire: no camera fix yet (relative sigma "
+                             f"{estimate.sigma_relative:.2f} m > {rules.acquire_sigma_m} m)")
+    return dataclasses.replace(hold, status=PlanStatus.ACQUIRE)
 
 
 def go_around_plan(rules: SupervisorConfig, planner, t: float, od, plan: Plan,
@@ -234,14 +266,12 @@ class LandingSequencer:
                 return self.abort(t, TARGET_LOST, f"no platform estimate after "
                                   f"{rules.acquire_limit_s} s")
             return self.result()
-        self.fixed = self.fixed or est.sigma_relative <= rules.acquire_sigma_m
-        if self.commit_checks and not self.fixed and not self.cut and plan is not None and \
-                plan.kind is not PlanKind.HOLD and \
-                plan.touchdown_time - t < rules.acquire_before_touchdown_s:
-            return self.abort(t, TARGET_LOST, f"no camera fix of the platform "
-                              f"{plan.touchdown_time - t:.2f} s before the planned "
-                              f"touchdown: relative sigma {est.sigma_relative:.2f} m > "
-                              f"{rules.acquire_sigma_m} m")
+        self.fixed = self.fixed or camera_fixed(rules, est)
+        if self.commit_checks and not self.fixed and not self.cut and \
+                t - self.t_command > rules.acquire_fix_limit_s:
+            return self.abort(t, TARGET_LOST, f"no camera fix of the platform after "
+                              f"{rules.acquire_fix_limit_s} s: relative sigma "
+                              f"{est.sigma_relative:.2f} m > {rules.acquire_sigma_m} m")
         if sup.go_arounds >= rules.max_go_arounds and not self.cut:
             return self.abort(t, ABORTED, f"{sup.go_arounds} go-arounds without a landing")
         platform = est.platform_at(t)

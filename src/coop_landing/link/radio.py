@@ -10,9 +10,15 @@ Frame (little-endian):
                         modulo 2**32: the receiver unwraps it against its own clock
                         (the two clocks agree to well within the 24.8-day half range)
     length    1 byte    payload length
-    payload   length bytes, fixed layout per type (float32 fields, SI units); the
-              time fields (TIME_FIELDS) are seconds after the frame's stamp, so that
-              float32 keeps them to microseconds on any clock (ROS wall time included)
+    payload   length bytes, fixed layout per type (SI units), each field packed as
+              LAYOUTS says: float32 (f), float16 (e), or an integer count of a fixed step
+              (h: int16, H: uint16, B: uint8; e.g. velocity in mm/s); a value the
+              packing cannot carry (out of its range) is refused by name at the sender;
+              the time fields (TIME_FIELDS) are seconds after the frame's stamp, so that
+              float32 keeps them to microseconds on any clock (ROS wall time included).
+              The packing keeps the downlink's offered load (PLATFORM_STATE at
+              radio/platform_state_rate_hz, RELATIVE_OBSERVATION at the upward camera's
+              30 Hz) under 80 % of the 19.2 kbit/s air rate (docs/RESULTS.md, session 15)
     crc       2 bytes   CRC-16/CCITT-FALSE over version .. payload
 
 The decoder takes bytes in any chunking (a serial port delivers them so), resynchronises
@@ -33,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SYNC = b"\xa5\x5a"
-FRAME_VERSION = 3        # 2: time fields relative to the stamp, stamp unwrapped; 3: sigmas
+FRAME_VERSION = 4        # 2: time fields relative to the stamp; 3: sigmas; 4: packed fields
 HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, length
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
@@ -54,27 +60,80 @@ class MessageType(enum.IntEnum):
     PLAN_SUMMARY = 4
 
 
-# Payload layouts: field names and the struct that packs them.
+MM, MRAD = 1e-3, 1e-4                   # [m] and [rad] steps of the integer fields
+CORRELATION = 1.0 / 32767.0
+
+
+@dataclass(frozen=True)
+class Field:
+    """One payload field: its name, how many values, their struct codes (one per value) and,
+    for the integer codes, the step one count stands for (None: a float code)."""
+
+    name: str
+    size: int
+    codes: str
+    step: tuple[float, ...] | None = None
+
+    @classmethod
+    def of(cls, name: str, size: int, code: str, step: float | None = None) -> Field:
+        return cls(name, size, code * size, None if step is None else (step,) * size)
+
+
+# Payload layouts. RELATIVE_OBSERVATION's covariance travels as the three standard
+# deviations (float16) and the three correlations xy, xz, yz (pack_covariance).
 LAYOUTS = {
     MessageType.PLATFORM_STATE: (
-        ("p", 3), ("v", 3), ("heading", 1), ("deck_pitch", 1), ("deck_roll", 1),
-        ("deck_pitch_rate", 1), ("deck_roll_rate", 1), ("accel_norm", 1),
-        ("lane_remaining_m", 1), ("deck_pitch_target", 1), ("position_sigma_m", 1),
-        ("velocity_sigma_m_s", 1)),
+        Field.of("p", 3, "f"), Field.of("v", 3, "h", MM), Field.of("heading", 1, "h", MRAD),
+        Field.of("deck_pitch", 1, "h", MRAD), Field.of("deck_roll", 1, "h", MRAD),
+        Field.of("deck_pitch_rate", 1, "h", MM), Field.of("deck_roll_rate", 1, "h", MM),
+        Field.of("accel_norm", 1, "e"), Field.of("lane_remaining_m", 1, "f"),
+        Field.of("deck_pitch_target", 1, "h", MRAD), Field.of("position_sigma_m", 1, "f"),
+        Field.of("velocity_sigma_m_s", 1, "e")),
     MessageType.DECK_COMMAND: (
-        ("mode", 1), ("pitch_target", 1), ("roll_target", 1), ("needed_by", 1),
-        ("plan_sequence", 1)),
+        Field.of("mode", 1, "f"), Field.of("pitch_target", 1, "f"),
+        Field.of("roll_target", 1, "f"), Field.of("needed_by", 1, "f"),
+        Field.of("plan_sequence", 1, "f")),
     MessageType.RELATIVE_OBSERVATION: (
-        ("source", 1), ("p_rel", 3), ("covariance", 6)),
+        Field.of("source", 1, "B", 1.0), Field.of("p_rel", 3, "h", MM),
+        Field("covariance", 6, "eeehhh", (1.0, 1.0, 1.0) + (CORRELATION,) * 3)),
     MessageType.PLAN_SUMMARY: (
-        ("plan_sequence", 1), ("phi_opt", 1), ("t_f", 1), ("touchdown_time", 1),
-        ("touchdown_point", 3)),
+        Field.of("plan_sequence", 1, "f"), Field.of("phi_opt", 1, "f"), Field.of("t_f", 1, "f"),
+        Field.of("touchdown_time", 1, "f"), Field.of("touchdown_point", 3, "f")),
 }
 # Absolute times [s] on the sender's clock, sent relative to the frame's stamp.
 TIME_FIELDS = frozenset({"needed_by", "touchdown_time"})
 STAMP_MODULUS_MS = 1 << 32
-STRUCTS = {kind: struct.Struct("<" + "f" * sum(n for _, n in layout))
+STRUCTS = {kind: struct.Struct("<" + "".join(f.codes for f in layout))
            for kind, layout in LAYOUTS.items()}
+INTEGER_RANGE = {"h": (-32768, 32767), "H": (0, 65535), "B": (0, 255)}
+FLOAT16_MAX = 65504.0
+
+
+def _pack_values(kind: MessageType, field: Field, v: np.ndarray) -> list:
+    """The struct values of one field, or ValueError naming it when the packing cannot
+    carry a value."""
+    out = []
+    for i, (code, x) in enumerate(zip(field.codes, v.tolist(), strict=False)):
+        if code in INTEGER_RANGE:
+            count = round(x / field.step[i])
+            lo, hi = INTEGER_RANGE[code]
+            if not lo <= count <= hi:
+                raise ValueError(f"{kind.name}: field {field.name!r} value {x} is beyond what "
+                                 f"its packing carries ({lo * field.step[i]:g} to "
+                                 f"{hi * field.step[i]:g})")
+            out.append(count)
+        elif code == "e" and abs(x) > FLOAT16_MAX:
+            raise ValueError(f"{kind.name}: field {field.name!r} value {x} is beyond float16")
+        else:
+            out.append(x)
+    return out
+
+
+def _unpack_values(field: Field, values) -> list[float]:
+    if field.step is None:
+        return [float(x) for x in values]
+    return [float(x) * step if code in INTEGER_RANGE else float(x)
+            for code, x, step in zip(field.codes, values, field.step, strict=False)]
 
 
 def crc16(data: bytes) -> int:
@@ -102,7 +161,8 @@ def encode(kind: MessageType, sequence: int, stamp_s: float, fields: dict) -> by
         raise ValueError(f"{kind.name}: stamp {stamp_s} must be finite and >= 0")
     stamp_ms = int(round(stamp_s * 1000))
     values = []
-    for name, size in LAYOUTS[kind]:
+    for field in LAYOUTS[kind]:
+        name, size = field.name, field.size
         if name not in fields:
             raise ValueError(f"{kind.name}: field {name!r} missing")
         v = np.atleast_1d(np.asarray(fields[name], dtype=float))
@@ -112,7 +172,7 @@ def encode(kind: MessageType, sequence: int, stamp_s: float, fields: dict) -> by
             raise ValueError(f"{kind.name}: field {name!r} is not finite: {v.tolist()}")
         if name in TIME_FIELDS:
             v = v - stamp_ms / 1000.0
-        values.extend(v.tolist())
+        values.extend(_pack_values(kind, field, v))
     payload = STRUCTS[kind].pack(*values)
     body = HEADER.pack(FRAME_VERSION, int(kind), sequence & 0xFFFF,
                        stamp_ms % STAMP_MODULUS_MS, len(payload)) + payload
@@ -136,11 +196,12 @@ def _decode_fields(kind: MessageType, payload: bytes, stamp_s: float) -> dict | 
     if not all(math.isfinite(v) for v in values):
         return None
     out, i = {}, 0
-    for name, size in LAYOUTS[kind]:
-        out[name] = values[i] if size == 1 else np.array(values[i:i + size])
-        if name in TIME_FIELDS:
-            out[name] += stamp_s
-        i += size
+    for field in LAYOUTS[kind]:
+        v = _unpack_values(field, values[i:i + field.size])
+        out[field.name] = v[0] if field.size == 1 else np.array(v)
+        if field.name in TIME_FIELDS:
+            out[field.name] += stamp_s
+        i += field.size
     return out
 
 
@@ -226,14 +287,23 @@ class FrameDecoder:
 
 
 def pack_covariance(C: np.ndarray) -> list[float]:
-    """Upper triangle (xx, xy, xz, yy, yz, zz) of a symmetric 3x3 matrix."""
+    """A symmetric 3x3 covariance as it travels: the standard deviations (x, y, z) and the
+    correlations (xy, xz, yz). ValueError on a negative variance."""
     C = np.asarray(C, dtype=float)
-    return [C[0, 0], C[0, 1], C[0, 2], C[1, 1], C[1, 2], C[2, 2]]
+    d = np.diag(C)
+    if not np.all(d > 0.0):
+        raise ValueError(f"covariance has a variance <= 0: {d.tolist()}")
+    s = np.sqrt(d)
+    r = [C[0, 1] / (s[0] * s[1]), C[0, 2] / (s[0] * s[2]), C[1, 2] / (s[1] * s[2])]
+    return s.tolist() + [float(np.clip(c, -1.0, 1.0)) for c in r]
 
 
 def unpack_covariance(values) -> np.ndarray:
-    xx, xy, xz, yy, yz, zz = (float(v) for v in values)
-    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    """pack_covariance's inverse."""
+    sx, sy, sz, rxy, rxz, ryz = (float(v) for v in values)
+    return np.array([[sx * sx, rxy * sx * sy, rxz * sx * sz],
+                     [rxy * sx * sy, sy * sy, ryz * sy * sz],
+                     [rxz * sx * sz, ryz * sy * sz, sz * sz]])
 
 
 class Sender:

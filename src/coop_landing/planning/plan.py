@@ -38,7 +38,8 @@ class PlanStatus(enum.Enum):
     statuses (planning/terminal.py's TerminalStatus, same values);
     DYNAMICALLY_INFEASIBLE: stage one solved, but no stage-two curve meets every limit and
     stage one's own (K = N, the one flown then) fails Mueller's thrust and body-rate test,
-    so none is flown; GO_AROUND: the sequencer's climb-away hold; HOLD: a hold for another
+    so none is flown; GO_AROUND: the sequencer's climb-away hold; ACQUIRE: the hold to
+    where the cameras can find the deck, before they have; HOLD: a hold for another
     reason."""
 
     OK = "ok"
@@ -49,6 +50,7 @@ class PlanStatus(enum.Enum):
     DYNAMICALLY_INFEASIBLE = "dynamically_infeasible"
     GO_AROUND = "go_around"
     HOLD = "hold"
+    ACQUIRE = "acquire"
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,10 @@ out: `landing_plan` (LandingPlan; STATUS_WINDOW_MISSED with the reason when the 
 window closes), `markers` (plan, predicted touchdown point, landing window), `planner/tick`
 (every replan period once the landing began, from its own thread: the supervisor's
 liveness check).
-When to replan, which plan replaces the current one, the start state and the go-around
-hold are the landing sequencer's rules (guidance/sequencer.py), as in the in-process runner.
+When to replan, which plan replaces the current one, the start state, the go-around hold
+and the acquisition hold before a camera has fixed the platform (SupervisorStatus
+camera_fixed) are the landing sequencer's rules (guidance/sequencer.py), as in the
+in-process runner.
 """
 from __future__ import annotations
 
@@ -25,6 +27,8 @@ from visualization_msgs.msg import MarkerArray
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.reference import window_end
 from coop_landing.guidance.sequencer import (
+    acquisition_plan,
+    camera_fixed,
     closes_window,
     go_around_plan,
     may_replan,
@@ -157,6 +161,12 @@ class PlannerNode:
             return
         if status.phase == SupervisorStatus.GO_AROUND and status.go_arounds > self.go_arounds_done:
             return                           # its go-around comes with the status callback
+        if not (status.camera_fixed or camera_fixed(self.rules, est)):
+            hold = acquisition_plan(self.rules, self.planner(), t, od, plan, est)
+            if hold is not None:
+                self.plan = hold
+                self.publish(hold)
+            return
         start = replan_from(self.rules, t, plan, od)
         if start is None:
             rospy.logwarn_throttle(1.0, f"planner: odometry {t - od.t:.2f} s old: no replan")

@@ -90,7 +90,7 @@ class SimSensors:
             deck, lane, accel, fix = h.deck_state(t)
             self.pub["deck"].publish(deck_state_to_msg(
                 t, deck, h.deck_target, h.deck_mode, lane, accel, fix.position_sigma_m,
-                fix.velocity_sigma_m_s))
+                fix.velocity_sigma_m_s, fix.heading_sigma_rad))
             if self.link:
                 self.link.deck_state_sent(t)
             self.pub["truth_deck"].publish(deck_state_to_msg(

@@ -170,6 +170,7 @@ class SupervisorNode:
                                time_to_touchdown=(plan.touchdown_time - t) if plan else -1.0,
                                go_arounds=seq.sup.go_arounds,
                                level_fallback=seq.sup.level_fallback,
+                               camera_fixed=seq.fixed,
                                ready=self.planner_tick is not None
                                and t - self.planner_tick <= self.silent_s)
         if seq.t_command is not None:

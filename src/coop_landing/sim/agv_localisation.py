@@ -18,7 +18,8 @@ are the same), per step dt:
 The fix: the deck centre p_m with the GNSS's reported sigma, or - platform_localisation
 `none` - the dead-reckoned q with no absolute sigma (position_sigma_m None: the drone cannot
 place it); the velocity v_m with sigma hypot(reported_velocity_sigma_m_s,
-reported_speed_fraction s_w); the heading psi_m. `known_pose` maps any true pose on the AGV
+reported_speed_fraction s_w); the heading psi_m with sigma sqrt(heading_error_rad^2 +
+heading_drift_rad_sqrt_s^2 t). `known_pose` maps any true pose on the AGV
 (its upward camera) into the AGV's belief: the same position error at the deck centre and
 the heading error as a yaw rotation, so z^p (platform/reports.py) carries the IMU's heading
 error as the field's would. Pure numpy, from its own seeded generator.
@@ -39,7 +40,7 @@ STEP_S = 0.01            # [s] the model's own step
 class AgvFix:
     """What the AGV knows at t [s]: deck centre p [m] (world, or its own odometry frame when
     position_sigma_m is None), velocity v [m/s] (world), heading [rad] and the standard
-    deviations it reports [m, m/s]."""
+    deviations it reports [m, m/s, rad]."""
 
     t: float
     p: np.ndarray
@@ -47,6 +48,7 @@ class AgvFix:
     heading: float
     position_sigma_m: float | None
     velocity_sigma_m_s: float
+    heading_sigma_rad: float
 
 
 def _rot_z(angle: float) -> np.ndarray:
@@ -66,6 +68,7 @@ class AgvLocalisation:
         self.own_position = np.zeros(3)
         self.wheel_speed = 0.0
         self._t: float | None = None
+        self._t0: float | None = None
         self._centre = np.zeros(3)
 
     def _step(self, dt: float, speed: float) -> None:
@@ -98,11 +101,14 @@ class AgvLocalisation:
         sigma_v = math.hypot(cfg.reported_velocity_sigma_m_s,
                              cfg.reported_speed_fraction * abs(self.wheel_speed))
         psi = heading + self.heading_error
+        self._t0 = t if self._t0 is None else self._t0
+        sigma_psi = math.sqrt(cfg.heading_error_rad**2
+                              + cfg.heading_drift_rad_sqrt_s**2 * (t - self._t0))
         if cfg.gnss is None:
             return AgvFix(t, self.own_position.copy(), self._velocity(heading), psi, None,
-                          sigma_v)
+                          sigma_v, sigma_psi)
         return AgvFix(t, centre + self.gnss_error, self._velocity(heading), psi,
-                      cfg.gnss.reported_sigma_m, sigma_v)
+                      cfg.gnss.reported_sigma_m, sigma_v, sigma_psi)
 
     def _velocity(self, heading: float) -> np.ndarray:
         psi = heading + self.heading_error

@@ -2,6 +2,8 @@
 relative observation z^p."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from genpy import Time
 
@@ -36,6 +38,9 @@ def deck_state_from_msg(msg) -> dict:
     sigma_v = number(kind, "velocity_sigma", msg.velocity_sigma)
     if not 0.0 < sigma_v <= 100.0:
         raise MessageError(f"{kind}.velocity_sigma: {sigma_v} m/s not in (0, 100]")
+    sigma_psi = number(kind, "heading_sigma", msg.heading_sigma)
+    if not 0.0 <= sigma_psi <= math.pi:
+        raise MessageError(f"{kind}.heading_sigma: {sigma_psi} rad not in [0, pi]")
     sigma_p = None
     if msg.position_known:
         sigma_p = number(kind, "position_sigma", msg.position_sigma)
@@ -45,7 +50,8 @@ def deck_state_from_msg(msg) -> dict:
     out.update(t=stamp(kind, "header.stamp", msg.header.stamp),
                p=xyz(kind, "position", msg.position), v=xyz(kind, "velocity", msg.velocity),
                mode=DeckMode(msg.mode), lane_remaining_m=lane, accel_norm=accel,
-               position_sigma_m=sigma_p, velocity_sigma_m_s=sigma_v)
+               position_sigma_m=sigma_p, velocity_sigma_m_s=sigma_v,
+               heading_sigma_rad=sigma_psi)
     return out
 
 
@@ -85,7 +91,8 @@ def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float
 def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
                       lane_remaining_m: float | None = None, accel_norm: float = 0.0,
                       position_sigma_m: float | None = None,
-                      velocity_sigma_m_s: float = 1e-3) -> DeckState:
+                      velocity_sigma_m_s: float = 1e-3,
+                      heading_sigma_rad: float = 0.0) -> DeckState:
     """position_sigma_m None: no absolute fix (deck.centre in the AGV's own frame); the
     defaults fit the truth (the simulator's own /sim/deck_state)."""
     msg = DeckState()
@@ -103,6 +110,7 @@ def deck_state_to_msg(t: float, deck, target: float, mode: DeckMode,
     msg.position_known = position_sigma_m is not None
     msg.position_sigma = float(position_sigma_m) if position_sigma_m is not None else 0.0
     msg.velocity_sigma = float(velocity_sigma_m_s)
+    msg.heading_sigma = float(heading_sigma_rad)
     return msg
 
 
