@@ -75,8 +75,8 @@ def test_a_heading_error_turns_the_velocity_and_z_p_alike():
 def test_the_gnss_error_has_its_configured_spread_and_sigma():
     """Over many correlation times the Gauss-Markov error's spread is its sigma (500
     independent-ish samples: within 15 %)."""
-    g = AGV.gps
-    agv = AgvLocalisation(dataclasses.replace(AGV, platform_localisation="gps"),
+    g = dataclasses.replace(AGV.gps, error_time_constant_s=0.05)    # 10 model steps
+    agv = AgvLocalisation(dataclasses.replace(AGV, platform_localisation="gps", gps=g),
                           np.random.default_rng(7))
     samples, t = [], 0.0
     for _ in range(500):

@@ -141,3 +141,16 @@ def test_a_gnss_fix_starts_the_ekf_at_its_own_sigma():
     P = f.ekf.P
     assert P[3, 3] == pytest.approx(1.5**2) and P[0, 3] == 0.0
     assert f.estimate().sigma_relative > 1.5                 # not a camera's fix
+
+
+def test_a_relative_observation_with_a_broken_covariance_is_refused():
+    """The radio's quantised correlations could make a covariance indefinite: refused and
+    counted (both hosts go through the front), the EKF not started on it."""
+    f = front()
+    f.start(1.0)
+    f.on_platform_report(report(1.05, sigma_p=None))
+    f.on_odometry(odometry(1.06))
+    bad = np.array([[0.01, 0.011, 0.0], [0.011, 0.01, 0.0], [0.0, 0.0, 0.01]])  # rho 1.1
+    f.on_relative(1.07, np.array([5.0, 0.0, -4.4]), bad)
+    f.on_relative(1.07, np.array([5.0, 0.0, -4.4]), np.full((3, 3), np.nan))
+    assert not f.ekf.initialised and f.ekf.counters.rejected_non_finite == 2

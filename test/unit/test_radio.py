@@ -305,3 +305,13 @@ def test_emulator_gives_a_frame_the_same_fate_whatever_went_before():
     assert 3 < sum(f is None for f in fates[0]) < 25        # loss 0.3 of 40 frames
     other = EmulatedLink(model, seed=6)
     assert [other.schedule(data, t) for t, data in frames] != fates[0]
+
+
+def test_the_runners_radio_counts_a_frame_it_cannot_carry_and_goes_on():
+    from coop_landing.config import load_config
+    from coop_landing.experiments.radio_pair import RadioPair
+    pair = RadioPair(load_config().radio, seed=0, dead_after_s=None)
+    pair.to_drone(0.0, MessageType.PLATFORM_STATE, 0.0, {**STATE, "v": [40.0, 0.0, 0.0]})
+    pair.to_drone(0.0, MessageType.PLATFORM_STATE, 0.0, STATE)
+    assert pair.refused == {"PLATFORM_STATE": 1}
+    assert [m.kind for m in pair.at_drone(1.0)] == [MessageType.PLATFORM_STATE]

@@ -339,11 +339,11 @@ def test_before_a_camera_fix_the_plan_is_a_hold_to_where_the_cameras_see():
 def test_a_camera_fix_once_is_enough_to_go_on():
     """Once a camera fixed it, a sigma that grows again (tag out of view) is the commit's
     matter, not an acquisition failure."""
-    s = approaching(t_f=10.0)
+    s = approaching(t_f=RULES.acquire_fix_limit_s + 10.0)
     s.step(1.0, odometry(1.0, 3.0), estimate(1.0, sigma=RULES.acquire_sigma_m), 1.0)
-    t = ACQUIRE_LIMIT_S + 1.0
+    t = RULES.acquire_fix_limit_s + 1.0
     step = s.step(t, odometry(t, 3.0), estimate(t, sigma=1.0), t)
-    assert step.phase is Phase.APPROACH
+    assert step.phase is Phase.APPROACH and s.fixed
 
 
 def test_go_arounds_without_a_landing_end_in_an_abort():

@@ -41,6 +41,14 @@ from coop_landing.perception.extrinsics import (
 )
 from coop_landing.perception.roi import TagPrediction
 
+def positive_definite(C: np.ndarray) -> bool:
+    """A finite, symmetric, positive-definite 3x3 matrix."""
+    if C.shape != (3, 3) or not np.all(np.isfinite(C)) or \
+            not np.allclose(C, C.T, rtol=1e-6, atol=1e-12):
+        return False
+    return bool(np.all(np.linalg.eigvalsh(0.5 * (C + C.T)) > 0.0))
+
+
 START_SIGMA_M = 0.3              # [m] position sigma at the start (beyond a camera's own)
 START_SIGMA_V_UNKNOWN = 2.0      # [m/s] platform velocity sigma when no report has come
 HEADING_FROM_SPEED_M_S = 0.3     # unilateral: heading from the velocity above this speed
@@ -99,8 +107,13 @@ class EstimatorFront:
                             relative_covariance=C)
 
     def on_relative(self, t: float, p_rel: np.ndarray, covariance: np.ndarray) -> None:
-        """z^p at t [s]: the deck centre relative to the drone's tag [m, world]."""
+        """z^p at t [s]: the deck centre relative to the drone's tag [m, world]; refused
+        (counted as non-finite) unless its covariance is finite, symmetric and positive
+        definite (the radio's quantised correlations could break that)."""
         if self.od is None:
+            return
+        if not positive_definite(np.asarray(covariance, float)):
+            self.ekf.counters.rejected_non_finite += 1
             return
         z = np.asarray(p_rel, float) + self.od.R @ DRONE_TAG_IN_BODY
         if not self.ekf.initialised:

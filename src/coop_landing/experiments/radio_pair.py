@@ -17,6 +17,7 @@ class RadioPair:
         self.drone_tx, self.platform_tx = Sender(), Sender()
         self.drone_rx, self.platform_rx = FrameDecoder(), FrameDecoder()
         self.dead_after_s = dead_after_s
+        self.refused: dict[str, int] = {}
         self.t_command: float | None = None
 
     def alive(self, t: float) -> bool:
@@ -24,10 +25,18 @@ class RadioPair:
             t - self.t_command < self.dead_after_s
 
     def to_drone(self, t: float, kind: MessageType, stamp: float, fields: dict) -> None:
-        self.downlink.send(self.platform_tx.frame(kind, stamp, fields), t)
+        self._send(self.downlink, self.platform_tx, t, kind, stamp, fields)
 
     def to_platform(self, t: float, kind: MessageType, stamp: float, fields: dict) -> None:
-        self.uplink.send(self.drone_tx.frame(kind, stamp, fields), t)
+        self._send(self.uplink, self.drone_tx, t, kind, stamp, fields)
+
+    def _send(self, link, sender, t, kind, stamp, fields) -> None:
+        """A frame on the air; one the frame cannot carry (a value beyond its packing) is
+        not sent and counted, as the radio_link node refuses it."""
+        try:
+            link.send(sender.frame(kind, stamp, fields), t)
+        except (ValueError, OverflowError):
+            self.refused[kind.name] = self.refused.get(kind.name, 0) + 1
 
     def at_drone(self, t: float) -> list:
         """The messages that reached the drone by t [s]."""

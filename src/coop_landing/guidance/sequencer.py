@@ -11,12 +11,12 @@ moving with it, for landed_dwell_s; thresholds: config/supervisor.yaml); GO_AROU
 (commit blocked: guidance/supervisor.py) and back to APPROACH with the next plan; ABORT
 from any phase. Checks each step, in this order:
 the landing lane (radio) ran out, odometry jump, radio link stale, planner silent, no
-estimate by acquire_limit_s, no relative sigma down to acquire_sigma_m by
-acquire_fix_limit_s (no camera has fixed where the deck is: until then the drone flies
-to where the cameras can find the deck of the AGV's fix, `acquisition_plan`, and a fix as
-coarse as a
-plain GNSS one never lands), more than
-max_go_arounds go-arounds; then the commit checks, the commit, the motor cut, the dwell.
+estimate by acquire_limit_s, in ACQUIRE no relative sigma down to acquire_sigma_m by
+acquire_fix_limit_s (no camera has fixed where the deck is: until then the drone flies to
+where the cameras can find the deck of the AGV's fix, `acquisition_plan`, and a fix as
+coarse as a plain GNSS one never lands; with an RTK fix on both vehicles the relative
+sigma is that small without a camera, and the commit's commit_sigma_m decides),
+max_go_arounds go-arounds reached; then the commit checks, the commit, the motor cut, the dwell.
 An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
 """
 from __future__ import annotations
@@ -267,7 +267,7 @@ class LandingSequencer:
                                   f"{rules.acquire_limit_s} s")
             return self.result()
         self.fixed = self.fixed or camera_fixed(rules, est)
-        if self.commit_checks and not self.fixed and not self.cut and \
+        if self.commit_checks and not self.fixed and self.phase is Phase.ACQUIRE and \
                 t - self.t_command > rules.acquire_fix_limit_s:
             return self.abort(t, TARGET_LOST, f"no camera fix of the platform after "
                               f"{rules.acquire_fix_limit_s} s: relative sigma "

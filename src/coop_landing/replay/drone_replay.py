@@ -28,6 +28,8 @@ from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.reference import window_end
 from coop_landing.guidance.sequencer import (
     LandingSequencer,
+    acquisition_plan,
+    camera_fixed,
     closes_window,
     go_around_plan,
     may_replan,
@@ -167,6 +169,11 @@ class DroneReplay:
             return
         self.next_plan = max(self.next_plan + self.cfg.planner.replan_period_s, t)
         if not may_replan(self.rules, t, seq.phase, seq.plan):
+            return
+        if not (seq.fixed or camera_fixed(self.rules, est)):
+            hold = acquisition_plan(self.rules, self.planner(), t, od, seq.plan, est)
+            if hold is not None:
+                self.out.plans.append(ReplayedPlan.of(hold, seq.on_plan(t, hold)))
             return
         start = replan_from(self.rules, t, seq.plan, od)
         if start is None:

@@ -129,7 +129,10 @@ class RadioLinkNode:
             if self.outbox is not None:
                 self.outbox.put(t, kind.value, (stamp, fields))
             elif not self.dead(t):
-                self.transport.send(self.sender.frame(kind, stamp, fields), t)
+                try:
+                    self.transport.send(self.sender.frame(kind, stamp, fields), t)
+                except (ValueError, OverflowError) as exc:    # a field the frame cannot carry
+                    self.guard.reject("radio", f"{kind.name} not sent: {exc}")
 
     # -- drone end ---------------------------------------------------------------------------
     def on_status(self, msg) -> None:

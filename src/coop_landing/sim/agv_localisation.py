@@ -1,8 +1,10 @@
 """What the AGV knows of its own motion (config/agv.yaml): the platform's nodes and its
 radio get this, never the simulator's truth.
 
-Advanced on its own clock in steps of STEP_S (whoever asks, and however often, the draws
-are the same), per step dt:
+Advanced on its own clock from the world's t = 0 in steps of STEP_S (whoever asks, when
+first and however often, the draws are the same: the runner asks from the landing command
+on, the graph's sim_world from t = 0), per step dt, at the speed and heading of the call
+that brings the clock there:
 
     wheel speed  s_w = (1 + k) |v| + w_s        k ~ U(wheel_slip_min, wheel_slip_max) per run
                                                 w_s ~ N(0, wheel_speed_noise_m_s^2)
@@ -67,8 +69,7 @@ class AgvLocalisation:
         self.gnss_error = np.zeros(3) if g is None else rng.normal(0.0, self._gnss_sigma)
         self.own_position = np.zeros(3)
         self.wheel_speed = 0.0
-        self._t: float | None = None
-        self._t0: float | None = None
+        self._t = 0.0            # the model's clock starts with the world's
         self._centre = np.zeros(3)
 
     def _step(self, dt: float, speed: float) -> None:
@@ -89,9 +90,6 @@ class AgvLocalisation:
         [m/s] and heading [rad] (held since the previous call)."""
         centre = np.asarray(centre, float)
         speed = float(np.linalg.norm(np.asarray(platform_velocity, float)[:2]))
-        if self._t is None:
-            self._t = t
-            self._step(STEP_S, speed)
         while self._t + STEP_S <= t + 1e-9:
             self._t += STEP_S
             self._step(STEP_S, speed)
@@ -101,9 +99,8 @@ class AgvLocalisation:
         sigma_v = math.hypot(cfg.reported_velocity_sigma_m_s,
                              cfg.reported_speed_fraction * abs(self.wheel_speed))
         psi = heading + self.heading_error
-        self._t0 = t if self._t0 is None else self._t0
         sigma_psi = math.sqrt(cfg.heading_error_rad**2
-                              + cfg.heading_drift_rad_sqrt_s**2 * (t - self._t0))
+                              + cfg.heading_drift_rad_sqrt_s**2 * max(t, 0.0))
         if cfg.gnss is None:
             return AgvFix(t, self.own_position.copy(), self._velocity(heading), psi, None,
                           sigma_v, sigma_psi)
