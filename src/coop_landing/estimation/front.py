@@ -41,6 +41,7 @@ from coop_landing.perception.extrinsics import (
 )
 from coop_landing.perception.roi import TagPrediction
 
+
 def positive_definite(C: np.ndarray) -> bool:
     """A finite, symmetric, positive-definite 3x3 matrix."""
     if C.shape != (3, 3) or not np.all(np.isfinite(C)) or \
