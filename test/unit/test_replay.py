@@ -70,7 +70,7 @@ def _deck(t, p, v):
     from coop_landing.msg import DeckState
 
     msg = DeckState(heading=0.0, mode=0, lane_known=True, lane_remaining=40.0 - p[0],
-                    position_known=True, position_sigma=1.5, velocity_sigma=0.05)
+                    position_known=True, position_sigma=0.03, velocity_sigma=0.05)
     msg.header.stamp = rospy.Time.from_sec(t)
     msg.position.x, msg.position.y, msg.position.z = p
     msg.velocity.x, msg.velocity.y, msg.velocity.z = v

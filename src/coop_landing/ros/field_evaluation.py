@@ -92,4 +92,7 @@ def field_touchdown_figures(path: str, quad: QuadrotorConfig,
         how = "the supervisor's motor cut (no impact seen in the odometry)"
     figures = figures_at(k, command, t, p, v, [o.R for o in od], deck_p, deck_v, deck_R,
                          [e.heading for e in pick], quad, deck_size_m)
-    return {**figures, "contact_from": how}
+    # How far the drone's own account can be trusted: the estimate's worst-axis relative
+    # sigma then (its offset and height are the estimate's, off the truth by its error).
+    return {**figures, "contact_from": how,
+            "estimate_sigma_m": float(pick[max(k - 1, 0)].sigma_relative)}
