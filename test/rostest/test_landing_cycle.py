@@ -302,8 +302,12 @@ class LandingCycleTest(unittest.TestCase):
                   f"{row['estimate_max_m']:.4f} m end {row['estimate_at_end_m']:.4f} m; "
                   f"d phi_opt median {row['median_abs_delta_phi_deg']:.3f} deg")
         self.assertEqual([row["estimator.sigma_px"] for row in rows], [1, 2, 4])
-        # sigma_px weighs the drone camera's z^b: other weights, other estimates.
-        self.assertEqual(len({row["estimate_median_m"] for row in rows}), 3, rows)
+        # sigma_px weighs the drone camera's z^b: other weights, other estimates. Judged on
+        # the estimate's error figures together: on the radio without truth (session 15)
+        # the medians of sigma_px 1 and 4 fell on the same sample before the drone camera's
+        # first detection (0.027222 m both; the errors at the end 0.058432 and 0.058371 m).
+        self.assertEqual(len({(row["estimate_median_m"], row["estimate_max_m"],
+                               row["estimate_at_end_m"]) for row in rows}), 3, rows)
 
     def check_field_evaluation(self, cli, bag, field):
         """evaluate on the field bag (no truth) scores the touchdown from the drone's own
