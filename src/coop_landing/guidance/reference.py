@@ -62,36 +62,35 @@ def window_end(report_t: float, lane_remaining_m: float | None, v_platform: np.n
     return report_t + max(lane_remaining_m - 0.5 * deck_size_m, 0.0) / speed
 
 
-def acquisition_goal(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState
-                     ) -> tuple[np.ndarray, float]:
-    """(world point [m], duration [s]) to fly to before a camera has fixed the platform: at
-    the drone's own height (never lower: the platform's height may be metres off), behind
-    the deck by as much as puts the drone acquire_elevation_rad above the deck's horizon -
-    in the middle of the upward camera's view and of the drone camera's, whose forward tilt
-    looks down about as steeply - at least go_around_back_m; where the deck will be by then,
-    closing at most go_around_speed_m_s relative to it."""
+def _behind_the_deck(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState,
+                     back_m: float, up_m: float) -> tuple[np.ndarray, float]:
+    """(world point [m], duration [s]): back_m behind and up_m above the deck, where the deck
+    will be by then; at least go_around_s long, closing at most go_around_speed_m_s
+    relative to the platform."""
     heading = platform.heading_rad
     p_deck = np.asarray(platform.p_deck_world, float)
     v = np.asarray(platform.v_world, float)
-    height = max(float(p_drone[2] - p_deck[2]), 0.0)
-    back = max(height / math.tan(rules.acquire_elevation_rad), rules.go_around_back_m)
-    rel_goal = np.array([-math.cos(heading) * back, -math.sin(heading) * back, height])
+    rel_goal = np.array([-math.cos(heading) * back_m, -math.sin(heading) * back_m, up_m])
     T = max(rules.go_around_s, float(np.linalg.norm(rel_goal - (p_drone - p_deck)))
             / rules.go_around_speed_m_s)
     return p_deck + v * T + rel_goal, T
+
+
+def acquisition_goal(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState
+                     ) -> tuple[np.ndarray, float]:
+    """Where to fly before a camera has fixed the platform: at the drone's own height (never
+    lower: the platform's height may be metres off), behind the deck by as much as puts the
+    drone acquire_elevation_rad above the deck's horizon - in the middle of the upward
+    camera's view and of the drone camera's, whose forward tilt looks down about as steeply
+    - at least go_around_back_m (see _behind_the_deck)."""
+    height = max(float(p_drone[2] - np.asarray(platform.p_deck_world, float)[2]), 0.0)
+    back = max(height / math.tan(rules.acquire_elevation_rad), rules.go_around_back_m)
+    return _behind_the_deck(rules, p_drone, platform, back, height)
 
 
 def go_around_goal(rules: SupervisorConfig, p_drone: np.ndarray, platform: PlatformState
                    ) -> tuple[np.ndarray, float]:
-    """(world point [m], duration [s]) of a go-around: back to where both cameras see their
-    tags again, go_around_back_m behind and go_around_up_m above the deck, where the deck
-    will be by then; at least go_around_s long, closing at most go_around_speed_m_s
-    relative to the platform."""
-    heading = platform.heading_rad
-    back = np.array([-math.cos(heading), -math.sin(heading), 0.0]) * rules.go_around_back_m
-    p_deck = np.asarray(platform.p_deck_world, float)
-    v = np.asarray(platform.v_world, float)
-    rel_goal = back + np.array([0.0, 0.0, rules.go_around_up_m])
-    T = max(rules.go_around_s, float(np.linalg.norm(rel_goal - (p_drone - p_deck)))
-            / rules.go_around_speed_m_s)
-    return p_deck + v * T + rel_goal, T
+    """A go-around: back to where both cameras see their tags again, go_around_back_m
+    behind and go_around_up_m above the deck (see _behind_the_deck)."""
+    return _behind_the_deck(rules, p_drone, platform, rules.go_around_back_m,
+                            rules.go_around_up_m)
