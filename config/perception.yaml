@@ -4,6 +4,10 @@ max_hamming: 1                # [bits] bit errors the detector may correct
 decimate: 2.0                 # [-] quad detection on a half-size image (5x faster on noisy frames)
 blur_px: 0.0                  # [px] Gaussian blur sigma before quad detection (0.8 for noisy images)
 refine_edges: true            # [bool] snap quad edges to gradients
+min_white_black_diff: 50      # [grey levels] quad threshold's contrast floor: tiles with less
+                              #  are not segmented (library default 5; 50 skips 3-grey-level
+                              #  sensor noise, 2.5x faster on noisy frames; a tag needs more
+                              #  contrast than this to be found: docs/RESULTS.md, perception)
 accept_hamming: 0             # [bits] detections with more corrected bits are rejected
 min_decision_margin: 25.0     # [-] detections with a weaker decoding margin are rejected
 max_reprojection_px: 3.0      # [px] corner reprojection error above this: implausible pose

@@ -282,6 +282,7 @@ class PerceptionConfig:
     decimate: float = spec("", 1.0, 8.0)
     blur_px: float = spec("px", 0.0, 5.0)
     refine_edges: bool = spec("")
+    min_white_black_diff: int = spec("grey levels", 0, 255)
     accept_hamming: int = spec("bits", 0, 3)
     min_decision_margin: float = spec("", 0.0, 255.0)
     max_reprojection_px: float = spec("px", 0.1, 50.0)

@@ -25,6 +25,7 @@ import cv2
 import numpy as np
 
 from coop_landing.config import EstimatorConfig, PerceptionConfig
+from coop_landing.perception.detector_options import set_min_white_black_diff
 from coop_landing.perception.roi import Roi, TagPrediction, plan_roi
 
 
@@ -102,9 +103,13 @@ class TagDetector:
             import apriltag  # Debian's python3-apriltag
 
             cfg = self.cfg
-            self._detectors[decimate] = apriltag.apriltag(
+            detector = apriltag.apriltag(
                 "tag36h11", threads=cfg.threads, maxhamming=cfg.max_hamming,
                 decimate=decimate, blur=cfg.blur_px, refine_edges=cfg.refine_edges)
+            set_min_white_black_diff(detector, cfg.min_white_black_diff, threads=cfg.threads,
+                                     decimate=decimate, blur=cfg.blur_px,
+                                     refine_edges=cfg.refine_edges)
+            self._detectors[decimate] = detector
         return self._detectors[decimate]
 
     def detect(self, image: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None,
