@@ -6,7 +6,7 @@ blur_px: 0.0                  # [px] Gaussian blur sigma before quad detection (
 refine_edges: true            # [bool] snap quad edges to gradients
 min_white_black_diff: 50      # [grey levels] quad threshold's contrast floor: tiles with less
                               #  are not segmented (library default 5; 50 skips 3-grey-level
-                              #  sensor noise, 2.5x faster on noisy frames; a tag needs more
+                              #  sensor noise, ~3x faster on noisy frames; a tag needs more
                               #  contrast than this to be found: docs/RESULTS.md, perception)
 accept_hamming: 0             # [bits] detections with more corrected bits are rejected
 min_decision_margin: 25.0     # [-] detections with a weaker decoding margin are rejected
