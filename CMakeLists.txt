@@ -26,7 +26,9 @@ file(GLOB COOP_NODES ${PROJECT_SOURCE_DIR}/nodes/*)
 catkin_install_python(PROGRAMS ${COOP_NODES} scripts/coop-landing
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY launch config urdf rviz msg srv
+# msg/ and srv/ are installed by add_message_files / add_service_files (installing them
+# here too fails: "cannot duplicate symlink" in a linked package folder).
+install(DIRECTORY launch config urdf rviz
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch/drone.launch finds it as $(find coop_landing)/scripts/control_priority
 install(PROGRAMS scripts/control_priority

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as `make test` runs it (expects setup/env.sh sourced):
-# ruff, pytest over test/unit and test/sim, every test/rostest/*.test through rostest.
+# ruff, pytest over test/unit and test/sim, the install space (test/install), every
+# test/rostest/*.test through rostest.
 # Exits non-zero if any step fails; ends with one summary line over all JUnit results.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -17,6 +18,11 @@ tiers=()
 for tier in unit sim; do [ -d "$root/test/$tier" ] && tiers+=("$root/test/$tier"); done
 python -m pytest -q -p no:cacheprovider -n "${PYTEST_JOBS:-2}" "${tiers[@]}" \
   --junitxml="$results/pytest.xml" \
+  || status=1
+
+echo "== install space (test/install: catkin_make install, then launched from install/ alone)"
+python -m pytest -q -p no:cacheprovider "$root/test/install" \
+  --junitxml="$results/pytest-install.xml" \
   || status=1
 
 for t in "$root"/test/rostest/*.test; do
