@@ -11,7 +11,7 @@ geometry_msgs/Vector3 velocity   # [m/s] platform velocity, world ENU
 bool position_known              # the AGV has an absolute fix (GNSS): position is in the world frame
 float64 position_sigma           # [m] the fix's standard deviation per axis (position_known)
 float64 velocity_sigma           # [m/s] the velocity's standard deviation per axis
-float64 heading_sigma            # [rad] the heading's standard deviation (turns z^p: platform_observer)
+float64 heading_sigma            # [rad] the heading's standard deviation (the AGV's account; the drone's EKF estimates the error itself)
 float64 heading        # [rad] platform yaw, world ENU
 uint8 mode             # DeckCommand.MODE_*
 bool lane_known                  # the platform knows its landing lane (sim, map)

@@ -399,6 +399,8 @@ class EstimatorConfig:
     q_drone_velocity_m2_s: float = spec("m^2/s", 1.0e-8, 10.0)
     q_platform_accel_m2_s3: float = spec("m^2/s^3", 1.0e-8, 100.0)
     q_report_bias_m2_s3: float = spec("m^2/s^3", 0.0, 10.0)
+    heading_error_sigma_rad: float = spec("rad", 0.0, 0.5)
+    q_heading_error_rad2_s: float = spec("rad^2/s", 0.0, 1.0)
     gate_probability: float = spec("", 0.9, 0.99999)
     history_s: float = spec("s", 0.05, 10.0)
 

@@ -16,6 +16,7 @@ from coop_landing.config import (
     load_sim_config,
     to_dict,
 )
+from coop_landing.estimation.ekf import observation_covariance
 from coop_landing.platform.reports import relative_observation
 from coop_landing.sim.agv_localisation import STEP_S, AgvLocalisation
 
@@ -108,18 +109,16 @@ def test_bad_agv_config_is_named():
                   "agv.yaml")
 
 
-def test_the_heading_sigma_widens_z_p_across_the_line_of_sight():
-    """R^p gains sigma^2 (e_z x z)(e_z x z)^T: the heading error turns z^p about the
-    vertical, so along z (and vertically) nothing changes."""
+def test_z_p_carries_the_camera_covariance_only_and_the_agv_reports_its_heading_sigma():
+    """The heading error is one error shared by every z^p: the drone's EKF carries it as a
+    state (test_ekf), so R^p is the camera's Eq. 12 alone, and the AGV's own account of its
+    heading (alignment plus drift) is on its fix."""
     centre, p_cam = np.array([0.0, 0.0, 0.61]), np.array([0.2, 0.0, 0.66])
     p_tag = np.array([0.0, 0.0, 3.0])
-    z0, R0 = relative_observation(ESTIMATOR, centre, p_cam, np.eye(3), p_tag, 400.0, 0.0)
-    z1, R1 = relative_observation(ESTIMATOR, centre, p_cam, np.eye(3), p_tag, 400.0, 0.0,
-                                  heading_sigma_rad=0.02)
-    np.testing.assert_allclose(z1, z0)
-    turn = np.array([-z0[1], z0[0], 0.0])
-    np.testing.assert_allclose(R1 - R0, 0.02**2 * np.outer(turn, turn), atol=1e-15)
-    assert (R1 - R0) @ np.array([z0[0], z0[1], 0.0]) == pytest.approx(np.zeros(3), abs=1e-15)
+    z, R = relative_observation(ESTIMATOR, centre, p_cam, np.eye(3), p_tag, 400.0, 0.0)
+    np.testing.assert_allclose(z, centre - p_cam - p_tag)
+    np.testing.assert_allclose(R, observation_covariance(ESTIMATOR, "platform_camera",
+                                                         np.eye(3), 3.0, 400.0))
     fix = drive(AgvLocalisation(AGV, np.random.default_rng(0)), 1.0, 0.0, 4.0)
     assert fix.heading_sigma_rad == pytest.approx(math.sqrt(
         AGV.heading_error_rad**2 + AGV.heading_drift_rad_sqrt_s**2 * 4.0))

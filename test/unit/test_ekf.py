@@ -115,3 +115,76 @@ def test_a_biased_velocity_report_does_not_overrule_the_cameras():
     np.testing.assert_allclose(ekf.v_p, v_true, atol=0.02)
     np.testing.assert_allclose(ekf.x[9:12], bias, atol=0.02)
     assert ekf.P[11, 11] == 0.0
+
+
+def rot_z(psi):
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_the_turned_observation_s_jacobian_is_its_derivative():
+    """z^p = R_z(psi_e) (p_p - p_b): the Jacobian at a state against central differences."""
+    rng = np.random.default_rng(4)
+    x = rng.normal(0.0, 2.0, 13)
+    x[12] = 0.3
+    z = rng.normal(0.0, 1.0, 3)
+    nu, H = BidirectionalEKF._turned(x, z)
+    np.testing.assert_allclose(nu, z - rot_z(x[12]) @ (x[3:6] - x[0:3]), atol=1e-12)
+    for i in range(13):
+        dx = np.zeros(13)
+        dx[i] = 1e-6
+        numeric = (BidirectionalEKF._turned(x - dx, z)[0]
+                   - BidirectionalEKF._turned(x + dx, z)[0]) / 2e-6
+        np.testing.assert_allclose(H[:, i], numeric, atol=1e-8, err_msg=f"state {i}")
+
+
+def heading_run(psi_true, both_s, platform_only_s, seed=0):
+    """The drone hovering at the origin, the platform driving at 1 m/s 5 m ahead and 4 m
+    below; z^b (true relative, 2 cm) at 10 Hz while both cameras see (both_s), z^p turned
+    by the AGV's heading error psi_true (2 cm) at 30 Hz throughout, and the AGV's velocity
+    reports turned by it too (it drives along the heading it believes)."""
+    cfg = load_config().estimator
+    ekf = BidirectionalEKF(cfg)
+    v = np.array([1.0, 0.0, 0.0])
+    rel0 = np.array([5.0, 1.0, -4.0])
+    # Started as from a plain GNSS fix: where the platform is comes from the cameras.
+    ekf.initialise(0.0, np.zeros(3), rel0 + [0.6, -0.8, 0.4], v, 0.05, 0.1,
+                   sigma_platform_m=1.0)
+    rng = np.random.default_rng(seed)
+    R = 0.02**2 * np.eye(3)
+    steps = int(round(100 * (both_s + platform_only_s)))
+    for k in range(1, steps + 1):
+        t = 0.01 * k
+        ekf.predict_to(t, np.zeros(3))
+        ekf.update_drone_position(t, np.zeros(3), 0.01)
+        rel = rel0 + v * t
+        if k % 10 == 0:
+            ekf.update_platform_velocity(t, rot_z(psi_true) @ v + rng.normal(0, 0.02, 3),
+                                         0.05)
+        if k % 10 == 0 and t <= both_s:
+            ekf.update_relative_covariance(t, rel + rng.normal(0, 0.02, 3), R, "drone_camera")
+        if k % 3 == 0:
+            z = rot_z(psi_true) @ rel + rng.normal(0, 0.02, 3)
+            ekf.update_relative_covariance(t, z, R, "platform_camera")
+    return ekf, rel0 + v * 0.01 * steps
+
+
+def test_the_agv_heading_error_is_learnt_while_both_cameras_see_and_kept_after():
+    """The bidirectional EKF's own case: z^p comes turned by the AGV's 1.7 deg heading
+    error (7-8 cm across a 5-6 m line of sight), z^b does not. While both cameras see,
+    psi_e is learnt; when only z^p is left (the drone camera loses the deck near
+    touchdown) the relative estimate stays on the truth, not on the turned z^p."""
+    psi = 0.03
+    ekf, rel = heading_run(psi, both_s=4.0, platform_only_s=2.0)
+    sigma = np.sqrt(ekf.P[12, 12])
+    assert abs(ekf.heading_error - psi) < max(3 * sigma, 0.003), (ekf.heading_error, sigma)
+    assert sigma < 0.01
+    err = ekf.relative()[0] - rel
+    assert np.linalg.norm(err) < 0.03, err
+    # With z^p alone from the start, psi_e has nothing to be learnt from: the estimate
+    # follows the turned z^p, off by about psi |rel| across the line of sight.
+    blind, rel = heading_run(psi, both_s=0.0, platform_only_s=6.0)
+    off = np.linalg.norm(blind.relative()[0] - rel)
+    assert off > 0.1, off
+    blind_sigma = np.sqrt(blind.P[12, 12])
+    assert blind_sigma > 10 * sigma and abs(blind.heading_error - psi) < 3 * blind_sigma

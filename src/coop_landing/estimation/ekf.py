@@ -1,17 +1,23 @@
 """Bidirectional EKF of the paper's relative state estimation (Sec. IV-A.3, Eq. 11-12).
 
-State x = [p_b, p_p, v_p, b_v] in the world frame (ENU) [m, m, m/s, m/s]: the drone's and
-the platform's positions, and (beyond the paper) the platform's velocity and the bias of
-the velocity the platform reports over the radio (its wheel slip and heading error: slow,
-so a report is v_p + b_v + white noise; b_v a random walk, q_report_bias_m2_s3, in the
-horizontal only: an AGV on the ground knows it does not climb). Without
-it, 20 reports a second at their own sigma would pin v_p to the AGV's biased figure and
-overrule the cameras. Prediction is driven
+State x = [p_b, p_p, v_p, b_v, psi_e] in the world frame (ENU) [m, m, m/s, m/s, rad]: the
+drone's and the platform's positions, and (beyond the paper) the platform's velocity, the
+bias of the velocity the platform reports over the radio (its wheel slip and heading error:
+slow, so a report is v_p + b_v + white noise; b_v a random walk, q_report_bias_m2_s3, in the
+horizontal only: an AGV on the ground knows it does not climb), and the error of the AGV's
+own heading, psi_e = the heading it believes minus the true one (its IMU's alignment error
+and drift: a random walk, q_heading_error_rad2_s, from a prior of heading_error_sigma_rad).
+Without b_v, 20 reports a second at their own sigma would pin v_p to the AGV's biased figure
+and overrule the cameras. The AGV turns z^p into the world with the heading it believes, so
+z^p = R_z(psi_e) (p_p - p_b): a bias shared by every z^p, which z^b (turned with the drone's
+own attitude) does not have; with both cameras the filter sees the two disagree and learns
+psi_e (without it the shared bias averaged down as if it were white). Prediction is driven
 by the drone's odometry velocity u = v_b and the platform velocity state; updates fuse the
 two relative observations of z = p_p - p_b:
 
     z^b  the drone camera sees the deck tag        R^b = R_wc Sigma_cam(Z) R_wc^T + rho(omega) I
     z^p  the platform camera sees the drone's tag  R^p = R_wc Sigma_cam(Z) R_wc^T + k_vib |a_p| I
+         (modelled as R_z(psi_e) z: linearised at the state, re-linearised on replay)
 
 with Sigma_cam(Z) = diag((sigma_px Z / f)^2, (sigma_px Z / f)^2, k_z Z^2) in the camera frame
 (the paper's diag(sigma_pix^2, sigma_pix^2, k_z z^2), pixels turned into metres at depth
@@ -34,12 +40,14 @@ import numpy as np
 
 from coop_landing.config import EstimatorConfig
 
-N = 12
+N = 13
+PSI = 12                      # index of psi_e, the AGV's heading error
 I3 = np.eye(3)
 Z3 = np.zeros((3, 3))
-H_RELATIVE = np.hstack([-I3, I3, Z3, Z3])
-H_DRONE_POSITION = np.hstack([I3, Z3, Z3, Z3])
-H_PLATFORM_VELOCITY = np.hstack([Z3, Z3, I3, I3])
+Z31 = np.zeros((3, 1))
+H_RELATIVE = np.hstack([-I3, I3, Z3, Z3, Z31])
+H_DRONE_POSITION = np.hstack([I3, Z3, Z3, Z3, Z31])
+H_PLATFORM_VELOCITY = np.hstack([Z3, Z3, I3, I3, Z31])
 HORIZONTAL = np.diag([1.0, 1.0, 0.0])
 # Chi-square quantiles for 3 degrees of freedom.
 CHI2_3 = {0.95: 7.815, 0.99: 11.345, 0.999: 16.266, 0.9999: 21.108}
@@ -79,6 +87,7 @@ class Event:
     R: np.ndarray | None = None
     v_b: np.ndarray | None = None
     label: str = ""
+    turned: bool = False       # z = R_z(psi_e) H x (z^p), linearised where it is applied
 
 
 @dataclass
@@ -124,19 +133,21 @@ class BidirectionalEKF:
         p_p = p_b + z: the platform as uncertain as the drone plus the observation and
         correlated with it, so that the relative covariance is the observation's. The
         report bias starts at zero with sigma_v_m_s in the horizontal (v_p's: a report is
-        all it knows), none in the vertical."""
+        all it knows), none in the vertical; the AGV's heading error at zero with
+        heading_error_sigma_rad (config)."""
         values = np.concatenate([np.asarray(p_b, float), np.asarray(p_p, float),
                                  np.asarray(v_p, float), np.asarray(v_b, float)])
         if not (math.isfinite(t) and np.all(np.isfinite(values))):
             raise ValueError(f"initial state must be finite, got t={t} {values.tolist()}")
         self.t = t
-        self.x = np.concatenate([values[:9], np.zeros(3)])
+        self.x = np.concatenate([values[:9], np.zeros(4)])
         self.u = values[9:].copy()
         sigma_pp = sigma_p_m if sigma_platform_m is None else sigma_platform_m
         if not (math.isfinite(sigma_pp) and sigma_pp > 0 and math.isfinite(sigma_v_m_s)):
             raise ValueError(f"initial sigmas must be finite and > 0, got {sigma_pp}, "
                              f"{sigma_v_m_s}")
-        self.P = np.diag([sigma_p_m**2] * 3 + [sigma_pp**2] * 3 + [sigma_v_m_s**2] * 5 + [0.0])
+        self.P = np.diag([sigma_p_m**2] * 3 + [sigma_pp**2] * 3 + [sigma_v_m_s**2] * 5
+                         + [0.0, self.cfg.heading_error_sigma_rad**2])
         if relative_covariance is not None:
             C = np.asarray(relative_covariance, float)
             if C.shape != (3, 3) or not np.all(np.isfinite(C)):
@@ -163,6 +174,11 @@ class BidirectionalEKF:
     def v_p(self) -> np.ndarray:
         return self.x[6:9].copy()
 
+    @property
+    def heading_error(self) -> float:
+        """psi_e [rad]: the heading the AGV believes minus its true heading."""
+        return float(self.x[PSI])
+
     def relative(self) -> tuple[np.ndarray, np.ndarray]:
         """(p_p - p_b [m], its covariance [m^2])."""
         return H_RELATIVE @ self.x, H_RELATIVE @ self.P @ H_RELATIVE.T
@@ -183,10 +199,21 @@ class BidirectionalEKF:
         Q[3:6, 6:9] = Q[6:9, 3:6] = q * dt**2 / 2 * I3
         Q[6:9, 6:9] = q * dt * I3
         Q[9:12, 9:12] = cfg.q_report_bias_m2_s3 * dt * HORIZONTAL
+        Q[PSI, PSI] = cfg.q_heading_error_rad2_s * dt
         return x, F @ P @ F.T + Q
 
-    def _update(self, x, P, z, H, R):
-        nu = z - H @ x
+    @staticmethod
+    def _turned(x, z):
+        """Innovation and Jacobian of z^p = R_z(psi_e) (p_p - p_b) at the state x."""
+        d = x[3:6] - x[0:3]
+        c, s = math.cos(x[PSI]), math.sin(x[PSI])
+        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        H = np.zeros((3, N))
+        H[:, 0:3], H[:, 3:6] = -Rz, Rz
+        H[:, PSI] = Rz @ np.array([-d[1], d[0], 0.0])       # d R_z / d psi = R_z [e_z]x
+        return z - Rz @ d, H
+
+    def _update(self, x, P, nu, H, R):
         S = H @ P @ H.T + R
         try:
             S_inv = np.linalg.inv(S)
@@ -207,7 +234,9 @@ class BidirectionalEKF:
         if event.kind == "input":
             u = event.v_b
         else:
-            x_new, P_new, nis = self._update(x, P, event.z, event.H, event.R)
+            nu, H = self._turned(x, event.z) if event.turned else \
+                (event.z - event.H @ x, event.H)
+            x_new, P_new, nis = self._update(x, P, nu, H, event.R)
             gated = nis > self.gate
             result = UpdateResult(not gated, "innovation gated" if gated else "", nis)
             if not gated:
@@ -261,7 +290,7 @@ class BidirectionalEKF:
         self._add(Event(t, 0, "input", v_b=v_b.copy()))
         return True
 
-    def _measure(self, t, z, H, R, label) -> UpdateResult:
+    def _measure(self, t, z, H, R, label, turned: bool = False) -> UpdateResult:
         z, R = np.asarray(z, dtype=float), np.asarray(R, dtype=float)
         if not (math.isfinite(t) and z.shape == (3,) and R.shape == (3, 3)
                 and np.all(np.isfinite(z)) and np.all(np.isfinite(R))):
@@ -269,7 +298,7 @@ class BidirectionalEKF:
             return UpdateResult(False, f"{label}: non-finite or malformed measurement")
         late = (self.t - t) if self.t is not None else 0.0
         result = self._add(Event(t, 0, "measurement", z=z.copy(), H=H, R=R.copy(),
-                                 label=label))
+                                 label=label, turned=turned))
         if result is None:
             return UpdateResult(False, "not applied")
         result.late_s = max(late, 0.0)
@@ -296,7 +325,7 @@ class BidirectionalEKF:
 
     def update_relative_covariance(self, t: float, z, R, source: str) -> UpdateResult:
         """Relative observation with its covariance already computed (the platform sends
-        z^p with R^p over the radio)."""
+        z^p with R^p over the radio); z^p turned by the AGV's heading error (module doc)."""
         R = np.asarray(R, dtype=float)
         if source not in self._last_trace:
             raise ValueError(f"unknown observation source {source!r}")
@@ -305,7 +334,7 @@ class BidirectionalEKF:
         tb, tp = self._last_trace["drone_camera"], self._last_trace["platform_camera"]
         if tb is not None and tp is not None:
             self.alpha = tp / (tb + tp)
-        return self._measure(t, z, H_RELATIVE, R, source)
+        return self._measure(t, z, H_RELATIVE, R, source, turned=source == "platform_camera")
 
     def update_drone_position(self, t: float, p, sigma_m: float) -> UpdateResult:
         return self._measure(t, p, H_DRONE_POSITION, sigma_m**2 * I3, "drone_position")

@@ -48,12 +48,12 @@ class PlatformHost:
                 fix.position_sigma_m, fix.velocity_sigma_m_s))
         if self.detector is not None and t + 1e-9 >= self.next_frame:
             self.next_frame = max(self.next_frame + self.camera_period_s, t)
-            self.camera(t, deck.centre, accel, fix.heading_sigma_rad)
+            self.camera(t, deck.centre, accel)
         command = self.side.step(t, deck.pitch)
         if command is not None:
             self.harness.command_deck(command.mode, command.pitch)
 
-    def camera(self, t: float, deck_centre, accel: float, heading_sigma_rad: float) -> None:
+    def camera(self, t: float, deck_centre, accel: float) -> None:
         frame = self.harness.capture("platform", t)
         found, _ = self.detector.detect(frame.image, frame.camera.K)
         if not found:
@@ -61,6 +61,6 @@ class PlatformHost:
         p_cam, R_cam = self.harness.platform_camera_pose(t, frame)
         p_rel, R = relative_observation(self.cfg.estimator, deck_centre, p_cam, R_cam,
                                         found[0].p_cam_tag,
-                                        float(frame.camera.K[0, 0]), accel, heading_sigma_rad)
+                                        float(frame.camera.K[0, 0]), accel)
         self.radio.to_drone(t, MessageType.RELATIVE_OBSERVATION, frame.stamp,
                             {"source": 1, "p_rel": p_rel, "covariance": pack_covariance(R)})

@@ -60,16 +60,13 @@ def platform_state_fields(p: np.ndarray, v: np.ndarray, heading: float, pitch: f
 
 def relative_observation(config: EstimatorConfig, deck_centre: np.ndarray,
                          p_world_cam: np.ndarray, R_world_cam: np.ndarray,
-                         p_cam_tag: np.ndarray, fx_px: float, accel_norm: float,
-                         heading_sigma_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """(z^p [m, world], its covariance R^p [m**2]). heading_sigma_rad: the AGV's heading
-    uncertainty, which turns z^p about the vertical: R^p gains sigma^2 (e_z x z)(e_z x z)^T
-    (the heading error's first-order effect on a vector of the AGV's, in the world)."""
+                         p_cam_tag: np.ndarray, fx_px: float, accel_norm: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """(z^p [m, world], its covariance R^p [m**2]: the camera's and the vibration term). The
+    AGV's heading error, which turns z^p about the vertical, is not in R^p: it is one error
+    shared by every z^p, and the drone's EKF carries it as a state (psi_e, estimation/ekf.py)."""
     p_cam_tag = np.asarray(p_cam_tag, float)
     p_rel = (np.asarray(deck_centre) - p_world_cam) - R_world_cam @ p_cam_tag
     R = observation_covariance(config, "platform_camera", R_world_cam, float(p_cam_tag[2]),
                                fx_px, accel_platform_norm=accel_norm)
-    if R is not None and heading_sigma_rad > 0.0:
-        turn = np.array([-p_rel[1], p_rel[0], 0.0])          # e_z x p_rel
-        R = R + heading_sigma_rad**2 * np.outer(turn, turn)
     return p_rel, R

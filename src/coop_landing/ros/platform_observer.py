@@ -74,7 +74,7 @@ class PlatformObserverNode:
         _, p_cam, R_cam = pose
         centre = deck["p"] + deck["v"] * (t - deck["t"])
         p_rel, R = relative_observation(self.cfg.estimator, centre, p_cam, R_cam, found[0][1],
-                                        self.fx, deck["accel_norm"], deck["heading_sigma_rad"])
+                                        self.fx, deck["accel_norm"])
         out = RelativeObservation(header=Header(stamp=msg.header.stamp, frame_id="world"),
                                   source=RelativeObservation.SOURCE_PLATFORM_CAMERA)
         out.p_rel.x, out.p_rel.y, out.p_rel.z = (float(c) for c in p_rel)
