@@ -92,20 +92,3 @@ def test_yaw_heading_projection(controller):
     # Heading straight along the thrust axis (90 deg pitch) does not produce NaN.
     out = ff(controller, np.eye(3), [1e6, 0.0, 0.0])
     assert np.all(np.isfinite(out.R_des)) and np.all(np.isfinite(out.body_rates))
-
-
-def test_the_integral_s_vertical_part_scales_the_thrust_and_its_horizontal_part_adds():
-    """A drone 20 % heavier than modelled hovers on an integral of 0.2 g: braking at 5 m/s^2
-    it must then ask for 1.2 x (g + 5), not g + 5 + 0.2 g (a mass error is a factor on every
-    acceleration); a horizontal integral (wind) adds to a_des and turns the thrust."""
-    controller = GeometricController(CONFIG, G)
-    a_ref = np.array([0.0, 0.0, 5.0])
-    out = controller.compute(ZERO, ZERO, np.eye(3), ZERO, ZERO, a_ref, ZERO, 0.0,
-                             a_integral=np.array([0.0, 0.0, 0.2 * G]))
-    assert out.thrust_m_s2 == pytest.approx(1.2 * (G + 5.0), rel=1e-12)
-    np.testing.assert_allclose(out.a_des, [0.0, 0.0, G + 5.0], atol=1e-12)
-    np.testing.assert_allclose(out.R_des, np.eye(3), atol=1e-12)
-    wind = controller.compute(ZERO, ZERO, np.eye(3), ZERO, ZERO, ZERO, ZERO, 0.0,
-                              a_integral=np.array([1.0, 0.0, 0.0]))
-    np.testing.assert_allclose(wind.a_des, [1.0, 0.0, G], atol=1e-12)
-    assert wind.R_des[0, 2] == pytest.approx(1.0 / math.hypot(1.0, G), rel=1e-12)

@@ -9,7 +9,6 @@ the mass-normalised collective thrust c_cmd [m/s**2] and the desired body rates 
     z_des = a_des / |a_des|; x_des = heading vector projected onto the plane normal to z_des
     e_R = 1/2 (R_des^T R - R^T R_des)^vee                                             (Eq. 8)
     c_cmd = a_des . e3 - k_h (v . (e1 + e2))^2     (e_i: the current body axes)       (Eq. 9)
-    (times 1 + i_z / g with the caller's integral i: its vertical part as a thrust scale)
     omega_des = omega_fb + omega_ref, omega_fb = -K_R e_R,
     omega_ref = R^T R_des omega_d, omega_d from the reference jerk (differential flatness)
                                                                                       (Eq. 10)
@@ -88,21 +87,15 @@ class GeometricController:
         a_fb = _clip_norm(a_fb, cfg.a_feedback_max_m_s2)
         drag = R @ (self.drag * (R.T @ v))
         a_des = a_ref + a_fb + self.g * E_Z + drag
-        # The caller's integral of a_fb (unmodelled forces): its horizontal part adds to
-        # a_des (wind); its vertical part, what hover lacks, scales the whole thrust as a
-        # hover-thrust estimate does (a mass or thrust-map error is a factor on every
-        # acceleration asked for, the braking's too, not an offset).
-        thrust_scale = 1.0
-        if a_integral is not None:
-            a_des = a_des + np.array([a_integral[0], a_integral[1], 0.0])
-            thrust_scale = 1.0 + float(a_integral[2]) / self.g
+        if a_integral is not None:     # the caller's integral of a_fb (unmodelled forces)
+            a_des = a_des + a_integral
         # Never ask for thrust pointing down or for less than the configured minimum.
         if a_des[2] < cfg.thrust_min_m_s2:
             a_des[2] = cfg.thrust_min_m_s2
         R_des = desired_attitude(a_des, yaw_ref, R)
         e_R = attitude_error(R, R_des)
         e1, e2, e3 = R[:, 0], R[:, 1], R[:, 2]
-        c_cmd = thrust_scale * float(a_des @ e3 - cfg.k_h * float(v @ (e1 + e2)) ** 2)
+        c_cmd = float(a_des @ e3 - cfg.k_h * float(v @ (e1 + e2)) ** 2)
         c_cmd = min(max(c_cmd, cfg.thrust_min_m_s2), cfg.thrust_max_m_s2)
         # Feed-forward rates from the reference jerk, in the desired body frame.
         c_des = float(np.linalg.norm(a_des))

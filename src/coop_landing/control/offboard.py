@@ -19,8 +19,6 @@ from coop_landing.link.mavlink import (
     TouchdownDisarm,
 )
 
-HORIZONTAL_AXES = np.array([1.0, 1.0, 0.0])
-
 
 @dataclass(frozen=True)
 class Reference:
@@ -130,10 +128,7 @@ class OffboardLoop:
             n = float(np.linalg.norm(self.integral))
             if n > self.integral_max:
                 self.integral *= self.integral_max / n
-            # What the model leaves out: the integral plus the low-passed proportional part;
-            # of the integral only the horizontal part turns the thrust (the vertical one
-            # scales it: control/geometric.py).
-            turning = self.integral * HORIZONTAL_AXES
-            self.feedback_bias = self.feedback_bias + k * (a_feedback + turning
+            # What the model leaves out: the integral plus the low-passed proportional part.
+            self.feedback_bias = self.feedback_bias + k * (a_feedback + self.integral
                                                            - self.feedback_bias)
         self._bias_t = t
