@@ -3,3 +3,7 @@ servo_gain_1_s: 10.0           # [1/s] image-error gain K_p of Eq. 24
 servo_damping: 0.05            # [-] damping of the pseudo-inverse J_p^+ (near-singular views)
 track_margin_s: 0.8            # [s] switch to phi_opt this long before the deck must be there
 level_on_link_loss: true       # [bool] level the deck when the radio link goes silent
+# After the planned touchdown the deck goes back to level at its rate limit (control/deck.py):
+# a drone resting on a tilted deck slides when the skids' friction is below tan(tilt)
+level_after_touchdown: true    # [bool] level the deck after the planned touchdown
+level_after_touchdown_s: 0.0   # [s] its motion starting this long after it (the command goes the actuation delay earlier)

@@ -314,6 +314,8 @@ class DeckControlConfig:
     servo_damping: float = spec("", 0.0, 10.0)
     track_margin_s: float = spec("s", 0.0, 5.0)
     level_on_link_loss: bool = spec("")
+    level_after_touchdown: bool = spec("")
+    level_after_touchdown_s: float = spec("s", 0.0, 5.0)
 
 
 @dataclasses.dataclass(frozen=True)

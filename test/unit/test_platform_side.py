@@ -1,6 +1,7 @@
 """The platform's side with no world and no ROS (platform/): the deck's decisions against
 Eq. 2i's closed-form switch time (delay 0.2 s + travel at 0.6 rad/s + margin 0.8 s), the
 radio state schedule, and z^p in a frame where it is obvious."""
+import dataclasses
 import math
 
 import numpy as np
@@ -56,12 +57,40 @@ def test_a_silent_drone_before_the_touchdown_levels_the_deck():
     assert level is not None and level.mode is DeckMode.LEVEL and level.pitch == 0.0
 
 
-def test_a_held_actuation_takes_its_first_target_late():
-    side = DeckSide(CONFIG, ActuationHold(1.5))
+def test_the_deck_levels_from_the_planned_touchdown_on():
+    """The command goes the actuation delay before the planned touchdown, so that the deck
+    starts back to level at it; a later plan tilts it again; off in config: it holds."""
+    delay = P.actuation_delay_s
+    side = DeckSide(CONFIG)
     side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
-    assert side.step(0.1, 0.0) is None                # wanted from 0.1 s, held 1.5 s
-    assert side.step(1.55, 0.0) is None and side.target is None
-    assert side.step(1.65, 0.0).pitch == TARGET
+    assert side.step(0.01, 0.0).mode is DeckMode.TRACK
+    assert side.step(1.0 - delay - 0.01, TARGET) is None and side.mode is DeckMode.TRACK
+    level = side.step(1.0 - delay + 0.005, TARGET)
+    assert level.mode is DeckMode.LEVEL and level.pitch == 0.0 and level.sequence == 1
+    assert side.step(2.0, TARGET / 2) is None and side.mode is DeckMode.LEVEL
+    side.on_plan(2.1, PlanSummary(TARGET, 3.0, 2))        # after a go-around, say
+    assert side.step(2.2, 0.0).pitch == TARGET
+    late = dataclasses.replace(CONFIG, deck_control=dataclasses.replace(
+        CONFIG.deck_control, level_after_touchdown_s=0.5))
+    side = DeckSide(late)
+    side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
+    side.step(0.01, 0.0)
+    assert side.step(1.0 + 0.5 - delay - 0.01, TARGET) is None
+    assert side.step(1.0 + 0.5 - delay + 0.005, TARGET).mode is DeckMode.LEVEL
+    off = dataclasses.replace(CONFIG, deck_control=dataclasses.replace(
+        CONFIG.deck_control, level_after_touchdown=False))
+    side = DeckSide(off)
+    side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
+    side.step(0.01, 0.0)
+    assert side.step(1.5, TARGET) is None and side.mode is DeckMode.TRACK
+
+
+def test_a_held_actuation_takes_its_first_target_late():
+    side = DeckSide(CONFIG, ActuationHold(0.5))
+    side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
+    assert side.step(0.1, 0.0) is None                # wanted from 0.1 s, held 0.5 s
+    assert side.step(0.55, 0.0) is None and side.target is None
+    assert side.step(0.65, 0.0).pitch == TARGET
 
 
 def test_a_target_beyond_the_tilt_limit_is_refused():

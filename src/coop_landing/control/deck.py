@@ -23,6 +23,13 @@ keeps it detectable at the large viewing angles of an aggressive approach.
 Tracking. Before touchdown the deck must sit at phi_opt: given the actuation delay and the
 rate limit, `time_to_reach` says how long that takes, and the controller switches from the
 servo to tracking when the touchdown is that close (plus a margin).
+
+Settling. From the planned touchdown on (plus `level_after_touchdown_s`; the command goes
+the actuation delay earlier, so the motion starts then) the deck goes back to level at its
+rate limit: a drone resting on a deck tilted beyond atan(mu) of its skids slides off it,
+and one that touched with some speed along the deck stops sooner on a levelling one.
+The contact comes 0-0.13 s before the planned touchdown (the plan aims into the deck,
+supervisor/aim_below_m), so the motion starts under a drone that is already down.
 """
 from __future__ import annotations
 
@@ -140,8 +147,12 @@ class DeckTiltController:
     def mode_for(self, t: float, touchdown_time: float | None, pitch_now: float,
                  phi_opt: float | None) -> DeckMode:
         """SERVO while there is time, TRACK once the deck must start moving to phi_opt,
-        LEVEL without a plan."""
+        LEVEL without a plan and (level_after_touchdown) once the planned touchdown is
+        within the actuation delay (plus level_after_touchdown_s)."""
         if touchdown_time is None or phi_opt is None:
+            return DeckMode.LEVEL
+        if self.cfg.level_after_touchdown and t >= touchdown_time + \
+                self.cfg.level_after_touchdown_s - self.platform.actuation_delay_s:
             return DeckMode.LEVEL
         needed = self.time_to_reach(pitch_now, phi_opt) + self.cfg.track_margin_s
         return DeckMode.TRACK if touchdown_time - t <= needed else DeckMode.SERVO
@@ -152,8 +163,9 @@ def link_lost_before_touchdown(t: float, touchdown_time: float | None, plan_arri
     """The platform's rule for levelling on radio silence (deck_control/level_on_link_loss):
     no plan for radio/link_timeout_s, that timeout running out before the planned touchdown.
     A silence that only runs out after it (the drone stops replanning commit_s before the
-    touchdown) leaves the deck as it is: the drone may be sitting on it with its motors
-    idle, and levelling under it would throw it off."""
+    touchdown) is no sign of trouble: the drone may be sitting on the deck with its motors
+    off; what the deck does then is the planned touchdown's rule (DeckTiltController.
+    mode_for: level at the rate limit, or hold with level_after_touchdown off)."""
     if touchdown_time is None or not config.deck_control.level_on_link_loss:
         return False
     timeout = config.radio.link_timeout_s

@@ -4,11 +4,11 @@
 Level without a plan; SERVO (Eq. 24, the visual servo that keeps the drone's tag in the
 upward camera's view) while there is time; TRACK phi_opt once the deck must start moving to
 reach it by the touchdown (delay plus rate-limited travel plus `deck_control/track_margin_s`,
-control/deck.py); level again when the drone's radio has been silent for
-`radio/link_timeout_s` before the planned touchdown (after it the deck holds: the drone may
-be on it). A new pitch target is taken only when it differs by more than RETARGET_RAD from
-the current one, and only when the actuation accepts it (the deck_delay fault holds it
-back, faults/actuation.py).
+control/deck.py); level again from the planned touchdown on (deck_control/
+level_after_touchdown: the drone is on it), or when the drone's radio has been silent for
+`radio/link_timeout_s` before the planned touchdown. A new pitch target is taken only when
+it differs by more than RETARGET_RAD from the current one, and only when the actuation
+accepts it (the deck_delay fault holds it back, faults/actuation.py).
 """
 from __future__ import annotations
 
