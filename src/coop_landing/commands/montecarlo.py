@@ -31,6 +31,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_fault_option(parser, "inject this fault in every trial (repeatable)")
     parser.add_argument("--random-faults", action="store_true",
                         help="add one fault per trial, drawn from the catalogue")
+    parser.add_argument("--fixed-sensing", action="store_true",
+                        help="the drone's odometry and the AGV's fix as configured, not "
+                        "drawn (the Monte Carlo before session 17)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,12 +45,13 @@ def run(args: argparse.Namespace) -> int:
     faults = fault_specs(args)
     config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
     check_jobs(args)
+    sensing = not args.fixed_sensing
     out = results_file(args, montecarlo.header(config, sim, args.seed, faults,
-                                               args.random_faults))
+                                               args.random_faults, sensing))
     with user_errors():
         report = montecarlo.run(config, sim, args.trials, args.seed, args.jobs,
                                 ProgressBar.for_args(args), faults, args.random_faults,
-                                scheduler=args.scheduler, out=out)
+                                scheduler=args.scheduler, out=out, sensing=sensing)
     if args.json != "-":
         print(montecarlo.format_report(report))
     write_json(report, args.json)

@@ -1,11 +1,13 @@
 """Monte Carlo over randomised landings: starts +-1 m around [-5, 0, 5], platform speeds
 0.5-3.0 m/s, camera noise, radio latency 50-300 ms and loss 0-30 %, gusts, skid friction
-0.35-0.7 on the deck.
+0.35-0.7 on the deck, and (unless `sensing` is off) the drone's odometry quality (truth, rtk,
+gps: flight_controller.odometry) and the AGV's own fix (none, gps, rtk:
+agv.platform_localisation), each of the three with the same chance.
 
 Each trial draws its own values from seeded generators (trial i of seed S is the same on
 every machine and for any --jobs; the conditions added since session 13 come from a second
-generator, so that the earlier draws of a seed stay what they were), runs the cooperative
-method with the fast camera and is classified:
+generator and the sensing from a third, so that the earlier draws of a seed stay what they
+were), runs the cooperative method with the fast camera and is classified:
 
 - success: landed within the touchdown standard (config/touchdown.yaml, standard.py);
 - safe abort: a named abort without any deck or ground contact (target lost, aborted,
@@ -43,6 +45,8 @@ LATENCY_S = (0.05, 0.30)
 LOSS = (0.0, 0.30)
 GUST_STD_M_S = (0.0, 1.5)
 SKID_FRICTION = (0.35, 0.7)
+ODOMETRY_DRAWS = ("truth", "rtk", "gps")            # flight_controller.odometry
+LOCALISATION_DRAWS = ("none", "gps", "rtk")         # agv.platform_localisation
 SAFE_ABORTS = {Outcome.TARGET_LOST, Outcome.ABORTED, Outcome.WINDOW_MISSED}
 NO_CONTACT_FAILURES = {Outcome.TIMEOUT, Outcome.ERROR}
 CLASSES = ("success", "safe_abort", "failed", "unsafe")
@@ -57,14 +61,18 @@ class Trial:
     loss: float
     gust_std_m_s: float
     skid_friction: float
+    odometry: str | None = None                 # None: as configured
+    platform_localisation: str | None = None    # None: as configured
 
 
 def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
-         random_faults: bool = False) -> list[Trial]:
+         random_faults: bool = False, sensing: bool = True) -> list[Trial]:
     """Trial i depends on (seed, i) only. faults: injected in every trial; random_faults:
-    one more fault per trial drawn from the catalogue (faults.EXPECTED)."""
+    one more fault per trial drawn from the catalogue (faults.EXPECTED); sensing: draw the
+    drone's odometry quality and the AGV's fix (off: as configured)."""
     rng = np.random.default_rng(seed)
     later = np.random.default_rng([seed, 1])      # the conditions added later
+    newest = np.random.default_rng([seed, 2])     # the sensing (session 17)
     catalogue = sorted(EXPECTED)
     out = []
     for i in range(trials):
@@ -77,13 +85,19 @@ def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
             float(rng.uniform(*CAMERA_NOISE)), float(rng.uniform(*LATENCY_S)),
             float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S)),
             float(later.uniform(*SKID_FRICTION))))
+        odometry, fix = (ODOMETRY_DRAWS[int(newest.integers(len(ODOMETRY_DRAWS)))],
+                         LOCALISATION_DRAWS[int(newest.integers(len(LOCALISATION_DRAWS)))])
+        if sensing:
+            out[-1] = dataclasses.replace(out[-1], odometry=odometry,
+                                          platform_localisation=fix)
     return out
 
 
 def trial_configs(config: Config, sim: SimConfig, trial: Trial) -> tuple[Config, SimConfig]:
     return with_conditions(config, sim, radio_loss=trial.loss, radio_latency_s=trial.latency_s,
                            camera_noise=trial.camera_noise, gust_std_m_s=trial.gust_std_m_s,
-                           skid_friction=trial.skid_friction)
+                           skid_friction=trial.skid_friction, odometry=trial.odometry,
+                           platform_localisation=trial.platform_localisation)
 
 
 def classify(result: Result) -> str:
@@ -117,7 +131,9 @@ def trial_inputs(trial: Trial) -> dict:
             "camera_noise": trial.camera_noise, "radio_latency_s": trial.latency_s,
             "radio_loss": trial.loss, "gust_std_mps": trial.gust_std_m_s,
             "skid_friction": trial.skid_friction,
-            "faults": list(sc.faults)}
+            "faults": list(sc.faults)} | ({} if trial.odometry is None else {
+                "odometry": trial.odometry,
+                "platform_localisation": trial.platform_localisation})
 
 
 def figures(result: Result) -> dict:
@@ -133,22 +149,24 @@ def figures(result: Result) -> dict:
 
 
 def header(config: Config, sim: SimConfig, seed: int, faults: tuple[str, ...],
-           random_faults: bool) -> dict:
+           random_faults: bool, sensing: bool = True) -> dict:
     """The run a results file belongs to (its configuration and code too). The trial count
     is not in it: trial i is the same for any count, so a resumed run may ask for more
     trials than the first."""
     return {"command": "montecarlo", "seed": seed, "faults": list(faults),
-            "random_faults": random_faults, "config": digest(config, sim),
+            "random_faults": random_faults, "sensing_drawn": sensing,
+            "config": digest(config, sim),
             "code": code_digest()}
 
 
 def run(config: Config, sim: SimConfig, trials: int, seed: int = 0, jobs: int = 1,
         progress: Callable[[int, int, Result], None] | None = None,
         faults: tuple[str, ...] = (), random_faults: bool = False,
-        scheduler: str | None = None, out: ResultsFile | None = None) -> dict:
+        scheduler: str | None = None, out: ResultsFile | None = None,
+        sensing: bool = True) -> dict:
     """The Monte Carlo report; with `out`, each trial's row is appended to it as the trial
     finishes, and the trials already in it (a resumed file) are not run again."""
-    drawn = draw(seed, trials, faults, random_faults)
+    drawn = draw(seed, trials, faults, random_faults, sensing)
     tasks = [(*trial_configs(config, sim, t), t.scenario) for t in drawn]
     rows, resumed = run_rows(tasks, [f"trial={t.index}" for t in drawn],
                              [trial_inputs(t) for t in drawn],
@@ -170,10 +188,27 @@ def summarise(rows: list[dict], seed: int) -> dict:
         "success_rate": classes["success"] / len(rows) if rows else 0.0,
         "success_ci95": [lo, hi],
         "outcomes": dict(Counter(r["outcome"] for r in rows)),
+        "by_sensing": by_sensing(rows),
         "worst_touchdowns": worst,
         "failures": [r for r in rows if r["class"] != "success"],
         "rows": rows,
     }
+
+
+def by_sensing(rows: list[dict]) -> dict:
+    """{"odometry": {mode: [successes, trials]}, "platform_localisation": {...}} over the
+    rows that drew them (empty when none did)."""
+    out: dict = {}
+    for key in ("odometry", "platform_localisation"):
+        counts: dict = {}
+        for r in rows:
+            if key in r:
+                cell = counts.setdefault(r[key], [0, 0])
+                cell[0] += r["class"] == "success"
+                cell[1] += 1
+        if counts:
+            out[key] = dict(sorted(counts.items()))
+    return out
 
 
 def format_report(report: dict) -> str:
@@ -189,6 +224,10 @@ def format_report(report: dict) -> str:
     for name, count in sorted(report["outcomes"].items(), key=lambda kv: -kv[1]):
         bar = "#" * max(1, round(40 * count / width))
         lines.append(f"  {name:<14s} {count:5d}  {bar}")
+    for key, counts in report.get("by_sensing", {}).items():
+        cells = ", ".join(f"{mode} {ok}/{n} ({100 * wilson(ok, n)[0]:.0f}-"
+                          f"{100 * wilson(ok, n)[1]:.0f} %)" for mode, (ok, n) in counts.items())
+        lines.append(f"success by {key}: {cells}")
     lines.append("worst touchdowns (by normal speed):")
     for r in report["worst_touchdowns"]:
         lines.append(f"  trial {r['trial']:4d}  {r['platform_speed_mps']:.2f} m/s  normal "
@@ -197,7 +236,9 @@ def format_report(report: dict) -> str:
     if report["failures"]:
         lines.append("failures:")
         for r in report["failures"][:20]:
+            sensing = (f"odometry {r['odometry']}, AGV {r['platform_localisation']}  "
+                       if "odometry" in r else "")
             lines.append(f"  trial {r['trial']:4d}  {r['platform_speed_mps']:.2f} m/s  "
-                         f"{' '.join(r['faults']) or 'no fault'}  {r['class']}: "
+                         f"{sensing}{' '.join(r['faults']) or 'no fault'}  {r['class']}: "
                          f"{r['outcome']}: {r['reason']}")
     return "\n".join(lines)

@@ -166,10 +166,13 @@ def apply_faults(config: Config, sim: SimConfig, faults: FaultSet) -> tuple[Conf
 def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float | None = None,
                     radio_latency_s: float | None = None, camera_noise: float | None = None,
                     gust_std_m_s: float | None = None,
-                    skid_friction: float | None = None) -> tuple[Config, SimConfig]:
+                    skid_friction: float | None = None, odometry: str | None = None,
+                    platform_localisation: str | None = None) -> tuple[Config, SimConfig]:
     """The configuration with the given sensing, link, wind and contact conditions (None: as
     configured): what Monte Carlo draws and what the link and weather faults set. sim may
-    be None (a node without the simulator): None comes back."""
+    be None (a node without the simulator): None comes back. odometry: the drone's
+    estimator quality (flight_controller.odometry); platform_localisation: the AGV's own
+    fix (agv.platform_localisation); both checked as their YAML would be."""
     radio, cams = config.radio, config.camera
     world = sim.sim if sim is not None else None
     if radio_loss is not None:
@@ -184,5 +187,14 @@ def with_conditions(config: Config, sim: SimConfig | None, *, radio_loss: float 
         world = dataclasses.replace(world, gust_std_m_s=gust_std_m_s)
     if skid_friction is not None and world is not None:
         world = dataclasses.replace(world, skid_friction=skid_friction)
+    if sim is None:
+        return dataclasses.replace(config, radio=radio, camera=cams), None
+    fc, agv = sim.flight_controller, sim.agv
+    if odometry is not None:
+        fc = dataclasses.replace(fc, odometry=odometry)
+        fc.validate()
+    if platform_localisation is not None:
+        agv = dataclasses.replace(agv, platform_localisation=platform_localisation)
+        agv.validate()
     return (dataclasses.replace(config, radio=radio, camera=cams),
-            dataclasses.replace(sim, sim=world) if sim is not None else None)
+            dataclasses.replace(sim, sim=world, flight_controller=fc, agv=agv))
