@@ -188,3 +188,39 @@ def test_the_agv_heading_error_is_learnt_while_both_cameras_see_and_kept_after()
     assert off > 0.1, off
     blind_sigma = np.sqrt(blind.P[12, 12])
     assert blind_sigma > 10 * sigma and abs(blind.heading_error - psi) < 3 * blind_sigma
+
+
+def test_a_start_from_a_turned_z_p_carries_the_heading_error():
+    """Started from a first z^p (no fix of the AGV), p_p = p_b + R_z(-psi_e) z: the
+    relative covariance holds the heading error's share across the line of sight and is
+    correlated with psi_e, so that z^p alone does not learn psi_e (it cannot: every z^p
+    shares it), and the first true z^b after 2 s of z^p is not gated out."""
+    cfg = load_config().estimator
+    sigma_psi = cfg.heading_error_sigma_rad
+    psi, v, rel0 = 0.035, np.array([1.0, 0.0, 0.0]), np.array([5.0, 1.0, -4.0])
+    R = 0.02**2 * np.eye(3)
+    ekf = BidirectionalEKF(cfg)
+    z0 = rot_z(psi) @ rel0
+    ekf.initialise(0.0, np.zeros(3), z0, v, 0.05, 0.1, relative_covariance=R, turned=True)
+    w = np.array([-z0[1], z0[0], 0.0])
+    np.testing.assert_allclose(ekf.relative()[1], R + sigma_psi**2 * np.outer(w, w),
+                               atol=1e-12)
+    np.testing.assert_allclose(ekf.P[3:6, 12], -sigma_psi**2 * w, atol=1e-12)
+    rng = np.random.default_rng(1)
+    for k in range(1, 201):
+        t = 0.01 * k
+        ekf.predict_to(t, np.zeros(3))
+        ekf.update_drone_position(t, np.zeros(3), 0.01)
+        if k % 10 == 0:
+            ekf.update_platform_velocity(t, rot_z(psi) @ v + rng.normal(0, 0.02, 3), 0.05)
+        if k % 3 == 0:
+            ekf.update_relative_covariance(t, rot_z(psi) @ (rel0 + v * t)
+                                           + rng.normal(0, 0.02, 3), R, "platform_camera")
+    assert np.sqrt(ekf.P[12, 12]) > 0.5 * sigma_psi          # nothing to learn it from
+    rel, S = ekf.relative()
+    err = rel - (rel0 + v * 2.0)
+    assert err @ np.linalg.solve(S, err) < 11.34             # chi2_3 99 %: honest
+    gated = ekf.counters.rejected_gate
+    ekf.update_relative_covariance(2.0, rel0 + v * 2.0, R, "drone_camera")
+    assert ekf.counters.rejected_gate == gated               # the true z^b is taken
+    assert np.linalg.norm(ekf.relative()[0] - (rel0 + v * 2.0)) < 0.05

@@ -113,7 +113,8 @@ def test_the_tag_prediction_velocity_is_the_rate_of_its_position_as_the_drone_tu
 def test_without_a_fix_the_ekf_starts_at_the_first_camera_observation():
     """The AGV's own odometry frame says nothing of where it is: no estimate from reports
     alone; the first z^p starts the EKF at the drone plus the observation, with the
-    observation's covariance as the relative one, and the AGV's velocity at its sigma."""
+    observation's covariance (and the heading error's share) as the relative one, and the
+    AGV's velocity at its sigma."""
     f = front()
     f.start(1.0)
     for t in (1.05, 1.10, 1.15):
@@ -129,7 +130,11 @@ def test_without_a_fix_the_ekf_starts_at_the_first_camera_observation():
     from coop_landing.perception.extrinsics import DRONE_TAG_IN_BODY
     rel, S = f.ekf.relative()
     np.testing.assert_allclose(rel, z_tag + od.R @ DRONE_TAG_IN_BODY, atol=1e-9)
-    np.testing.assert_allclose(S, C, atol=1e-12)
+    # z^p comes through the AGV's heading: its error's share across the line of sight too
+    w = np.array([-rel[1], rel[0], 0.0])
+    sigma_psi = CONFIG.estimator.heading_error_sigma_rad
+    np.testing.assert_allclose(S, C + sigma_psi**2 * np.outer(w, w), atol=1e-12)
+    np.testing.assert_allclose(f.ekf.P[3:6, 12], -sigma_psi**2 * w, atol=1e-12)
     np.testing.assert_allclose(f.ekf.P[6:9, 6:9], 0.05**2 * np.eye(3), atol=1e-12)
 
 

@@ -126,7 +126,7 @@ class BidirectionalEKF:
     # -- set-up ---------------------------------------------------------------------------
     def initialise(self, t: float, p_b, p_p, v_p, sigma_p_m: float, sigma_v_m_s: float,
                    v_b=(0.0, 0.0, 0.0), sigma_platform_m: float | None = None,
-                   relative_covariance=None) -> None:
+                   relative_covariance=None, turned: bool = False) -> None:
         """The state at t [s]; sigma_p_m [m] for both positions unless sigma_platform_m
         gives the platform's own, independent of the drone's; or, relative_covariance
         [m^2] given (p_p started as p_b plus a relative observation of that covariance),
@@ -134,7 +134,10 @@ class BidirectionalEKF:
         correlated with it, so that the relative covariance is the observation's. The
         report bias starts at zero with sigma_v_m_s in the horizontal (v_p's: a report is
         all it knows), none in the vertical; the AGV's heading error at zero with
-        heading_error_sigma_rad (config)."""
+        heading_error_sigma_rad (config). turned: the relative observation is a z^p, turned
+        into the world by the AGV's heading, so p_p = p_b + R_z(-psi_e) z: p_p carries the
+        heading error's share, sigma_psi^2 (e_z x z)(e_z x z)^T, correlated with psi_e by
+        -sigma_psi^2 (e_z x z)."""
         values = np.concatenate([np.asarray(p_b, float), np.asarray(p_p, float),
                                  np.asarray(v_p, float), np.asarray(v_b, float)])
         if not (math.isfinite(t) and np.all(np.isfinite(values))):
@@ -155,6 +158,12 @@ class BidirectionalEKF:
             Pb = sigma_p_m**2 * I3
             self.P[0:3, 3:6] = self.P[3:6, 0:3] = Pb
             self.P[3:6, 3:6] = Pb + 0.5 * (C + C.T)
+            if turned:
+                d = self.x[3:6] - self.x[0:3]
+                w = np.array([-d[1], d[0], 0.0])                  # e_z x z
+                var = self.cfg.heading_error_sigma_rad**2
+                self.P[3:6, 3:6] += var * np.outer(w, w)
+                self.P[3:6, PSI] = self.P[PSI, 3:6] = -var * w
         self._events.clear()
         self._snapshots = [(t, self.x.copy(), self.P.copy(), self.u.copy())]
 

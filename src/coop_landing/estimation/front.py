@@ -94,10 +94,12 @@ class EstimatorFront:
         if self.ekf.initialised:
             self.ekf.update_platform_velocity(report.t, report.v, report.velocity_sigma_m_s)
 
-    def _start_from_camera(self, t: float, z: np.ndarray, covariance: np.ndarray) -> None:
+    def _start_from_camera(self, t: float, z: np.ndarray, covariance: np.ndarray,
+                           turned: bool = False) -> None:
         """Start the EKF at a first relative observation z [m] at t [s] (bidirectional, no
         absolute fix of the platform): the platform at the drone plus z, the velocity from
-        the last report (none yet: unknown)."""
+        the last report (none yet: unknown); turned: z is a z^p (through the AGV's
+        heading, whose error the start then carries)."""
         od, r = self.od, self.report
         C = np.asarray(covariance, float)
         if not (C.shape == (3, 3) and np.all(np.isfinite(C)) and np.all(np.isfinite(z))):
@@ -105,7 +107,7 @@ class EstimatorFront:
         v, sigma_v = (np.zeros(3), START_SIGMA_V_UNKNOWN) if r is None else \
             (r.v, r.velocity_sigma_m_s)
         self.ekf.initialise(min(t, od.t), od.p, od.p + z, v, START_SIGMA_M, sigma_v, od.v,
-                            relative_covariance=C)
+                            relative_covariance=C, turned=turned)
 
     def on_relative(self, t: float, p_rel: np.ndarray, covariance: np.ndarray) -> None:
         """z^p at t [s]: the deck centre relative to the drone's tag [m, world]; refused
@@ -119,7 +121,7 @@ class EstimatorFront:
         z = np.asarray(p_rel, float) + self.od.R @ DRONE_TAG_IN_BODY
         if not self.ekf.initialised:
             if self.bidirectional and t >= self.t_command:
-                self._start_from_camera(t, z, covariance)
+                self._start_from_camera(t, z, covariance, turned=True)
             return
         self.ekf.update_relative_covariance(t, z, covariance, "platform_camera")
 
