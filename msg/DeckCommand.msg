@@ -9,3 +9,4 @@ float64 pitch_target   # [rad]
 float64 roll_target    # [rad]
 time needed_by         # touchdown time the target must be held at
 uint32 plan_sequence   # LandingPlan.sequence this command belongs to
+bool touchdown         # the plan ends on the deck at needed_by (false: a hold, a go-around)

@@ -85,12 +85,28 @@ def test_the_deck_levels_from_the_planned_touchdown_on():
     assert side.step(1.5, TARGET) is None and side.mode is DeckMode.TRACK
 
 
+def test_a_go_around_hold_keeps_the_target_past_its_end():
+    """A hold's touchdown_time is only where it ends: no levelling at it."""
+    delay = P.actuation_delay_s
+    side = DeckSide(CONFIG)
+    side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1, landing=False))
+    assert side.step(0.01, 0.0).mode is DeckMode.TRACK
+    assert side.step(1.0 - delay + 0.005, TARGET) is None and side.mode is DeckMode.TRACK
+    assert side.step(1.5, TARGET) is None and side.target == TARGET
+
+
 def test_a_held_actuation_takes_its_first_target_late():
     side = DeckSide(CONFIG, ActuationHold(0.5))
     side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
     assert side.step(0.1, 0.0) is None                # wanted from 0.1 s, held 0.5 s
     assert side.step(0.55, 0.0) is None and side.target is None
     assert side.step(0.65, 0.0).pitch == TARGET
+    # Held past the planned touchdown: the target is never taken, the deck stays level.
+    side = DeckSide(CONFIG, ActuationHold(1.5))
+    side.on_plan(0.0, PlanSummary(TARGET, 1.0, 1))
+    assert side.step(0.1, 0.0) is None
+    assert side.step(1.65, 0.0) is None and side.target is None
+    assert side.mode is DeckMode.LEVEL
 
 
 def test_a_target_beyond_the_tilt_limit_is_refused():

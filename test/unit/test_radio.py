@@ -58,7 +58,8 @@ def test_round_trip_in_any_chunking():
     assert decoder.counts["accepted"] == 6 and decoder.counts["skipped_bytes"] == 4
 
 
-PLAN = {"plan_sequence": 3, "phi_opt": -0.3, "t_f": 2.7, "touchdown_point": [1, 2, 3]}
+PLAN = {"plan_sequence": 3, "phi_opt": -0.3, "t_f": 2.7, "touchdown_point": [1, 2, 3],
+        "landing": 1}
 FIELD_NOW_S = 1_797_085_465.3238      # ROS wall time on a field machine (epoch seconds)
 
 
@@ -70,6 +71,7 @@ def test_times_survive_field_ros_time():
     (m,) = FrameDecoder().feed(frame, now_s=t + 0.08)        # 80 ms over the radio
     assert m.stamp_s == pytest.approx(t, abs=5e-4)
     assert m.fields["touchdown_time"] == pytest.approx(t + 2.9041, abs=1e-5)
+    assert m.fields["landing"] == 1.0
 
 
 @pytest.mark.parametrize("lead_s", [-0.3, 0.0, 0.25])
@@ -84,9 +86,9 @@ def test_stamp_unwraps_across_the_32_bit_boundary(lead_s):
 
 def test_replayed_and_out_of_order_frames_are_dropped():
     a = encode(MessageType.PLAN_SUMMARY, 10, 1.0, {"plan_sequence": 3, "phi_opt": -0.3,
-               "t_f": 2.7, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3]})
+               "t_f": 2.7, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3], "landing": 1})
     b = encode(MessageType.PLAN_SUMMARY, 11, 1.1, {"plan_sequence": 4, "phi_opt": -0.3,
-               "t_f": 2.6, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3]})
+               "t_f": 2.6, "touchdown_time": 3.7, "touchdown_point": [1, 2, 3], "landing": 0})
     decoder = FrameDecoder()
     assert len(decoder.feed(b)) == 1
     assert decoder.feed(a) == [] and decoder.counts["out_of_order"] == 1

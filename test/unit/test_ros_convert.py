@@ -263,6 +263,10 @@ def test_deck_message_round_trips():
     cmd = deck_command_from_msg(deck_command_to_msg(4.0, DeckMode.TRACK, -0.3, 5.5, 17))
     assert cmd["mode"] is DeckMode.TRACK and cmd["pitch_target"] == pytest.approx(-0.3)
     assert cmd["needed_by"] == pytest.approx(5.5) and cmd["plan_sequence"] == 17
+    assert cmd["touchdown"] is True
+    hold = deck_command_from_msg(deck_command_to_msg(4.0, DeckMode.TRACK, -0.3, 5.5, 18,
+                                                     touchdown=False))
+    assert hold["touchdown"] is False
     deck = SimpleNamespace(pitch=-0.2, roll=0.01, pitch_rate=-0.5, roll_rate=0.0,
                            centre=np.array([3.0, 0.1, 0.61]),
                            platform_velocity=np.array([1.0, 0.0, 0.0]), heading=0.05)

@@ -145,13 +145,15 @@ class DeckTiltController:
                 + abs(pitch_target - pitch_now) / self.platform.tilt_rate_max_rad_s)
 
     def mode_for(self, t: float, touchdown_time: float | None, pitch_now: float,
-                 phi_opt: float | None) -> DeckMode:
+                 phi_opt: float | None, landing: bool = True) -> DeckMode:
         """SERVO while there is time, TRACK once the deck must start moving to phi_opt,
-        LEVEL without a plan and (level_after_touchdown) once the planned touchdown is
-        within the actuation delay (plus level_after_touchdown_s)."""
+        LEVEL without a plan and, for a landing plan with level_after_touchdown, from the
+        actuation delay before touchdown_time + level_after_touchdown_s on (so that the
+        deck starts to move then). A hold's touchdown_time (landing False) is only the end
+        of the hold: the deck keeps tracking its target after it."""
         if touchdown_time is None or phi_opt is None:
             return DeckMode.LEVEL
-        if self.cfg.level_after_touchdown and t >= touchdown_time + \
+        if landing and self.cfg.level_after_touchdown and t >= touchdown_time + \
                 self.cfg.level_after_touchdown_s - self.platform.actuation_delay_s:
             return DeckMode.LEVEL
         needed = self.time_to_reach(pitch_now, phi_opt) + self.cfg.track_margin_s

@@ -37,7 +37,8 @@ class PlatformHost:
             if message.kind is MessageType.PLAN_SUMMARY:
                 f = message.fields
                 self.side.on_plan(t, PlanSummary(float(f["phi_opt"]), float(f["touchdown_time"]),
-                                                 int(round(float(f["plan_sequence"])))))
+                                                 int(round(float(f["plan_sequence"]))),
+                                                 f["landing"] >= 0.5))
         if not self.active:
             return
         deck, lane, accel, fix = self.harness.deck_state(t)

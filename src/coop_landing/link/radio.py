@@ -39,7 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 
 SYNC = b"\xa5\x5a"
-FRAME_VERSION = 4        # 2: time fields relative to the stamp; 3: sigmas; 4: packed fields
+FRAME_VERSION = 5        # 2: time fields relative to the stamp; 3: sigmas; 4: packed fields;
+                         # 5: PLAN_SUMMARY.landing
 HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, length
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
@@ -98,7 +99,8 @@ LAYOUTS = {
         Field("covariance", 6, "eeehhh", (1.0, 1.0, 1.0) + (CORRELATION,) * 3)),
     MessageType.PLAN_SUMMARY: (
         Field.of("plan_sequence", 1, "f"), Field.of("phi_opt", 1, "f"), Field.of("t_f", 1, "f"),
-        Field.of("touchdown_time", 1, "f"), Field.of("touchdown_point", 3, "f")),
+        Field.of("touchdown_time", 1, "f"), Field.of("touchdown_point", 3, "f"),
+        Field.of("landing", 1, "B", 1.0)),     # 1: the plan ends on the deck; 0: a hold
 }
 # Absolute times [s] on the sender's clock, sent relative to the frame's stamp.
 TIME_FIELDS = frozenset({"needed_by", "touchdown_time"})

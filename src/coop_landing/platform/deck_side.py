@@ -25,11 +25,13 @@ RETARGET_RAD = math.radians(0.5)    # a new target only when it differs by more 
 @dataclass(frozen=True)
 class PlanSummary:
     """What the drone's radio says of its plan: the deck's target [rad], the planned
-    touchdown [s, drone clock], the plan's sequence number; arrival t [s, platform clock]."""
+    touchdown [s, drone clock], the plan's sequence number, whether it ends on the deck
+    (False: a go-around or acquisition hold, whose touchdown_time is only its end)."""
 
     pitch_target: float
     touchdown_time: float
     sequence: int
+    landing: bool = True
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,8 @@ class DeckSide:
                                       self.config):
             plan = None                       # the drone has gone quiet: level the deck
         self.mode = self.ctrl.mode_for(t, plan.touchdown_time if plan else None, pitch_now,
-                                       plan.pitch_target if plan else None)
+                                       plan.pitch_target if plan else None,
+                                       landing=plan.landing if plan else False)
         target = plan.pitch_target if self.mode is DeckMode.TRACK else (
             0.0 if self.mode is DeckMode.LEVEL and self.target is not None else None)
         if target is None or (self.target is not None

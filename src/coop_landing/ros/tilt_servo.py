@@ -1,7 +1,7 @@
 """Node `tilt_servo` (platform): the deck's active control, hosting the platform's deck
 decisions (platform/deck_side.py, the in-process runner's too): level without a plan, SERVO
-while there is time, TRACK phi_opt once the deck must start moving, level on a silent radio
-before the planned touchdown.
+while there is time, TRACK phi_opt once the deck must start moving, level from a landing
+plan's planned touchdown on (the drone is down), level on a silent radio before it.
 
 in: `radio/plan_summary` (DeckCommand from the drone's plan), `deck/state`;
 out: `deck/command` (DeckCommand to the deck joints: the sim world or the servo driver),
@@ -50,7 +50,7 @@ class TiltServoNode:
         c = deck_command_from_msg(msg)
         with self.lock:
             self.plans.append((node.control_time(c["t"]), PlanSummary(
-                c["pitch_target"], c["needed_by"], c["plan_sequence"])))
+                c["pitch_target"], c["needed_by"], c["plan_sequence"], c["touchdown"])))
 
     def on_state(self, msg) -> None:
         command = None

@@ -74,17 +74,18 @@ def deck_command_from_msg(msg) -> dict:
             raise MessageError(f"{kind}.{name}: {value} rad is beyond +-pi/2")
     out.update(t=stamp(kind, "header.stamp", msg.header.stamp), mode=DeckMode(msg.mode),
                needed_by=stamp(kind, "needed_by", msg.needed_by),
-               plan_sequence=int(msg.plan_sequence))
+               plan_sequence=int(msg.plan_sequence), touchdown=bool(msg.touchdown))
     return out
 
 
 def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float,
-                        sequence: int) -> DeckCommand:
+                        sequence: int, touchdown: bool = True) -> DeckCommand:
     msg = DeckCommand()
     msg.header.stamp = Time.from_sec(t)
     msg.mode, msg.pitch_target, msg.roll_target = int(mode), float(pitch), 0.0
     msg.needed_by = Time.from_sec(max(needed_by, 0.0))
     msg.plan_sequence = int(sequence) & 0xFFFFFFFF
+    msg.touchdown = bool(touchdown)
     return msg
 
 
