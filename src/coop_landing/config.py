@@ -405,6 +405,7 @@ class EstimatorConfig:
     q_heading_error_rad2_s: float = spec("rad^2/s", 0.0, 1.0)
     gate_probability: float = spec("", 0.9, 0.99999)
     history_s: float = spec("s", 0.05, 10.0)
+    anchor_to_odometry: bool = spec("")
 
     def validate(self) -> None:
         if self.gate_probability not in GATE_PROBABILITIES:

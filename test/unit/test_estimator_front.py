@@ -159,3 +159,32 @@ def test_a_relative_observation_with_a_broken_covariance_is_refused():
     f.on_relative(1.07, np.array([5.0, 0.0, -4.4]), bad)
     f.on_relative(1.07, np.array([5.0, 0.0, -4.4]), np.full((3, 3), np.nan))
     assert not f.ekf.initialised and f.ekf.counters.rejected_non_finite == 2
+
+
+def test_the_platform_is_reported_at_the_odometry_plus_the_relative_estimate():
+    """The odometry wanders between the EKF's position fixes (a GNSS-grade estimator's slow
+    error): every consumer takes the relative position as the estimate minus the odometry,
+    so the estimate is shifted to make that the EKF's own p_p - p_b; off in config, the
+    EKF's p_p as it is."""
+    import dataclasses
+
+    from coop_landing.link.mavlink import VehicleOdometry
+    for anchored in (True, False):
+        cfg = dataclasses.replace(CONFIG.estimator, anchor_to_odometry=anchored)
+        f = EstimatorFront(cfg, CONFIG.supervisor, CONFIG.camera.drone_camera_tilt_rad,
+                           CONFIG.camera.drone.fx_px)
+        f.start(1.0)
+        f.on_platform_report(report(1.05, sigma_p=0.3))
+        f.on_odometry(odometry(1.06))
+        drifted = VehicleOdometry(1.07, odometry(1.07).p + [0.0, 0.0, 0.2],
+                                  np.array([1.0, 0.0, 0.0]), np.eye(3), np.zeros(3))
+        f.on_odometry(drifted)           # 20 cm up in 10 ms
+        est = f.estimate()
+        rel = f.ekf.relative()[0]
+        shift = drifted.p + drifted.v * (f.ekf.t - drifted.t) - f.ekf.p_b
+        assert np.linalg.norm(shift) > 0.05          # the EKF took part of it, not all
+        if anchored:
+            np.testing.assert_allclose(est.p - (drifted.p + drifted.v * (
+                f.ekf.t - drifted.t)), rel, atol=1e-9)
+        else:
+            np.testing.assert_allclose(est.p, f.ekf.p_p, atol=1e-12)

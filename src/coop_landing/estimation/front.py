@@ -173,13 +173,25 @@ class EstimatorFront:
                                           p_cam + self.R_body_optical.T @ T_BODY_DRONE_CAMERA)
         return TagPrediction(tag_id, p_cam, R_wc.T @ S @ R_wc, normal, v_cam)
 
+    def odometry_shift(self) -> np.ndarray:
+        """[m] The latest odometry (carried to the EKF's time) minus the EKF's drone
+        position (anchor_to_odometry; else zero). Every consumer takes the relative
+        position as the platform estimate minus the odometry: shifted so, it is the EKF's
+        own p_p - p_b, whatever the odometry's error has done between its position fixes
+        (the EKF fuses them at odom_position_sigma_m, every odom_position_period_s, and
+        follows the odometry's velocity in between)."""
+        od, ekf = self.od, self.ekf
+        if not self.config.anchor_to_odometry or od is None or not ekf.initialised:
+            return np.zeros(3)
+        return od.p + od.v * (ekf.t - od.t) - ekf.p_b
+
     def estimate(self) -> Estimate | None:
         """None until the EKF has started (and, bidirectional, a report has come) or when
         its state is not finite."""
         ekf, r = self.ekf, self.report
         if not ekf.initialised or (self.bidirectional and r is None):
             return None
-        p, v = ekf.p_p.copy(), ekf.v_p.copy()
+        p, v = ekf.p_p + self.odometry_shift(), ekf.v_p.copy()
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
             return None
         sigma_rel = largest_sigma(ekf.relative()[1])
