@@ -10,4 +10,4 @@ heading_error_sigma_rad: 0.035      # [rad] prior of the AGV's heading error psi
 q_heading_error_rad2_s: 2.5e-07     # [rad^2/s] random walk of psi_e (the IMU's heading drift, 0.0005 rad/s^0.5)
 gate_probability: 0.999             # [-] chi-square gate (3 dof): 0.95, 0.99, 0.999 or 0.9999
 history_s: 1.0                      # [s] how late a measurement may arrive and still be fused
-anchor_to_odometry: true            # [bool] report the platform at the odometry plus the EKF's relative estimate (estimation/front.py)
+anchor_to_odometry: false           # [bool] report the platform at the odometry plus the EKF's relative estimate (estimation/front.py; off: docs/RESULTS.md, session 17)
