@@ -3,6 +3,7 @@
 # Commit and go-around (paper Experiment 3)
 commit_s: 0.6                    # [s] no replanning this close to the planned touchdown
 commit_sigma_m: 0.04             # [m] relative-position sigma above which no commit
+odometry_offset_max_m: 0.1       # [m] odometry this far off the EKF's drone position: no commit (the height above the deck is not known)
 deck_mismatch_rad: 0.026179938779914945  # [rad] predicted deck error at touchdown to go around (1.5 deg)
 deck_level_rad: 0.008726646259971648  # [rad] a deck target or motion below this is none (0.5 deg)
 deck_start_tolerance_s: 0.15     # [s] a taken target must show motion this soon after the delay

@@ -7,6 +7,7 @@ geometry_msgs/Vector3 velocity   # [m/s] platform velocity
 float64 heading                  # [rad] platform yaw (radio)
 float64 sigma_relative           # [m] largest std of the relative position p_p - p_b
 float64 sigma_velocity           # [m/s] largest std of the platform velocity
+float64 odometry_offset          # [m] the odometry off the EKF's drone position (not in position)
 time report_stamp                # platform state frame the deck fields come from
 float64 deck_pitch               # [rad]
 float64 deck_pitch_rate          # [rad/s]

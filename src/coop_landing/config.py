@@ -341,6 +341,7 @@ class SupervisorConfig:
 
     commit_s: float = spec("s", 0.0, 5.0)
     commit_sigma_m: float = spec("m", 0.001, 1.0)
+    odometry_offset_max_m: float = spec("m", 0.001, 10.0)
     deck_mismatch_rad: float = spec("rad", 0.0, 0.5)
     deck_level_rad: float = spec("rad", 0.0, 0.1)
     deck_start_tolerance_s: float = spec("s", 0.0, 2.0)

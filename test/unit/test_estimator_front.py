@@ -186,5 +186,7 @@ def test_the_platform_is_reported_at_the_odometry_plus_the_relative_estimate():
         if anchored:
             np.testing.assert_allclose(est.p - (drifted.p + drifted.v * (
                 f.ekf.t - drifted.t)), rel, atol=1e-9)
+            assert est.odometry_offset_m == 0.0               # carried in est.p
         else:
             np.testing.assert_allclose(est.p, f.ekf.p_p, atol=1e-12)
+            assert est.odometry_offset_m == pytest.approx(np.linalg.norm(shift))

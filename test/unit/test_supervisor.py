@@ -59,6 +59,17 @@ def test_uncertain_relative_position_blocks_the_commit():
     assert "too uncertain" in s.commit_blocker(11.0, TARGET, COMMIT_SIGMA_M * 2)
 
 
+def test_an_odometry_off_the_estimators_drone_position_blocks_the_commit():
+    """The motor cut judges the height from the odometry and the platform estimate: an
+    odometry that has wandered off the EKF's drone position moves that height with it."""
+    s = supervisor_with(DeckReport(10.0, TARGET, 0.0, TARGET))
+    limit = RULES.odometry_offset_max_m
+    assert s.commit_blocker(11.0, TARGET, 0.01, odometry_offset_m=0.5 * limit) is None
+    reason = s.commit_blocker(11.0, TARGET, 0.01, odometry_offset_m=2.0 * limit)
+    assert "off the estimator's drone position" in reason
+    assert s.commit_blocker(11.0, TARGET, 0.01, odometry_offset_m=math.nan) is not None
+
+
 def test_below_the_decision_height_the_estimate_is_checked_before_the_commit():
     # The decision height: floor + lag + stopping distance, in closed form.
     c = 2.0

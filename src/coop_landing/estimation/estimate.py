@@ -68,6 +68,10 @@ class Estimate:
     deck_pitch_rate: float = 0.0
     deck_pitch_target: float = 0.0
     lane_remaining_m: float | None = None
+    # [m] how far the latest odometry is off the EKF's drone position, the part the
+    # estimate does not carry (estimator.anchor_to_odometry off): what a consumer's
+    # "estimate minus odometry" misses of the EKF's relative position
+    odometry_offset_m: float = 0.0
 
     def platform_at(self, t: float) -> PlatformState:
         """Carried to t at its velocity (the estimate is valid at self.t)."""

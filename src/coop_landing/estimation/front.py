@@ -180,10 +180,20 @@ class EstimatorFront:
         own p_p - p_b, whatever the odometry's error has done between its position fixes
         (the EKF fuses them at odom_position_sigma_m, every odom_position_period_s, and
         follows the odometry's velocity in between)."""
+        if not self.config.anchor_to_odometry:
+            return np.zeros(3)
+        return self._odometry_minus_p_b()
+
+    def _odometry_minus_p_b(self) -> np.ndarray:
         od, ekf = self.od, self.ekf
-        if not self.config.anchor_to_odometry or od is None or not ekf.initialised:
+        if od is None or not ekf.initialised:
             return np.zeros(3)
         return od.p + od.v * (ekf.t - od.t) - ekf.p_b
+
+    def odometry_offset(self) -> float:
+        """[m] |latest odometry (carried to the EKF's time) - the EKF's drone position|."""
+        offset = float(np.linalg.norm(self._odometry_minus_p_b()))
+        return offset if math.isfinite(offset) else math.inf
 
     def estimate(self) -> Estimate | None:
         """None until the EKF has started (and, bidirectional, a report has come) or when
@@ -196,9 +206,11 @@ class EstimatorFront:
             return None
         sigma_rel = largest_sigma(ekf.relative()[1])
         sigma_v = largest_sigma(ekf.P[6:9, 6:9])
+        offset = 0.0 if self.config.anchor_to_odometry else self.odometry_offset()
         if r is None:
             heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > \
                 HEADING_FROM_SPEED_M_S else 0.0
-            return Estimate(ekf.t, p, v, heading, sigma_rel, sigma_v, None)
+            return Estimate(ekf.t, p, v, heading, sigma_rel, sigma_v, None,
+                            odometry_offset_m=offset)
         return Estimate(ekf.t, p, v, r.heading, sigma_rel, sigma_v, r.t, r.pitch, r.pitch_rate,
-                        r.pitch_target, r.lane_remaining_m)
+                        r.pitch_target, r.lane_remaining_m, odometry_offset_m=offset)

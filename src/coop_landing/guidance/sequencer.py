@@ -283,7 +283,8 @@ class LandingSequencer:
             sinking = float(v_deck[2] - od.v[2])
             if sup.check_due(is_committed, height, sinking):
                 blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
-                                             est.sigma_relative, is_committed)
+                                             est.sigma_relative, is_committed,
+                                             est.odometry_offset_m)
                 if blocker is not None:
                     sup.going_around(t, blocker)
                     self.t_go_around = t

@@ -163,13 +163,20 @@ class Supervisor:
             self.history.append(Transition(t, phase, reason))
 
     def commit_blocker(self, touchdown_time: float, deck_target: float,
-                       relative_sigma_m: float, committed: bool = True) -> str | None:
+                       relative_sigma_m: float, committed: bool = True,
+                       odometry_offset_m: float = 0.0) -> str | None:
         """Checked every tick below the decision height or in the committed phase (see
-        check_due): a reason to go around, or None. The deck is judged from the commit."""
+        check_due): a reason to go around, or None. The deck is judged from the commit.
+        odometry_offset_m: the odometry off the EKF's drone position (Estimate's): the
+        height above the deck the motor cut would judge is off by up to that much."""
         limit = self.rules.commit_sigma_m
         if relative_sigma_m > limit:
             return (f"relative position too uncertain to commit: sigma "
                     f"{relative_sigma_m:.3f} m > {limit} m (tag detections missing)")
+        offset_max = self.rules.odometry_offset_max_m
+        if not odometry_offset_m <= offset_max:
+            return (f"odometry {odometry_offset_m:.3f} m off the estimator's drone position "
+                    f"> {offset_max} m: the height above the deck is not known")
         return self.deck.mismatch(touchdown_time, deck_target) if committed else None
 
     def decision_height(self, closing_speed_m_s: float) -> float:

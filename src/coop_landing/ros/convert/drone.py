@@ -121,6 +121,7 @@ def estimate_to_msg(t: float, estimate: Estimate | None, report: PlatformReport 
         msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in estimate.v)
         msg.sigma_relative = estimate.sigma_relative
         msg.sigma_velocity = estimate.sigma_velocity
+        msg.odometry_offset = estimate.odometry_offset_m
     if report is not None:
         msg.heading = report.heading
         msg.report_stamp = Time.from_sec(report.t)
@@ -140,6 +141,10 @@ def estimate_from_msg(msg) -> Estimate | None:
     sig = [number(kind, n, getattr(msg, n)) for n in ("sigma_relative", "sigma_velocity")]
     if min(sig) < 0.0:
         raise MessageError(f"{kind}.sigma_*: negative standard deviation {min(sig)}")
+    # A bag recorded before the field existed (session 17) carries none: nothing measured.
+    offset = number(kind, "odometry_offset", getattr(msg, "odometry_offset", 0.0))
+    if offset < 0.0:
+        raise MessageError(f"{kind}.odometry_offset: {offset} m is negative")
     angles = {n: number(kind, n, getattr(msg, n)) for n in
               ("heading", "deck_pitch", "deck_pitch_rate", "deck_pitch_target")}
     for n in ("deck_pitch", "deck_pitch_target"):
@@ -150,5 +155,6 @@ def estimate_from_msg(msg) -> Estimate | None:
                     xyz(kind, "position", msg.position), xyz(kind, "velocity", msg.velocity),
                     angles["heading"], sig[0], sig[1],
                     stamp(kind, "report_stamp", msg.report_stamp), angles["deck_pitch"],
-                    angles["deck_pitch_rate"], angles["deck_pitch_target"], lane)
+                    angles["deck_pitch_rate"], angles["deck_pitch_target"], lane,
+                    odometry_offset_m=offset)
 
