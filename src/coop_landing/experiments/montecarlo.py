@@ -84,13 +84,17 @@ def draw(seed: int, trials: int, faults: tuple[str, ...] = (),
                         CameraMode.FAST, seed=seed * 100003 + i, faults=faults + drawn),
             float(rng.uniform(*CAMERA_NOISE)), float(rng.uniform(*LATENCY_S)),
             float(rng.uniform(*LOSS)), float(rng.uniform(*GUST_STD_M_S)),
-            float(later.uniform(*SKID_FRICTION))))
-        odometry, fix = (ODOMETRY_DRAWS[int(newest.integers(len(ODOMETRY_DRAWS)))],
-                         LOCALISATION_DRAWS[int(newest.integers(len(LOCALISATION_DRAWS)))])
-        if sensing:
-            out[-1] = dataclasses.replace(out[-1], odometry=odometry,
-                                          platform_localisation=fix)
+            float(later.uniform(*SKID_FRICTION)),
+            *sensing_draw(newest, sensing)))
     return out
+
+
+def sensing_draw(rng: np.random.Generator, sensing: bool) -> tuple[str | None, str | None]:
+    """(odometry, platform_localisation) of one trial; drawn even when not used, so that a
+    trial's draw does not depend on whether the ones before it used theirs."""
+    odometry = ODOMETRY_DRAWS[int(rng.integers(len(ODOMETRY_DRAWS)))]
+    fix = LOCALISATION_DRAWS[int(rng.integers(len(LOCALISATION_DRAWS)))]
+    return (odometry, fix) if sensing else (None, None)
 
 
 def trial_configs(config: Config, sim: SimConfig, trial: Trial) -> tuple[Config, SimConfig]:
