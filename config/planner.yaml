@@ -14,3 +14,10 @@ t_f_max_s: 30.0           # [s] longest landing duration considered
 replan_period_s: 0.1      # [s] replanning period during the approach
 solver_max_iter: 200      # [-] IPOPT iteration limit
 solver_tol: 1.0e-8        # [-] IPOPT convergence tolerance
+# Warm replans by real-time iteration (planning/rti.py): a few exact SQP steps from the
+# shifted previous solution, IPOPT (above) when they do not reach a KKT point.
+rti_enabled: true             # [-] false: every replan by IPOPT
+rti_max_sqp_steps: 6          # [-] SQP steps per replan before falling back to IPOPT
+rti_max_qp_iterations: 20     # [-] active-set iterations per QP
+rti_stationarity_tol: 1.0e-6  # [-] |grad L|_inf <= this * max(1, |lam|_inf) to accept
+rti_violation_tol: 1.0e-6     # [m, m/s, ...] largest constraint violation to accept

@@ -201,6 +201,11 @@ class PlannerConfig:
     replan_period_s: float = spec("s", 0.01, 5.0)
     solver_max_iter: int = spec("", 10, 10000)
     solver_tol: float = spec("", 1.0e-12, 1.0e-2)
+    rti_enabled: bool = spec("")
+    rti_max_sqp_steps: int = spec("", 1, 100)
+    rti_max_qp_iterations: int = spec("", 1, 1000)
+    rti_stationarity_tol: float = spec("", 1.0e-14, 1.0e-2)
+    rti_violation_tol: float = spec("", 1.0e-14, 1.0e-2)
 
     def validate(self) -> None:
         if self.t_f_min_s >= self.t_f_max_s:

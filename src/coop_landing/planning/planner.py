@@ -44,6 +44,15 @@ SEGMENT_COUNTS = (1, 2, 3, 5, 6, 10, 15)
 # Stage one bounds the speed at its nodes only; its curve may pass a node's limit by this
 # much in between ([m/s], [m/s**2]) and still count as meeting the limit in stage two.
 STAGE_TWO_SLACK = 0.05
+# Stage two checks this many of the smoothest candidates before the others.
+CANDIDATES_FIRST_BATCH = 3
+
+
+def _candidate_batches(count: int) -> tuple[tuple[int, ...], ...]:
+    """Indices of stage two's candidates (SEGMENT_COUNTS order, then K = N) in the batches
+    they are checked in: the three smoothest first (the usual choice), then the rest."""
+    first = tuple(range(min(CANDIDATES_FIRST_BATCH, count)))
+    return (first, tuple(range(len(first), count))) if count > len(first) else (first,)
 
 
 def _finite(*arrays) -> bool:
@@ -170,11 +179,6 @@ class CooperativePlanner:
         hold_start = int(moving[-1]) + 1 if moving.size else 0
         knot_sets = [np.unique(np.append(np.round(np.linspace(0, n, k + 1)).astype(int),
                                          hold_start)) for k in options]
-        # Every candidate's segments in one batch: one generate, one limits check.
-        starts = np.concatenate([knots[:-1] for knots in knot_sets])
-        ends = np.concatenate([knots[1:] for knots in knot_sets])
-        owner = np.concatenate([np.full(len(knots) - 1, i)
-                                for i, knots in enumerate(knot_sets)])
         t_all = solution.times
         y_p, y_v, y_a = (f(t_all)[0, :, 1] for f in
                          (lateral.position, lateral.velocity, lateral.acceleration))
@@ -185,13 +189,23 @@ class CooperativePlanner:
                     np.column_stack([X[idx, 2], y_v[idx], X[idx, 3]]),
                     np.column_stack([X[idx, 4], y_a[idx], X[idx, 5]]))
 
-        (p_s, v_s, a_s), (p_e, v_e, a_e) = knot_state(starts), knot_state(ends)
-        batch = generate(p_s, v_s, a_s, p_e, v_e, a_e, t_all[ends] - t_all[starts])
-        ok, verdict, speed, accel = self._limits(batch)
-        passing = [i for i in range(len(options)) if ok[owner == i].all()]
-        if passing:
-            chosen = passing[0]
-        else:
+        # Candidates in batches, smoothest first: one generate and one limits check per
+        # batch; the first batch with a passing candidate ends the search (the smallest
+        # passing K, as if all were checked at once, for a fraction of the segments).
+        chosen = None
+        for batch_options in _candidate_batches(len(options)):
+            starts = np.concatenate([knot_sets[i][:-1] for i in batch_options])
+            ends = np.concatenate([knot_sets[i][1:] for i in batch_options])
+            owner = np.concatenate([np.full(len(knot_sets[i]) - 1, i)
+                                    for i in batch_options])
+            (p_s, v_s, a_s), (p_e, v_e, a_e) = knot_state(starts), knot_state(ends)
+            batch = generate(p_s, v_s, a_s, p_e, v_e, a_e, t_all[ends] - t_all[starts])
+            ok, verdict, speed, accel = self._limits(batch)
+            passing = [i for i in batch_options if ok[owner == i].all()]
+            if passing:
+                chosen = passing[0]
+                break
+        if chosen is None:
             # No candidate meets every limit. Stage one's own curve (K = N) meets the speed
             # and acceleration limits at its nodes and may pass them between them (the
             # lateral quintic, the same in every candidate, too): it is flown, as it always

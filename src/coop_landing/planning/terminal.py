@@ -49,12 +49,16 @@ import numpy as np
 
 from coop_landing.config import PlannerConfig, PlatformConfig
 from coop_landing.planning.primitives import coefficients_free_acceleration
+from coop_landing.planning.rti import RtiSolver, condensed_multipliers
+from coop_landing.planning.terminal_constraints import (  # noqa: F401 (re-exported)
+    N_INPUT,
+    N_PARAM,
+    N_STATE,
+    TERMINAL_GROUPS,
+    terminal_bounds,
+    terminal_expressions,
+)
 
-N_STATE = 6
-N_INPUT = 2
-# Parameter vector layout: x0(6), target p(2), target v(2), target a(2), touchdown speed,
-# deck pitch now, window end, contact offset.
-N_PARAM = 16
 NO_WINDOW = math.inf
 
 
@@ -123,6 +127,8 @@ class TerminalSolution:
     iterations: int = 0
     solve_time_s: float = 0.0
     cost: float = 0.0
+    method: str = "ipopt"                                 # "rti" or "ipopt"
+    fallback_reason: str = ""                             # why the RTI was not taken
 
     @property
     def ok(self) -> bool:
@@ -165,10 +171,16 @@ class TerminalStateSolver:
         self.n = planner.n_intervals
         self._last: dict | None = None
         self._build()
+        # Warm replans by real-time iteration (rti.py), IPOPT behind it; the time-optimal
+        # bound is always solved cold, by IPOPT.
+        self._rti = (RtiSolver(planner, platform)
+                     if planner.rti_enabled and not time_optimal else None)
+        self._weights = (0.0, 0.0, 1.0) if time_optimal else (planner.w_a, planner.w_j,
+                                                              planner.w_T)
 
     # -- construction -------------------------------------------------------------------
     def _build(self) -> None:
-        cfg, n, g = self.cfg, self.n, self.cfg.gravity_m_s2
+        cfg, n = self.cfg, self.n
         w_a, w_j, w_T = (0.0, 0.0, 1.0) if self.time_optimal else (cfg.w_a, cfg.w_j, cfg.w_T)
         step = step_function()
 
@@ -176,8 +188,7 @@ class TerminalStateSolver:
         X = ca.SX.sym("X", N_STATE, n)      # nodes 1..N; node 0 is the parameter x0
         U = ca.SX.sym("U", N_INPUT, n)
         P = ca.SX.sym("P", N_PARAM)
-        x0, tp, tv, ta = P[0:6], P[6:8], P[8:10], P[10:12]
-        s_td, deck_pitch, window, offset = P[12], P[13], P[14], P[15]
+        x0 = P[0:6]
         dt = T / n
 
         g_dyn, g_vel, g_acc = [], [], []
@@ -194,23 +205,7 @@ class TerminalStateSolver:
             prev = xk
 
         xf = X[:, n - 1]
-        ax, az = xf[4], xf[5]
-        phi = ca.atan2(ax, az + g)
-        normal = ca.vertcat(ca.sin(phi), ca.cos(phi))
-        p_goal = tp + tv * T + ta * T**2 / 2 + offset * normal
-        v_goal = tv + ta * T - s_td * normal
-        g_term_p = xf[0:2] - p_goal
-        g_term_v = xf[2:4] - v_goal
-        tan_max = math.tan(self.platform.tilt_max_rad)
-        # (2h) as two smooth inequalities, with a_z + g kept positive (thrust upward).
-        g_tilt = ca.vertcat(tan_max * (az + g) - ax, tan_max * (az + g) + ax, az + g)
-        omega, tau = self.platform.tilt_rate_max_rad_s, self.platform.actuation_delay_s
-        # (2i) with |.| split into two smooth inequalities.
-        g_act = ca.vertcat(T - (phi - deck_pitch) / omega - tau,
-                           T - (deck_pitch - phi) / omega - tau)
-        g_win = window - T
-        brake = ca.dot(xf[4:6] - ta, normal)
-
+        term = terminal_expressions(T, xf, P, cfg, self.platform)
         self._groups = {}   # name -> (start, stop) in the constraint vector
         parts, lbg, ubg = [], [], []
 
@@ -222,15 +217,13 @@ class TerminalStateSolver:
             ubg.append(np.full(int(expr.numel()), hi))
 
         add("dynamics", ca.vertcat(*g_dyn), 0.0, 0.0)
-        add("terminal_position", g_term_p, 0.0, 0.0)
-        add("terminal_velocity", g_term_v, 0.0, 0.0)
+        add("terminal_position", term["terminal_position"], 0.0, 0.0)
+        add("terminal_velocity", term["terminal_velocity"], 0.0, 0.0)
         add("speed", ca.vertcat(*g_vel), -ca.inf, cfg.v_max_m_s**2)
         add("acceleration", ca.vertcat(*g_acc), -ca.inf, cfg.a_max_m_s2**2)
-        add("tilt", g_tilt, 0.0, ca.inf)
-        add("actuation_time", g_act, 0.0, ca.inf)
-        add("window", g_win, 0.0, ca.inf)
-        add("touchdown_brake", brake, -cfg.touchdown_brake_max_m_s2,
-            cfg.touchdown_brake_max_m_s2)
+        for name in TERMINAL_GROUPS[2:]:
+            lo, hi = terminal_bounds(cfg)[name]
+            add(name, term[name], lo, hi)
 
         w = ca.vertcat(T, ca.vec(X), ca.vec(U))
         self._nw = int(w.numel())
@@ -316,15 +309,21 @@ class TerminalStateSolver:
         early and held while the attitude loop settles). The count of intervals follows the
         expected T_f, so the hold keeps its length as replanning shortens the horizon; at
         most half the intervals."""
-        hold = self.cfg.terminal_hold_s
-        if hold <= 0.0:
+        m = self._hold_count(T_guess)
+        if m == 0:
             return self._lbw, self._ubw
-        m = min(math.ceil(hold / max(T_guess / self.n, 1e-6)), self.n // 2)
         lbw, ubw = self._lbw.copy(), self._ubw.copy()
         first = self._first_u + N_INPUT * (self.n - m)
         lbw[first:] = 0.0
         ubw[first:] = 0.0
         return lbw, ubw
+
+    def _hold_count(self, T_guess: float) -> int:
+        """Intervals of the terminal hold for an expected T_f of T_guess [s]."""
+        hold = self.cfg.terminal_hold_s
+        if hold <= 0.0:
+            return 0
+        return min(math.ceil(hold / max(T_guess / self.n, 1e-6)), self.n // 2)
 
     def parameters(self, problem: TerminalProblem) -> np.ndarray:
         window = problem.window_s if math.isfinite(problem.window_s) else 1e3 * self.cfg.t_f_max_s
@@ -335,11 +334,13 @@ class TerminalStateSolver:
              problem.contact_offset_m]])
 
     def solve(self, problem: TerminalProblem, warm_start: bool = True,
-              elapsed_s: float = 0.0) -> TerminalSolution:
+              elapsed_s: float = 0.0, use_rti: bool = True) -> TerminalSolution:
         """Solve Eq. 2 for `problem`.
 
         warm_start: start from the previous solution of this instance (resampled
             `elapsed_s` [s] later along it) with its multipliers; a cold start otherwise.
+        use_rti: warm solves try the real-time iteration first (if configured); False:
+            IPOPT only (the reference the benchmark compares against).
         Never raises on bad numbers: the status says what went wrong.
         """
         started = time.perf_counter()
@@ -348,10 +349,17 @@ class TerminalStateSolver:
             return TerminalSolution(TerminalStatus.INVALID_INPUT, problem_error)
         params = self.parameters(problem)
         use_warm = warm_start and self._last is not None
+        fallback = ""
         if use_warm:
             guess = self._shifted_guess(problem, elapsed_s)
+            if self._rti is not None and use_rti:
+                solution = self._solve_rti(problem, params, guess, elapsed_s, started)
+                if solution.ok:
+                    return solution
+                fallback = solution.reason
             solver = self._warm_solver
-            args = {"lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
+            lam_g, lam_x = self._ipopt_multipliers()
+            args = {"lam_g0": lam_g, "lam_x0": lam_x}
         else:
             guess, solver, args = self._initial_guess(problem), self._solver, {}
         lbw, ubw = self._hold_bounds(float(guess[0]))
@@ -368,7 +376,70 @@ class TerminalStateSolver:
             stats = solver.stats()
         elapsed = time.perf_counter() - started
         w = np.asarray(result["x"]).ravel()
-        return self._interpret(problem, params, w, result, stats, elapsed)
+        solution = self._interpret(problem, params, w, result, stats, elapsed)
+        return dataclasses.replace(solution, fallback_reason=fallback)
+
+    def _solve_rti(self, problem, params, guess, elapsed_s, started) -> TerminalSolution:
+        """A few SQP steps from the shifted previous solution (rti.py); status
+        SOLVER_FAILED with the reason when they do not reach a KKT point."""
+        cfg = self.cfg
+        T_guess, _, U_guess = self._unpack(guess)
+        nf = self.n - self._hold_count(T_guess)
+        result = self._rti.solve(params, T_guess, U_guess,
+                                 self._shifted_multipliers(T_guess, elapsed_s), nf,
+                                 self._weights, cfg.rti_max_sqp_steps,
+                                 cfg.rti_max_qp_iterations, cfg.rti_stationarity_tol,
+                                 cfg.rti_violation_tol)
+        if not result.converged:
+            return TerminalSolution(TerminalStatus.SOLVER_FAILED, f"rti: {result.reason}",
+                                    iterations=result.sqp_steps,
+                                    solve_time_s=time.perf_counter() - started)
+        T, states, U = result.t_f, result.states, result.jerks
+        margins = self.margins(problem, T, states, U)
+        if min(margins.values()) < -1e-5:
+            worst = min(margins, key=margins.get)
+            return TerminalSolution(TerminalStatus.SOLVER_FAILED,
+                                    f"rti: {worst} violated by {-margins[worst]:.3g}",
+                                    iterations=result.sqp_steps,
+                                    solve_time_s=time.perf_counter() - started)
+        self._last = {"w": np.concatenate([[T], states[1:].ravel(), U.ravel()]),
+                      "x0": states[0].copy(), "lam": result.lam,
+                      "rti": (result, params, nf), "lam_g": None, "lam_x": None}
+        a_opt = states[-1, 4:6].copy()
+        return TerminalSolution(
+            TerminalStatus.OK, "ok", t_f=T, a_opt=a_opt,
+            phi_opt=math.atan2(a_opt[0], a_opt[1] + self.cfg.gravity_m_s2),
+            times=np.linspace(0.0, T, self.n + 1), states=states, jerks=U.copy(),
+            margins=margins, iterations=result.sqp_steps,
+            solve_time_s=time.perf_counter() - started, cost=result.cost, method="rti")
+
+    def _ipopt_multipliers(self) -> tuple[np.ndarray, np.ndarray]:
+        """IPOPT's (lam_g, lam_x) at the last solution; after an RTI solve they are
+        recovered (rti.py's adjoint) on first use."""
+        last = self._last
+        if last["lam_g"] is None:
+            result, params, nf = last["rti"]
+            last["lam_g"], last["lam_x"] = self._rti.ipopt_multipliers(
+                result, params, nf, self._weights, self._groups, self._lbg.size)
+        return last["lam_g"], last["lam_x"]
+
+    def _shifted_multipliers(self, T_new: float, elapsed_s: float) -> np.ndarray:
+        """The last condensed multipliers (rti.GROUPS order) for the new horizon: those of
+        the per-node constraints from the old node nearest in time."""
+        last = self._last
+        lam = last.get("lam")
+        if lam is None:
+            lam_g, lam_x = self._ipopt_multipliers()
+            lam = condensed_multipliers(lam_g, float(lam_x[0]), self._groups, self.n)
+        lam = lam.copy()
+        n = self.n
+        T_prev = float(last["w"][0])
+        k = np.arange(1, n + 1)
+        old = np.clip(np.rint((elapsed_s + k * T_new / n) / (T_prev / n)).astype(int), 1, n)
+        first = len(lam) - 1 - 2 * n
+        for start in (first, first + n):
+            lam[start:start + n] = lam[start + old - 1]
+        return lam
 
     def _interpret(self, problem, params, w, result, stats, elapsed) -> TerminalSolution:
         iterations = int(stats.get("iter_count", 0))
@@ -390,7 +461,7 @@ class TerminalStateSolver:
                 reason = f"IPOPT: {status_text} after {iterations} iterations"
             return TerminalSolution(status, reason, iterations=iterations,
                                     solve_time_s=elapsed, margins=margins)
-        self._last = {"w": w, "x0": np.asarray(problem.x0, float),
+        self._last = {"w": w, "x0": np.asarray(problem.x0, float), "lam": None,
                       "lam_g": np.asarray(result["lam_g"]).ravel(),
                       "lam_x": np.asarray(result["lam_x"]).ravel()}
         a_opt = X[-1, 4:6].copy()
