@@ -32,7 +32,8 @@ def run(args: argparse.Namespace) -> int:
     if args.only in (None, "planner"):
         from coop_landing.bench import planner as planner_bench
 
-        results.update(planner_bench.run(config, quick=args.quick))
+        results.update(planner_bench.run(config, load_sim_config(args.config_dir),
+                                          quick=args.quick))
     if args.only in (None, "world"):
         from coop_landing.bench import world as world_bench
 
@@ -167,17 +168,34 @@ def _world_rows(w: dict) -> list[str]:
     return rows
 
 
+def _gap_row(label: str, r: dict) -> str:
+    return (f"{label:36s} max T_f gap {r['max_t_f_gap_vs_ipopt_pct']:.2g} %, phi "
+            f"{r['max_phi_gap_vs_ipopt_deg']:.2g} deg, violation {r['max_violation']:.1e}; "
+            f"fall-backs {r['rti_fallbacks']} of {r.get('rti_replans', r.get('replans'))}")
+
+
 def _planner_rows(results: dict) -> list[str]:
     rows = []
     p = results["planner"]
-    for key in ("stage_one_cold", "stage_one_warm", "replan_warm_stage_one_and_two",
+    for key in ("stage_one_cold", "stage_one_warm", "stage_one_warm_ipopt",
+                "replan_warm_stage_one_and_two", "replan_warm_ipopt_stage_one_and_two",
                 "naive_opti_build_and_solve", "naive_opti_solve_only"):
         r = p[key]
-        rows.append(f"{key:34s} median {r['median_ms']:8.2f} ms   p99 {r['p99_ms']:8.2f} ms"
+        rows.append(f"{key:36s} median {r['median_ms']:8.2f} ms   p99 {r['p99_ms']:8.2f} ms"
                     f"   (n={r['n']})")
-    rows.append(f"{'speedup vs naive (cold / warm)':34s} {p['speedup_cold_vs_naive']:.1f}x"
-                f" / {p['speedup_warm_vs_naive']:.1f}x   max |dT_f| vs naive "
+    rows.append(f"{'speedup vs naive (cold/warm/replan)':36s} "
+                f"{p['speedup_cold_vs_naive']:.1f}x / {p['speedup_warm_vs_naive']:.1f}x / "
+                f"{p['speedup_replan_vs_naive']:.1f}x   max |dT_f| vs naive "
                 f"{p['max_t_f_difference_vs_naive_s']:.2e} s")
+    rows.append(_gap_row("RTI replans vs converged IPOPT", p))
+    if "table1_replans" in results:
+        r = results["table1_replans"]
+        rows.append(f"{'Table I (fast) flown':36s} {r['landed']}/{r['rows']} landed; stage one "
+                    f"warm median {r['stage_one_warm']['median_ms']:.2f} ms, p99 "
+                    f"{r['stage_one_warm']['p99_ms']:.2f} ms")
+        rows.append(_gap_row("Table I replans vs converged IPOPT", r))
+        if r["fallback_reasons"]:
+            rows.append(f"{'  fallbacks to IPOPT':36s} {r['fallback_reasons']}")
     q = results["primitives"]
     rows.append(f"{'primitives generated':34s} {q['generated_per_s']:12.3e} /s  "
                 f"(batch {q['batch']})")
