@@ -173,27 +173,18 @@ class EstimatorFront:
                                           p_cam + self.R_body_optical.T @ T_BODY_DRONE_CAMERA)
         return TagPrediction(tag_id, p_cam, R_wc.T @ S @ R_wc, normal, v_cam)
 
-    def odometry_shift(self) -> np.ndarray:
-        """[m] The latest odometry (carried to the EKF's time) minus the EKF's drone
-        position (anchor_to_odometry; else zero). Every consumer takes the relative
-        position as the platform estimate minus the odometry: shifted so, it is the EKF's
-        own p_p - p_b, whatever the odometry's error has done between its position fixes
-        (the EKF fuses them at odom_position_sigma_m, every odom_position_period_s, and
-        follows the odometry's velocity in between)."""
-        if not self.config.anchor_to_odometry:
-            return np.zeros(3)
-        return self._odometry_minus_p_b()
-
     def _odometry_minus_p_b(self) -> np.ndarray:
+        """[m] The latest odometry (carried to the EKF's time) minus the EKF's drone
+        position. With anchor_to_odometry the platform estimate is shifted by it: every
+        consumer takes the relative position as the platform estimate minus the odometry,
+        which is then the EKF's own p_p - p_b, whatever the odometry's error has done
+        between its position fixes (the EKF fuses them at odom_position_sigma_m, every
+        odom_position_period_s, and follows the odometry's velocity in between). Without,
+        its norm is the estimate's odometry_offset_m."""
         od, ekf = self.od, self.ekf
         if od is None or not ekf.initialised:
             return np.zeros(3)
         return od.p + od.v * (ekf.t - od.t) - ekf.p_b
-
-    def odometry_offset(self) -> float:
-        """[m] |latest odometry (carried to the EKF's time) - the EKF's drone position|."""
-        offset = float(np.linalg.norm(self._odometry_minus_p_b()))
-        return offset if math.isfinite(offset) else math.inf
 
     def estimate(self) -> Estimate | None:
         """None until the EKF has started (and, bidirectional, a report has come) or when
@@ -201,12 +192,15 @@ class EstimatorFront:
         ekf, r = self.ekf, self.report
         if not ekf.initialised or (self.bidirectional and r is None):
             return None
-        p, v = ekf.p_p + self.odometry_shift(), ekf.v_p.copy()
+        shift = self._odometry_minus_p_b()
+        anchored = self.config.anchor_to_odometry
+        p, v = ekf.p_p + (shift if anchored else 0.0), ekf.v_p.copy()
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
             return None
         sigma_rel = largest_sigma(ekf.relative()[1])
         sigma_v = largest_sigma(ekf.P[6:9, 6:9])
-        offset = 0.0 if self.config.anchor_to_odometry else self.odometry_offset()
+        offset = 0.0 if anchored else float(np.linalg.norm(shift))
+        offset = offset if math.isfinite(offset) else math.inf
         if r is None:
             heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > \
                 HEADING_FROM_SPEED_M_S else 0.0
