@@ -35,10 +35,7 @@ class PlatformHost:
     def step(self, t: float) -> None:
         for message in self.radio.at_platform(t):
             if message.kind is MessageType.PLAN_SUMMARY:
-                f = message.fields
-                self.side.on_plan(t, PlanSummary(float(f["phi_opt"]), float(f["touchdown_time"]),
-                                                 int(round(float(f["plan_sequence"]))),
-                                                 f["landing"] >= 0.5))
+                self.side.on_plan(t, PlanSummary.from_fields(message.fields))
         if not self.active:
             return
         deck, lane, accel, fix = self.harness.deck_state(t)

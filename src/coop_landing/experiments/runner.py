@@ -48,7 +48,7 @@ from coop_landing.guidance.supervisor import Phase
 from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import MessageType, unpack_covariance
 from coop_landing.perception.tags import TagDetector
-from coop_landing.planning.planner import CooperativePlanner, Plan, PlanKind
+from coop_landing.planning.planner import CooperativePlanner, Plan
 from coop_landing.sim.cameras import CameraMode
 from coop_landing.sim.harness import SimHarness
 from coop_landing.sim.touchdown import Outcome
@@ -295,10 +295,7 @@ class LandingRun:
         self.front.on_detection(frame.stamp, obs.p_cam_tag)
 
     def send_plan(self, t: float, plan: Plan) -> None:
-        self.radio.to_platform(t, MessageType.PLAN_SUMMARY, t, {
-            "plan_sequence": plan.sequence, "phi_opt": plan.deck_target_rad, "t_f": plan.t_f,
-            "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point,
-            "landing": plan.kind is not PlanKind.HOLD})
+        self.radio.to_platform(t, MessageType.PLAN_SUMMARY, t, plan.summary_fields())
 
     # -- the score ------------------------------------------------------------------------
     def record(self) -> None:

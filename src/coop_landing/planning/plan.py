@@ -114,6 +114,14 @@ class Plan:
     def touchdown_time(self) -> float:
         return self.t0 + self.t_f
 
+    def summary_fields(self) -> dict:
+        """The fields of the PLAN_SUMMARY frame (link/radio.py) that tells the platform of
+        this plan; landing: it ends on the deck (a hold's touchdown_time is only its end)."""
+        return {"plan_sequence": self.sequence, "phi_opt": self.deck_target_rad,
+                "t_f": self.t_f, "touchdown_time": self.touchdown_time,
+                "touchdown_point": self.touchdown_point,
+                "landing": self.kind is not PlanKind.HOLD}
+
     def sample(self, t: float | np.ndarray):
         """(p, v, a, j) at absolute times t, clamped to [t0, t0 + t_f]; arrays (..., 3)."""
         rel = np.clip(np.asarray(t, dtype=float) - self.t0, 0.0, self.t_f)

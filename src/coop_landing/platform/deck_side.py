@@ -33,6 +33,12 @@ class PlanSummary:
     sequence: int
     landing: bool = True
 
+    @classmethod
+    def from_fields(cls, fields: dict) -> PlanSummary:
+        """From a received PLAN_SUMMARY frame's fields (Plan.summary_fields)."""
+        return cls(float(fields["phi_opt"]), float(fields["touchdown_time"]),
+                   int(round(float(fields["plan_sequence"]))), fields["landing"] >= 0.5)
+
 
 @dataclass(frozen=True)
 class DeckCommand:

@@ -41,7 +41,7 @@ from coop_landing.msg import (
     RelativeObservation,
     SupervisorStatus,
 )
-from coop_landing.planning.plan import PlanKind
+from coop_landing.platform.deck_side import PlanSummary
 from coop_landing.platform.reports import StateSchedule, platform_state_fields
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
@@ -144,10 +144,7 @@ class RadioLinkNode:
         if msg.status not in (LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD):
             return
         plan = plan_from_msg(msg)
-        self.send(MessageType.PLAN_SUMMARY, plan.t0, {
-            "plan_sequence": plan.sequence, "phi_opt": plan.deck_target_rad, "t_f": plan.t_f,
-            "touchdown_time": plan.touchdown_time, "touchdown_point": plan.touchdown_point,
-            "landing": plan.kind is not PlanKind.HOLD})
+        self.send(MessageType.PLAN_SUMMARY, plan.t0, plan.summary_fields())
 
     # -- platform end ------------------------------------------------------------------------
     def on_deck_state(self, msg) -> None:
@@ -196,9 +193,10 @@ class RadioLinkNode:
         elif self.side == "drone" and message.kind is MessageType.RELATIVE_OBSERVATION:
             self.pub_rel.publish(radio_relative_to_msg(message.stamp_s, f))
         elif self.side == "platform" and message.kind is MessageType.PLAN_SUMMARY:
+            summary = PlanSummary.from_fields(f)
             self.pub_plan.publish(deck_command_to_msg(
-                t, DeckMode.TRACK, float(f["phi_opt"]), float(f["touchdown_time"]),
-                int(round(float(f["plan_sequence"]))), touchdown=f["landing"] >= 0.5))
+                t, DeckMode.TRACK, summary.pitch_target, summary.touchdown_time,
+                summary.sequence, touchdown=summary.landing))
         else:
             self.guard.reject("radio", f"{message.kind.name} is not for the {self.side} end")
 
