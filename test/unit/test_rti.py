@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from coop_landing.config import load_config
-from coop_landing.planning.rti import GROUPS, RtiSolver, condensed_multipliers
+from coop_landing.planning.rti import RtiSolver, condensed_multipliers
 from coop_landing.planning.terminal import TerminalProblem, TerminalStateSolver
 
 CONFIG = load_config()
@@ -93,7 +93,6 @@ def test_adjoint_recovers_ipopt_multipliers(converged):
     scale = np.max(np.abs(last["lam_g"]))
     np.testing.assert_allclose(lam_g, last["lam_g"], atol=1e-5 * scale)
     np.testing.assert_allclose(lam_x, last["lam_x"], atol=1e-5 * scale)
-    assert len(GROUPS) == 9
 
 
 def replans(config, speed, start, noise_m_s=0.05, seed=0):

@@ -256,6 +256,11 @@ class RtiSolver:
     def violation(self, g: np.ndarray) -> float:
         return float(np.max(np.maximum(np.maximum(self.lo - g, g - self.hi), 0.0)))
 
+    def _residuals(self, ev: dict) -> tuple[float, float]:
+        """(largest constraint violation, |grad L|_inf) at the point of `ev`."""
+        return (self.violation(ev["g"]),
+                float(np.max(np.abs(ev["grad"] + ev["G"].T @ ev["lam"]))))
+
     def solve(self, params: np.ndarray, t_guess: float, jerks_guess: np.ndarray,
               lam_guess: np.ndarray, nf: int, weights, max_steps: int, max_qp: int,
               tol: float, violation_tol: float) -> RtiResult:
@@ -270,6 +275,7 @@ class RtiSolver:
         qp_total, steps = 0, 0
         reason = "no step taken"
         converged = False
+        violation, stationarity = self._residuals(ev)
         for steps in range(1, max_steps + 1):
             H = self.hessian(ev)
             step = self._qp(H, ev["grad"], ev["G"], ev["g"], active, max_qp)
@@ -277,22 +283,19 @@ class RtiSolver:
             if step[0] is None:
                 reason = step[4]
                 break
-            d, lam, active = step[0], step[1], step[2]
-            z = z + d
-            if not (self.cfg.t_f_min_s * 0.5 < z[0] < 2.0 * self.cfg.t_f_max_s):
-                reason = f"step left the T_f range (T_f = {z[0]:.3g} s)"
+            d, lam_step, active = step[0], step[1], step[2]
+            if not (self.cfg.t_f_min_s * 0.5 < z[0] + d[0] < 2.0 * self.cfg.t_f_max_s):
+                reason = f"step left the T_f range (T_f = {z[0] + d[0]:.3g} s)"
                 break
+            z, lam = z + d, lam_step
             ev = self.evaluate(z, params, nf, weights, lam)
-            violation = self.violation(ev["g"])
-            stationarity = float(np.max(np.abs(ev["grad"] + ev["G"].T @ lam)))
+            violation, stationarity = self._residuals(ev)
             scale = max(1.0, float(np.max(np.abs(lam))))
             if violation <= violation_tol and stationarity <= tol * scale:
                 converged, reason = True, "ok"
                 break
             reason = (f"not converged after {steps} steps (violation {violation:.2g}, "
                       f"stationarity {stationarity:.2g})")
-        violation = self.violation(ev["g"])
-        stationarity = float(np.max(np.abs(ev["grad"] + ev["G"].T @ lam)))
         jerks = np.zeros((self.n, 2))
         jerks[:nf, 0], jerks[:nf, 1] = z[1:1 + nf], z[1 + nf:]
         nodes = ev["nodes"]

@@ -60,6 +60,8 @@ from coop_landing.planning.terminal_constraints import (  # noqa: F401 (re-expor
 )
 
 NO_WINDOW = math.inf
+# A solution whose smallest constraint margin is below -MARGIN_TOL is not taken.
+MARGIN_TOL = 1e-5
 
 
 class TerminalStatus(enum.Enum):
@@ -396,7 +398,7 @@ class TerminalStateSolver:
                                     solve_time_s=time.perf_counter() - started)
         T, states, U = result.t_f, result.states, result.jerks
         margins = self.margins(problem, T, states, U)
-        if min(margins.values()) < -1e-5:
+        if min(margins.values()) < -MARGIN_TOL:
             worst = min(margins, key=margins.get)
             return TerminalSolution(TerminalStatus.SOLVER_FAILED,
                                     f"rti: {worst} violated by {-margins[worst]:.3g}",
@@ -405,13 +407,8 @@ class TerminalStateSolver:
         self._last = {"w": np.concatenate([[T], states[1:].ravel(), U.ravel()]),
                       "x0": states[0].copy(), "lam": result.lam,
                       "rti": (result, params, nf), "lam_g": None, "lam_x": None}
-        a_opt = states[-1, 4:6].copy()
-        return TerminalSolution(
-            TerminalStatus.OK, "ok", t_f=T, a_opt=a_opt,
-            phi_opt=math.atan2(a_opt[0], a_opt[1] + self.cfg.gravity_m_s2),
-            times=np.linspace(0.0, T, self.n + 1), states=states, jerks=U.copy(),
-            margins=margins, iterations=result.sqp_steps,
-            solve_time_s=time.perf_counter() - started, cost=result.cost, method="rti")
+        return self._solution(T, states, U, margins, result.sqp_steps,
+                              time.perf_counter() - started, result.cost, "rti")
 
     def _ipopt_multipliers(self) -> tuple[np.ndarray, np.ndarray]:
         """IPOPT's (lam_g, lam_x) at the last solution; after an RTI solve they are
@@ -449,10 +446,9 @@ class TerminalStateSolver:
                                     f"IPOPT returned non-finite values ({status_text})",
                                     iterations=iterations, solve_time_s=elapsed)
         T, X, U = self._unpack(w)
-        g = self.cfg.gravity_m_s2
         states = np.vstack([np.asarray(problem.x0, float), X])
         margins = self.margins(problem, T, states, U, np.asarray(result["g"]).ravel())
-        feasible = min(margins.values()) >= -1e-5
+        feasible = min(margins.values()) >= -MARGIN_TOL
         if not stats["success"] or not feasible:
             if status_text == "Infeasible_Problem_Detected" or not feasible:
                 status, reason = self._classify_infeasible(problem, margins, status_text)
@@ -464,13 +460,19 @@ class TerminalStateSolver:
         self._last = {"w": w, "x0": np.asarray(problem.x0, float), "lam": None,
                       "lam_g": np.asarray(result["lam_g"]).ravel(),
                       "lam_x": np.asarray(result["lam_x"]).ravel()}
-        a_opt = X[-1, 4:6].copy()
+        return self._solution(T, states, U, margins, iterations, elapsed, float(result["f"]),
+                              "ipopt")
+
+    def _solution(self, T, states, U, margins, iterations, elapsed, cost,
+                  method) -> TerminalSolution:
+        """An OK solution from the nodes (N + 1, 6) and jerks (N, 2) of either solver."""
+        a_opt = states[-1, 4:6].copy()
         return TerminalSolution(
             TerminalStatus.OK, "ok", t_f=T, a_opt=a_opt,
-            phi_opt=math.atan2(a_opt[0], a_opt[1] + g),
+            phi_opt=math.atan2(a_opt[0], a_opt[1] + self.cfg.gravity_m_s2),
             times=np.linspace(0.0, T, self.n + 1), states=states, jerks=U.copy(),
-            margins=margins, iterations=iterations, solve_time_s=elapsed,
-            cost=float(result["f"]))
+            margins=margins, iterations=iterations, solve_time_s=elapsed, cost=cost,
+            method=method)
 
     def _classify_infeasible(self, problem, margins, status_text):
         """Name the cause. With a landing window, the same problem is solved once more
