@@ -23,6 +23,23 @@ flat_length_m: 60.0               # [m] flat ground ahead of the AGV start; roug
 flat_half_width_m: 2.5            # [m] half width of the flat lane; rough on both sides
 rough_bump_height_m: 0.05         # [m] amplitude of the rough ground's bumps
 rough_bump_length_m: 0.6          # [m] wavelength of the rough ground's bumps
+# The landing lane itself (sim/road_profile.py): an ISO 8608 road of this class under the
+# AGV's wheels (flat: none), the two wheel tracks coherent below this spatial frequency.
+lane: flat                        # [flat|A|B|C|D|E] ISO 8608 class (why not B: docs/RESULTS.md)
+lane_coherence_cycles_m: 0.3      # [cycles/m] tracks' coherence exp(-n / this)
+suspension:                       # the AGV chassis on its wheel springs (sim/suspension.py)
+  sprung_mass_kg: 150.0           # [kg] chassis (urdf/agv.urdf base_link)
+  pitch_inertia_kg_m2: 14.0       # [kg m^2] about y (urdf/agv.urdf)
+  roll_inertia_kg_m2: 9.0         # [kg m^2] about x (urdf/agv.urdf)
+  corner_stiffness_n_m: 4800.0    # [N/m] per wheel: heave 1.8 Hz, pitch 2.1 Hz, roll 2.8 Hz
+  corner_damping_n_s_m: 300.0     # [N s/m] per wheel: heave damping ratio 0.35
+# The deck's servo controller holds the commanded attitude in the world: it subtracts the
+# chassis attitude its IMU measured this long ago (its own loop, not the command's
+# actuation_delay_s) from the joint setpoints (sim/deck_actuator.py); false: joint angles.
+deck_stabilised: true             # [bool] the deck compensates the chassis attitude
+deck_stabiliser_delay_s: 0.01     # [s] chassis attitude measurement to joint setpoint
+chassis_tilt_error_rad: 0.0017    # [rad] the chassis IMU's pitch and roll error, drawn per
+                                  # axis per run (0.1 deg): the deck's and its reports'
 gust_std_m_s: 0.0                 # [m/s] wind gust standard deviation (0: calm)
 gust_time_constant_s: 1.5         # [s] gust correlation time
 # The gear on the deck (Bullet multiplies two bodies' coefficients: the deck carries these,

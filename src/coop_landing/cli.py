@@ -44,6 +44,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "replay": ("coop_landing.commands.replay",
                "a recorded landing (bag) re-run offline: estimator, planner, sequencer; "
                "flown vs replayed, --set sweeps"),
+    "lane": ("coop_landing.commands.lane",
+             "the ISO 8608 lane classes: RMS chassis pitch, roll and vertical acceleration"),
     "bench": ("coop_landing.commands.bench",
               "benchmarks: planner, world, perception, estimator, graph, replay"),
     "check-config": ("coop_landing.commands.check_config",

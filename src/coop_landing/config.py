@@ -572,6 +572,20 @@ def load_config(directory: Path | str = CONFIG_DIR) -> Config:
 AIRFRAMES = ("paper", "iris")
 
 
+LANES = ("flat", "A", "B", "C", "D", "E")    # the lane's ISO 8608 class (sim/road_profile.py)
+
+
+@dataclasses.dataclass(frozen=True)
+class SuspensionConfig:
+    """The AGV chassis on its wheel springs (sim/suspension.py)."""
+
+    sprung_mass_kg: float = spec("kg", 1.0, 10000.0)
+    pitch_inertia_kg_m2: float = spec("kg m^2", 0.01, 10000.0)
+    roll_inertia_kg_m2: float = spec("kg m^2", 0.01, 10000.0)
+    corner_stiffness_n_m: float = spec("N/m", 10.0, 1.0e7)
+    corner_damping_n_s_m: float = spec("N s/m", 0.0, 1.0e6)
+
+
 @dataclasses.dataclass(frozen=True)
 class AirframeConfig:
     """Simulated airframe: its URDF (mass, inertia, gear) and rotor model."""
@@ -599,6 +613,12 @@ class WorldConfig:
     flat_half_width_m: float = spec("m", 1.0, 50.0)
     rough_bump_height_m: float = spec("m", 0.0, 0.5)
     rough_bump_length_m: float = spec("m", 0.1, 10.0)
+    lane: str = spec("flat|A|B|C|D|E")
+    lane_coherence_cycles_m: float = spec("cycles/m", 0.001, 10.0)
+    suspension: SuspensionConfig
+    deck_stabilised: bool = spec("")
+    deck_stabiliser_delay_s: float = spec("s", 0.0, 0.5)
+    chassis_tilt_error_rad: float = spec("rad", 0.0, 0.5)
     gust_std_m_s: float = spec("m/s", 0.0, 20.0)
     gust_time_constant_s: float = spec("s", 0.05, 60.0)
     skid_friction: float = spec("", 0.05, 2.0)
@@ -609,6 +629,8 @@ class WorldConfig:
     def validate(self) -> None:
         if self.airframe not in AIRFRAMES:
             raise ConfigError(f"airframe {self.airframe!r} is not one of {', '.join(AIRFRAMES)}")
+        if self.lane not in LANES:
+            raise ConfigError(f"lane {self.lane!r} is not one of {', '.join(LANES)}")
 
     @property
     def selected_airframe(self) -> AirframeConfig:

@@ -4,6 +4,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pytest
 
 from coop_landing.config import load_config, load_sim_config
 from coop_landing.control.offboard import Reference
@@ -23,7 +24,7 @@ def deck_heights(world, seconds):
 
 
 def test_rough_ground_jolts_the_deck_and_flat_ground_does_not():
-    cfg = dataclasses.replace(SIM.sim, flat_length_m=8.0)
+    cfg = dataclasses.replace(SIM.sim, flat_length_m=8.0, lane="flat", deck_stabilised=False)
     with World(cfg, CONFIG.platform) as world:
         world.set_platform_speed(2.0)
         flat = deck_heights(world, 2.0)          # x from 0 to 4 m: flat lane
@@ -33,6 +34,32 @@ def test_rough_ground_jolts_the_deck_and_flat_ground_does_not():
     assert np.ptp(rough[:, 0]) > 0.03            # bumps of 5 cm amplitude
     assert np.ptp(rough[:, 1]) > math.radians(2)
     assert world.terrain.is_rough(9.0, 0.0) and not world.terrain.is_rough(3.0, 0.0)
+
+
+def deck_pitch_error_rms(lane, stabilised, target, seconds=5.0):
+    from coop_landing.sim.touchdown import plane_pitch
+
+    cfg = dataclasses.replace(SIM.sim, lane=lane, deck_stabilised=stabilised)
+    errors, chassis = [], []
+    with World(cfg, CONFIG.platform, seed=1) as world:
+        world.set_platform_speed(2.0)
+        world.deck.command(0.0, target, 0.0)
+        for _ in range(int(seconds / world.dt)):
+            world.step()
+            if world.t > 2.0:                      # the deck has reached its target
+                errors.append(plane_pitch(world.deck_truth().normal, 0.0) - target)
+                chassis.append(world.suspension.q[1])
+    return math.sqrt(np.mean(np.square(errors))), math.sqrt(np.mean(np.square(chassis)))
+
+
+def test_the_stabilised_deck_holds_its_world_attitude_on_a_class_d_lane():
+    # Unstabilised, the deck rides the chassis (ISO 8608 class D at 2 m/s: about 0.8 deg
+    # RMS pitch); stabilised, what is left is the delay, the joints' servo lag and the
+    # chassis IMU's error (0.1 deg per axis).
+    riding, chassis = deck_pitch_error_rms("D", False, -0.3)
+    held, _ = deck_pitch_error_rms("D", True, -0.3)
+    assert riding == pytest.approx(chassis, rel=0.05) and chassis > math.radians(0.4)
+    assert held < 0.2 * riding
 
 
 def test_gusts_have_the_configured_standard_deviation():

@@ -84,6 +84,23 @@ def results_file(args: argparse.Namespace, header: dict):
     return None
 
 
+def add_lane_option(parser: argparse.ArgumentParser) -> None:
+    from coop_landing.config import LANES
+
+    parser.add_argument("--lane", choices=LANES, default=None,
+                        help="the landing lane's ISO 8608 class, flat: level (default: "
+                             "config/sim.yaml lane)")
+
+
+def with_lane(sim, args: argparse.Namespace):
+    """The simulation config with --lane's class in place of sim.yaml's, if given."""
+    if args.lane is None:
+        return sim
+    import dataclasses
+
+    return dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, lane=args.lane))
+
+
 def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:
     parser.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
                         help=help_text)

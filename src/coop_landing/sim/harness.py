@@ -25,7 +25,7 @@ from coop_landing.sim.agv_localisation import AgvLocalisation
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
 from coop_landing.sim.deck_imu import DeckAccelerometer
-from coop_landing.sim.touchdown import TouchdownMonitor
+from coop_landing.sim.touchdown import TouchdownMonitor, plane_pitch
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
 
@@ -109,14 +109,21 @@ class SimHarness:
 
     def deck_state(self, t: float):
         """(deck, landing lane left [m], |a_p| [m/s**2], fix): what the platform's encoders,
-        route map, IMU and localisation give - the deck's joints as they are, its centre,
-        velocity and heading as the AGV knows them (sim/agv_localisation.py; the fix says
-        with what sigma). Truth for scoring: world.deck_truth()."""
+        route map, IMU and localisation give - the deck's attitude in the world from its
+        joint encoders and the chassis IMU, its centre, velocity and heading as the AGV
+        knows them (sim/agv_localisation.py; the fix says with what sigma).
+        Truth for scoring: world.deck_truth()."""
         deck = self.world.deck_truth()
         accel = self.deck_imu.update(t, deck.velocity)
         fix = self.agv.update(t, deck.centre, deck.platform_velocity, deck.heading)
+        # The deck's attitude in the world: its encoders plus the chassis IMU (first order,
+        # sim/deck_stabiliser.py).
+        pitch, roll, pitch_rate, roll_rate = self.world.stabiliser.measured
         known = dataclasses.replace(deck, centre=fix.p, platform_velocity=fix.v,
-                                    heading=fix.heading)
+                                    heading=fix.heading, pitch=deck.pitch + pitch,
+                                    roll=deck.roll + roll,
+                                    pitch_rate=deck.pitch_rate + pitch_rate,
+                                    roll_rate=deck.roll_rate + roll_rate)
         return known, self.world.landing_lane_remaining_m(), accel, fix
 
     def platform_camera_pose(self, t: float, frame) -> tuple[np.ndarray, np.ndarray]:
@@ -133,7 +140,7 @@ class SimHarness:
         self.trace["t"].append(t_rel)
         self.trace["p"].append(q.p.tolist())
         self.trace["deck_p"].append(deck.centre.tolist())
-        self.trace["deck_pitch"].append(deck.pitch)
+        self.trace["deck_pitch"].append(plane_pitch(deck.normal, deck.heading))
         self.trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
         self.trace["phi_opt"].append(phi_opt)
 

@@ -22,7 +22,9 @@ from coop_landing.package_paths import share_dir
 from coop_landing.perception.tag_family import tag_texture
 from coop_landing.sim.bullet import p
 from coop_landing.sim.deck_actuator import DeckActuator
+from coop_landing.sim.deck_stabiliser import DeckStabiliser
 from coop_landing.sim.quad_model import QuadModel
+from coop_landing.sim.suspension import Suspension
 from coop_landing.sim.terrain import Terrain
 
 URDF_DIR = share_dir() / "urdf"
@@ -94,7 +96,8 @@ class World:
         p.setGravity(0, 0, -9.81, physicsClientId=self.cid)
         p.setTimeStep(self.dt, physicsClientId=self.cid)
         p.setPhysicsEngineParameter(numSolverIterations=60, physicsClientId=self.cid)
-        self.terrain = Terrain(cfg, seed)
+        self.terrain = Terrain(cfg, WHEEL_Y_M, seed)
+        self.suspension = Suspension(cfg.suspension, WHEEL_X_M, WHEEL_Y_M)
         self.ground = self._load_ground()
         self.agv = p.loadURDF(str(URDF_DIR / "agv.urdf"), [0, 0, 0],
                               flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.cid)
@@ -109,6 +112,10 @@ class World:
                                     physicsClientId=self.cid)
         self.deck = DeckActuator(platform.tilt_rate_max_rad_s, platform.actuation_delay_s,
                                  platform.tilt_max_rad)
+        # The chassis IMU's error from its own generator of the seed.
+        self.stabiliser = DeckStabiliser(cfg.deck_stabilised, cfg.deck_stabiliser_delay_s,
+                                         platform.tilt_max_rad, cfg.chassis_tilt_error_rad,
+                                         np.random.default_rng([seed, 31]))
         self.quad = p.loadURDF(str(URDF_DIR / cfg.selected_airframe.urdf), [0, 0, 5],
                                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.cid)
         self._quad_links = self._link_indices(self.quad)
@@ -134,6 +141,9 @@ class World:
         self.platform_speed = 0.0
         self.platform_heading = 0.0
         self._agv_pose_prev = None
+        self._road = self.wheel_road(0.0)
+        self.suspension.settle(self._road)
+        self.stabiliser.measure(0.0, self.suspension.q[1:], self.suspension.q_dot[1:])
         self.wind = np.zeros(3)
         self._motor_command = np.zeros(4)
         self._place_agv(initial=True)
@@ -185,21 +195,21 @@ class World:
                             physicsClientId=self.cid)
 
     # -- the AGV --------------------------------------------------------------------------
-    def agv_pose(self, x: float) -> tuple[np.ndarray, np.ndarray]:
-        """Chassis position and R_world_chassis at path position x [m]: height, pitch and
-        roll from the ground under the four wheels (a stiff suspension)."""
-        wx = np.array([x + WHEEL_X_M, x + WHEEL_X_M, x - WHEEL_X_M, x - WHEEL_X_M])
-        wy = np.array([WHEEL_Y_M, -WHEEL_Y_M, WHEEL_Y_M, -WHEEL_Y_M])
-        h = self.terrain.height(wx, wy)
-        front, rear = (h[0] + h[1]) / 2, (h[2] + h[3]) / 2
-        left, right = (h[0] + h[2]) / 2, (h[1] + h[3]) / 2
-        pitch = math.atan2(rear - front, 2 * WHEEL_X_M)
-        roll = math.atan2(left - right, 2 * WHEEL_Y_M)
-        R = rot_zyx(roll, pitch, self.platform_heading)
-        return np.array([x, 0.0, float(h.mean())]), R
+    def wheel_road(self, x: float) -> np.ndarray:
+        """[m] ground height under the four wheels (front-left, front-right, rear-left,
+        rear-right; sim/suspension.py's order) with the chassis centre at path position x."""
+        s = self.suspension
+        return self.terrain.height(x + s.wheel_x, s.wheel_y)
+
+    def agv_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Chassis position and R_world_chassis now: along the path at platform_x, heave,
+        pitch and roll from the suspension riding the ground under the wheels."""
+        heave, pitch, roll = self.suspension.q
+        R = rot_zyx(float(roll), float(pitch), self.platform_heading)
+        return np.array([self.platform_x, 0.0, float(heave)]), R
 
     def _place_agv(self, initial: bool = False) -> None:
-        pos, R = self.agv_pose(self.platform_x)
+        pos, R = self.agv_pose()
         if self._agv_pose_prev is None or initial:
             lin, ang = np.array([self.platform_speed, 0, 0]), np.zeros(3)
         else:
@@ -331,10 +341,15 @@ class World:
                               physicsClientId=self.cid)
         # The AGV moves along its path; the deck servos follow the actuator's setpoint.
         self.platform_x += self.platform_speed * dt
+        road = self.wheel_road(self.platform_x)
+        self.suspension.step(dt, road, (road - self._road) / dt)
+        self._road = road
         self._place_agv()
-        pitch_sp, roll_sp = self.deck.step(self.t + dt, dt)
-        for j, sp, rate in zip(self.deck_joints, (pitch_sp, roll_sp), self.deck.rate,
-                               strict=True):
+        s = self.suspension
+        self.stabiliser.measure(self.t + dt, s.q[1:], s.q_dot[1:])
+        setpoints, rates = self.stabiliser.joints(self.deck.step(self.t + dt, dt),
+                                                  self.deck.rate)
+        for j, sp, rate in zip(self.deck_joints, setpoints, rates, strict=True):
             # maxVelocity holds the joint itself to the rate limit, not just its setpoint.
             p.setJointMotorControl2(self.agv, j, p.POSITION_CONTROL, targetPosition=sp,
                                     targetVelocity=rate, positionGain=0.6, velocityGain=1.0,
