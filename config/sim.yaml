@@ -35,11 +35,19 @@ suspension:                       # the AGV chassis on its wheel springs (sim/su
   corner_damping_n_s_m: 300.0     # [N s/m] per wheel: heave damping ratio 0.35
 # The deck's servo controller holds the commanded attitude in the world: it subtracts the
 # chassis attitude its IMU measured this long ago (its own loop, not the command's
-# actuation_delay_s) from the joint setpoints (sim/deck_actuator.py); false: joint angles.
+# actuation_delay_s) from the joint setpoints (sim/deck_stabiliser.py); false: joint angles.
 deck_stabilised: true             # [bool] the deck compensates the chassis attitude
 deck_stabiliser_delay_s: 0.01     # [s] chassis attitude measurement to joint setpoint
 chassis_tilt_error_rad: 0.0017    # [rad] the chassis IMU's pitch and roll error, drawn per
                                   # axis per run (0.1 deg): the deck's and its reports'
+# How the AGV drives from the landing command on (sim/platform_motion.py).
+platform_profile: constant        # [constant|accelerate|stop-and-go] its speed profile
+platform_motion:                  # the AGV's own speed controller and the profiles' timing
+  accel_m_s2: 0.5                 # [m/s^2] largest acceleration (a heavy UGV)
+  brake_m_s2: 1.0                 # [m/s^2] largest deceleration
+  speed_time_constant_s: 0.5      # [s] speed loop's first-order lag
+  stop_after_s: 1.5               # [s] stop-and-go: the stop begins this long after the command
+  stop_duration_s: 3.0            # [s] stop-and-go: setpoint 0 this long (from 1.5 m/s: 1.5 s braking)
 gust_std_m_s: 0.0                 # [m/s] wind gust standard deviation (0: calm)
 gust_time_constant_s: 1.5         # [s] gust correlation time
 # The gear on the deck (Bullet multiplies two bodies' coefficients: the deck carries these,

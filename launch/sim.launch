@@ -20,6 +20,10 @@
        doc="true: PyBullet's window"/>
   <arg name="seed" default="0"
        doc="random seed of the simulated noise and faults"/>
+  <arg name="lane" default=""
+       doc="the landing lane's ISO 8608 class: flat, A, B, C, D or E (empty: config/sim.yaml lane)"/>
+  <arg name="platform_profile" default=""
+       doc="how the AGV drives from the landing command: constant, accelerate or stop-and-go (empty: config/sim.yaml platform_profile)"/>
   <arg name="faults" default=""
        doc="space-separated NAME=VALUE faults of docs/FAULTS.md, e.g. 'deck_delay=1.5 radio_loss=0.2' (empty: none)"/>
   <!-- lockstep: the world steps on only once the control path has answered (tests: the same
@@ -74,6 +78,8 @@
       <param name="camera" value="$(arg camera)"/>
       <param name="gui" value="$(arg gui)"/>
       <param name="seed" value="$(arg seed)"/>
+      <param name="lane" value="$(arg lane)" type="str"/>
+      <param name="platform_profile" value="$(arg platform_profile)" type="str"/>
       <param name="faults" value="$(arg faults)" type="str"/>
       <param name="real_time_factor" value="$(arg real_time_factor)" type="double"/>
       <param name="start_yaw" value="$(arg start_yaw)" type="double"/>

@@ -575,6 +575,20 @@ AIRFRAMES = ("paper", "iris")
 LANES = ("flat", "A", "B", "C", "D", "E")    # the lane's ISO 8608 class (sim/road_profile.py)
 
 
+PLATFORM_PROFILES = ("constant", "accelerate", "stop-and-go")   # sim/platform_motion.py
+
+
+@dataclasses.dataclass(frozen=True)
+class PlatformMotionConfig:
+    """How the AGV drives its speed profile (sim/platform_motion.py)."""
+
+    accel_m_s2: float = spec("m/s^2", 0.01, 20.0)
+    brake_m_s2: float = spec("m/s^2", 0.01, 20.0)
+    speed_time_constant_s: float = spec("s", 0.01, 10.0)
+    stop_after_s: float = spec("s", 0.0, 600.0)
+    stop_duration_s: float = spec("s", 0.0, 600.0)
+
+
 @dataclasses.dataclass(frozen=True)
 class SuspensionConfig:
     """The AGV chassis on its wheel springs (sim/suspension.py)."""
@@ -619,6 +633,8 @@ class WorldConfig:
     deck_stabilised: bool = spec("")
     deck_stabiliser_delay_s: float = spec("s", 0.0, 0.5)
     chassis_tilt_error_rad: float = spec("rad", 0.0, 0.5)
+    platform_profile: str = spec("constant|accelerate|stop-and-go")
+    platform_motion: PlatformMotionConfig
     gust_std_m_s: float = spec("m/s", 0.0, 20.0)
     gust_time_constant_s: float = spec("s", 0.05, 60.0)
     skid_friction: float = spec("", 0.05, 2.0)
@@ -631,6 +647,9 @@ class WorldConfig:
             raise ConfigError(f"airframe {self.airframe!r} is not one of {', '.join(AIRFRAMES)}")
         if self.lane not in LANES:
             raise ConfigError(f"lane {self.lane!r} is not one of {', '.join(LANES)}")
+        if self.platform_profile not in PLATFORM_PROFILES:
+            raise ConfigError(f"platform_profile {self.platform_profile!r} is not one of "
+                              f"{', '.join(PLATFORM_PROFILES)}")
 
     @property
     def selected_airframe(self) -> AirframeConfig:

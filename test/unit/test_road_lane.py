@@ -159,3 +159,50 @@ def test_unstabilised_joints_take_the_setpoint_and_the_imu_error_is_drawn_per_ax
     s = stabiliser(error=0.002)
     s.measure(0.0, [0.0, 0.0], [0.0, 0.0])
     assert s.measured[:2] == pytest.approx(s.tilt_error)
+
+
+def motion(profile, cruise=1.5, **changes):
+    from coop_landing.sim.platform_motion import PlatformMotion
+
+    cfg = dataclasses.replace(SIM.sim.platform_motion, **changes)
+    return PlatformMotion(cfg, profile, cruise, t_command=2.0)
+
+
+def drive(m, seconds, dt=1.0 / 240.0):
+    t, out = m.t_command, []
+    for _ in range(round(seconds / dt)):
+        t += dt
+        out.append((t, m.step(t, dt), m.accel))
+    return np.array(out)
+
+
+def test_constant_profile_is_at_speed_from_the_command():
+    trace = drive(motion("constant"), 3.0)
+    assert np.all(trace[:, 1] == 1.5) and np.all(trace[:, 2] == 0.0)
+
+
+def test_accelerate_ramps_from_rest_at_the_acceleration_limit_then_settles():
+    # Far from the setpoint the speed loop saturates: v = a t until (v_set - v)/tau < a,
+    # i.e. up to v_set - a tau, then the lag closes the rest exponentially.
+    m = motion("accelerate", accel_m_s2=0.5, speed_time_constant_s=0.5)
+    trace = drive(m, 10.0)
+    t = trace[:, 0] - 2.0
+    ramp = t < (1.5 - 0.5 * 0.5) / 0.5 - 0.05
+    assert trace[ramp, 1] == pytest.approx(0.5 * t[ramp], abs=1e-9)
+    assert trace[:, 2].max() <= 0.5 + 1e-12
+    assert trace[-1, 1] == pytest.approx(1.5, abs=1e-3)
+
+
+def test_stop_and_go_stops_for_its_duration_within_the_braking_limit():
+    m = motion("stop-and-go", brake_m_s2=1.0, stop_after_s=1.5, stop_duration_s=3.0,
+               speed_time_constant_s=0.2)
+    trace = drive(m, 10.0)
+    t = trace[:, 0] - 2.0
+    assert np.all(trace[t < 1.5, 1] == 1.5)
+    assert trace[:, 2].min() >= -1.0 - 1e-12
+    # Braking at the limit from 1.5 m/s takes 1.5 s (and the lag a little more): standing
+    # still before the setpoint comes back at 4.5 s.
+    stopped = (t > 3.6) & (t < 4.5)
+    assert np.all(trace[stopped, 1] < 0.01)
+    assert np.all(trace[:, 1] >= 0.0)                          # never backwards
+    assert trace[-1, 1] == pytest.approx(1.5, abs=1e-3)        # and going again

@@ -84,21 +84,26 @@ def results_file(args: argparse.Namespace, header: dict):
     return None
 
 
-def add_lane_option(parser: argparse.ArgumentParser) -> None:
-    from coop_landing.config import LANES
+def add_world_options(parser: argparse.ArgumentParser) -> None:
+    """--lane and --platform-profile: the simulated world's road and the AGV's drive."""
+    from coop_landing.config import LANES, PLATFORM_PROFILES
 
     parser.add_argument("--lane", choices=LANES, default=None,
                         help="the landing lane's ISO 8608 class, flat: level (default: "
                              "config/sim.yaml lane)")
+    parser.add_argument("--platform-profile", choices=PLATFORM_PROFILES, default=None,
+                        help="how the AGV drives from the landing command on (default: "
+                             "config/sim.yaml platform_profile)")
 
 
-def with_lane(sim, args: argparse.Namespace):
-    """The simulation config with --lane's class in place of sim.yaml's, if given."""
-    if args.lane is None:
-        return sim
+def with_world_options(sim, args: argparse.Namespace):
+    """The simulation config with --lane and --platform-profile in place of sim.yaml's."""
     import dataclasses
 
-    return dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, lane=args.lane))
+    changes = {key: value for key, value in (("lane", args.lane),
+                                             ("platform_profile", args.platform_profile))
+               if value is not None}
+    return dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, **changes))
 
 
 def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:

@@ -11,10 +11,10 @@ import math
 from coop_landing.commands.common import (
     UsageError,
     add_fault_option,
-    add_lane_option,
+    add_world_options,
     fault_specs,
     parse_vector,
-    with_lane,
+    with_world_options,
     write_json,
 )
 from coop_landing.config import load_config, load_sim_config
@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--camera", choices=CAMERAS, default="fast",
                         help="render: PyBullet images; fast: warped tag images; truth: no "
                              "images, true platform state (default fast)")
-    add_lane_option(parser)
+    add_world_options(parser)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--time-limit", type=float, default=20.0, metavar="S",
                         help="give up after this long [s] (default 20)")
@@ -55,10 +55,10 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = Scenario(args.platform_speed, start, CameraMode(args.camera), args.seed,
                         args.time_limit, args.method, fault_specs(args))
-    sim = with_lane(load_sim_config(args.config_dir), args)
+    sim = with_world_options(load_sim_config(args.config_dir), args)
     result = run_landing(load_config(args.config_dir), sim, scenario)
     report = result_dict(result, scenario, args.method)
-    report["lane"] = sim.sim.lane
+    report.update(lane=sim.sim.lane, platform_profile=sim.sim.platform_profile)
     if args.plot:
         from pathlib import Path
 

@@ -8,10 +8,10 @@ import argparse
 from coop_landing.commands.common import (
     UsageError,
     add_jobs_option,
-    add_lane_option,
+    add_world_options,
     check_jobs,
     user_errors,
-    with_lane,
+    with_world_options,
     write_json,
 )
 from coop_landing.commands.progress import ProgressBar
@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("number", choices=["1", "2"], help="which table")
     parser.add_argument("--camera", choices=("fast", "render", "truth"), default="fast")
     parser.add_argument("--seed", type=int, default=0)
-    add_lane_option(parser)
+    add_world_options(parser)
     add_jobs_option(parser)
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -36,15 +36,17 @@ def run(args: argparse.Namespace) -> int:
     if args.number == "2" and args.camera == "truth":
         raise UsageError("table 2 needs camera images (ibvs servoes on them): "
                          "--camera fast or render")
-    config, sim = load_config(args.config_dir), with_lane(load_sim_config(args.config_dir), args)
+    config = load_config(args.config_dir)
+    sim = with_world_options(load_sim_config(args.config_dir), args)
     build, show = ((tables.table1, tables.format_table1) if args.number == "1"
                    else (tables.table2, tables.format_table2))
     with user_errors():
         rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs,
                      scheduler=args.scheduler, progress=ProgressBar.for_args(args))
     if args.json != "-":
-        print(f"lane: {sim.sim.lane}")
+        print(f"lane: {sim.sim.lane}, platform profile: {sim.sim.platform_profile}")
         print(show(rows))
     write_json({"table": int(args.number), "camera": args.camera, "seed": args.seed,
-                "lane": sim.sim.lane, "rows": rows}, args.json)
+                "lane": sim.sim.lane, "platform_profile": sim.sim.platform_profile,
+                "rows": rows}, args.json)
     return 0

@@ -23,6 +23,7 @@ the command's stamp.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import deque
@@ -31,7 +32,13 @@ from pathlib import Path
 import rospy
 from std_msgs.msg import String
 
-from coop_landing.config import CONFIG_DIR, ConfigError, load_sim_config
+from coop_landing.config import (
+    CONFIG_DIR,
+    LANES,
+    PLATFORM_PROFILES,
+    ConfigError,
+    load_sim_config,
+)
 from coop_landing.msg import DeckCommand
 from coop_landing.ros import node
 from coop_landing.ros.convert import MessageError, deck_command_from_msg
@@ -77,6 +84,14 @@ class SimWorldNode:
         camera = node.param("camera", "fast", str, lambda v: v in ("fast", "render"),
                             "fast or render (the graph needs images)")
         seed = node.param("seed", 0, int, lambda v: v >= 0, "a non-negative integer")
+        lane = node.param("lane", "", str, lambda v: v in ("", *LANES),
+                          f"empty (config/sim.yaml lane) or one of {', '.join(LANES)}")
+        profile = node.param("platform_profile", "", str,
+                             lambda v: v in ("", *PLATFORM_PROFILES),
+                             f"empty (config/sim.yaml platform_profile) or one of "
+                             f"{', '.join(PLATFORM_PROFILES)}")
+        changes = {k: v for k, v in (("lane", lane), ("platform_profile", profile)) if v}
+        sim = dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, **changes))
         yaw = node.param("start_yaw", 0.0, float, lambda v: abs(v) <= math.pi, "in [-pi, pi] rad")
         self.auto_command = node.param("landing_command", True, bool)
         # The run ends with the touchdown report: the world stops stepping (its clock

@@ -71,9 +71,10 @@ class SimHarness:
         return start
 
     def command(self, t: float, platform_speed_mps: float) -> None:
-        """The landing command at t [s]: the platform at speed, the monitor armed."""
+        """The landing command at t [s]: the platform driving its profile to (or at) the
+        speed, the monitor armed."""
         self.t_command = t
-        self.world.set_platform_speed(platform_speed_mps)
+        self.world.drive(self.sim.sim.platform_profile, platform_speed_mps)
         window = self.faults.get("window")
         if window is not None:
             self.world.lane_end_m = (self.world.deck_truth().centre[0]

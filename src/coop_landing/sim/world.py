@@ -23,6 +23,7 @@ from coop_landing.perception.tag_family import tag_texture
 from coop_landing.sim.bullet import p
 from coop_landing.sim.deck_actuator import DeckActuator
 from coop_landing.sim.deck_stabiliser import DeckStabiliser
+from coop_landing.sim.platform_motion import PlatformMotion
 from coop_landing.sim.quad_model import QuadModel
 from coop_landing.sim.suspension import Suspension
 from coop_landing.sim.terrain import Terrain
@@ -139,6 +140,7 @@ class World:
         self.platform_x = 0.0
         self.lane_end_m: float | None = None   # [m] route-map override of the lane's end
         self.platform_speed = 0.0
+        self.platform_motion: PlatformMotion | None = None   # from the landing command on
         self.platform_heading = 0.0
         self._agv_pose_prev = None
         self._road = self.wheel_road(0.0)
@@ -237,7 +239,15 @@ class World:
                          physicsClientId=self.cid)
 
     def set_platform_speed(self, speed_m_s: float) -> None:
+        """At this speed from now on (no profile)."""
+        self.platform_motion = None
         self.platform_speed = float(speed_m_s)
+
+    def drive(self, profile: str, cruise_m_s: float) -> None:
+        """Drive the speed profile (sim/platform_motion.py) from now on."""
+        self.platform_motion = PlatformMotion(self.cfg.platform_motion, profile, cruise_m_s,
+                                              self.t)
+        self.platform_speed = self.platform_motion.speed
 
     def set_deck_angles_now(self, pitch: float, roll: float = 0.0) -> None:
         """Put the deck at an angle at once (scripted tests), bypassing the actuator."""
@@ -340,6 +350,8 @@ class World:
         p.applyExternalTorque(self.quad, -1, (state.R @ torque_body).tolist(), p.WORLD_FRAME,
                               physicsClientId=self.cid)
         # The AGV moves along its path; the deck servos follow the actuator's setpoint.
+        if self.platform_motion is not None:
+            self.platform_speed = self.platform_motion.step(self.t + dt, dt)
         self.platform_x += self.platform_speed * dt
         road = self.wheel_road(self.platform_x)
         self.suspension.step(dt, road, (road - self._road) / dt)
