@@ -28,7 +28,7 @@ def test_rough_ground_jolts_the_deck_and_flat_ground_does_not():
     with World(cfg, CONFIG.platform) as world:
         world.set_platform_speed(2.0)
         flat = deck_heights(world, 2.0)          # x from 0 to 4 m: flat lane
-        world.platform_x = 9.0                   # past the end of the lane
+        world.move_platform(9.0)                 # past the end of the lane, at rest there
         rough = deck_heights(world, 2.0)
     assert np.ptp(flat[:, 0]) < 1e-3 and np.ptp(flat[:, 1]) < 1e-3
     assert np.ptp(rough[:, 0]) > 0.03            # bumps of 5 cm amplitude
@@ -47,8 +47,11 @@ def deck_pitch_error_rms(lane, stabilised, target, seconds=5.0):
         for _ in range(int(seconds / world.dt)):
             world.step()
             if world.t > 2.0:                      # the deck has reached its target
-                errors.append(plane_pitch(world.deck_truth().normal, 0.0) - target)
+                deck = world.deck_truth()
+                errors.append(plane_pitch(deck.normal, 0.0) - target)
                 chassis.append(world.suspension.q[1])
+                # Its reported world pitch (joints + chassis, first order) is the plane's.
+                assert deck.pitch == pytest.approx(errors[-1] + target, abs=math.radians(0.2))
     return math.sqrt(np.mean(np.square(errors))), math.sqrt(np.mean(np.square(chassis)))
 
 

@@ -25,7 +25,7 @@ from coop_landing.sim.agv_localisation import AgvLocalisation
 from coop_landing.sim.camera_mode import CameraMode
 from coop_landing.sim.cameras import CameraRig
 from coop_landing.sim.deck_imu import DeckAccelerometer
-from coop_landing.sim.touchdown import TouchdownMonitor, plane_pitch
+from coop_landing.sim.touchdown import TouchdownMonitor
 from coop_landing.sim.vehicle import SimulatedVehicle
 from coop_landing.sim.world import World
 
@@ -117,14 +117,12 @@ class SimHarness:
         deck = self.world.deck_truth()
         accel = self.deck_imu.update(t, deck.velocity)
         fix = self.agv.update(t, deck.centre, deck.platform_velocity, deck.heading)
-        # The deck's attitude in the world: its encoders plus the chassis IMU (first order,
-        # sim/deck_stabiliser.py).
-        pitch, roll, pitch_rate, roll_rate = self.world.stabiliser.measured
+        # The deck's attitude in the world from its encoders plus the chassis IMU: the
+        # world's, off by the IMU's error (sim/deck_stabiliser.py).
+        pitch_error, roll_error = self.world.stabiliser.tilt_error
         known = dataclasses.replace(deck, centre=fix.p, platform_velocity=fix.v,
-                                    heading=fix.heading, pitch=deck.pitch + pitch,
-                                    roll=deck.roll + roll,
-                                    pitch_rate=deck.pitch_rate + pitch_rate,
-                                    roll_rate=deck.roll_rate + roll_rate)
+                                    heading=fix.heading, pitch=deck.pitch + pitch_error,
+                                    roll=deck.roll + roll_error)
         return known, self.world.landing_lane_remaining_m(), accel, fix
 
     def platform_camera_pose(self, t: float, frame) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +139,7 @@ class SimHarness:
         self.trace["t"].append(t_rel)
         self.trace["p"].append(q.p.tolist())
         self.trace["deck_p"].append(deck.centre.tolist())
-        self.trace["deck_pitch"].append(plane_pitch(deck.normal, deck.heading))
+        self.trace["deck_pitch"].append(deck.pitch)
         self.trace["quad_pitch"].append(math.atan2(q.R[0, 2], q.R[2, 2]))
         self.trace["phi_opt"].append(phi_opt)
 

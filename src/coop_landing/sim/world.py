@@ -51,7 +51,8 @@ class BodyState:
 @dataclass(frozen=True)
 class DeckTruth:
     """The deck as the world has it: surface centre [m], its velocity [m/s], the deck
-    normal, joint angles and rates [rad, rad/s] (pitch about the platform's y, FLU sign),
+    normal, its pitch and roll in the world and their rates [rad, rad/s] (joint angles plus
+    the chassis's, first order; pitch about the platform's y, FLU sign),
     the platform's heading [rad] and velocity [m/s], the deck orientation R_world_deck."""
 
     centre: np.ndarray
@@ -238,6 +239,14 @@ class World:
         p.changeDynamics(self.quad, -1, mass=self.quad_mass * factor,
                          physicsClientId=self.cid)
 
+    def move_platform(self, x_m: float) -> None:
+        """Put the AGV at path position x_m [m] at once, its suspension at rest there
+        (scripted tests)."""
+        self.platform_x = float(x_m)
+        self._road = self.wheel_road(self.platform_x)
+        self.suspension.settle(self._road)
+        self._place_agv(initial=True)
+
     def set_platform_speed(self, speed_m_s: float) -> None:
         """At this speed from now on (no profile)."""
         self.platform_motion = None
@@ -294,8 +303,13 @@ class World:
         joints = p.getJointStates(self.agv, list(self.deck_joints), physicsClientId=self.cid)
         v_plat = np.array([self.platform_speed * math.cos(self.platform_heading),
                            self.platform_speed * math.sin(self.platform_heading), 0.0])
-        return DeckTruth(centre, velocity, ang, R[:, 2].copy(), R, joints[0][0], joints[1][0],
-                         joints[0][1], joints[1][1], self.platform_heading, v_plat)
+        # The deck's attitude in the world: its joints plus the chassis (first order, as
+        # the stabiliser compensates it: sim/deck_stabiliser.py).
+        q, q_dot = self.suspension.q, self.suspension.q_dot
+        return DeckTruth(centre, velocity, ang, R[:, 2].copy(), R,
+                         joints[0][0] + float(q[1]), joints[1][0] + float(q[2]),
+                         joints[0][1] + float(q_dot[1]), joints[1][1] + float(q_dot[2]),
+                         self.platform_heading, v_plat)
 
     def link_pose(self, body: int, link_name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position and R_world_link of a named link (the cameras' mounts)."""
