@@ -769,6 +769,16 @@ class SimConfig:
         return {name: to_dict(getattr(self, name)) for name in SIM_SUBSYSTEMS}
 
 
+def with_world(sim: SimConfig, lane: str | None = None,
+               platform_profile: str | None = None) -> SimConfig:
+    """sim with the lane class and the platform profile given in place of sim.yaml's
+    (None or empty: sim.yaml's), checked as sim.yaml's values are."""
+    changes = {k: v for k, v in (("lane", lane), ("platform_profile", platform_profile)) if v}
+    world = dataclasses.replace(sim.sim, **changes)
+    world.validate()
+    return dataclasses.replace(sim, sim=world)
+
+
 def load_sim_config(directory: Path | str = CONFIG_DIR) -> SimConfig:
     """Load config/sim.yaml, config/flight_controller.yaml and config/agv.yaml."""
     out = {}

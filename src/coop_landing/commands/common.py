@@ -98,12 +98,9 @@ def add_world_options(parser: argparse.ArgumentParser) -> None:
 
 def with_world_options(sim, args: argparse.Namespace):
     """The simulation config with --lane and --platform-profile in place of sim.yaml's."""
-    import dataclasses
+    from coop_landing.config import with_world
 
-    changes = {key: value for key, value in (("lane", args.lane),
-                                             ("platform_profile", args.platform_profile))
-               if value is not None}
-    return dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, **changes))
+    return with_world(sim, args.lane, args.platform_profile)
 
 
 def add_fault_option(parser: argparse.ArgumentParser, help_text: str) -> None:

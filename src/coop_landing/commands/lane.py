@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     if not 1 <= args.seeds <= 100:
         raise UsageError(f"--seeds: {args.seeds} is outside 1..100")
     from coop_landing.experiments.lane import lane_figures
-    from coop_landing.sim.world import WHEEL_X_M, WHEEL_Y_M
+    from coop_landing.sim.suspension import WHEEL_X_M, WHEEL_Y_M
 
     sim = load_sim_config(args.config_dir)
     rows = lane_figures(sim.sim, speeds, args.seeds, WHEEL_X_M, WHEEL_Y_M)

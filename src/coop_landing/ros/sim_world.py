@@ -23,7 +23,6 @@ the command's stamp.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections import deque
@@ -38,6 +37,7 @@ from coop_landing.config import (
     PLATFORM_PROFILES,
     ConfigError,
     load_sim_config,
+    with_world,
 )
 from coop_landing.msg import DeckCommand
 from coop_landing.ros import node
@@ -90,8 +90,7 @@ class SimWorldNode:
                              lambda v: v in ("", *PLATFORM_PROFILES),
                              f"empty (config/sim.yaml platform_profile) or one of "
                              f"{', '.join(PLATFORM_PROFILES)}")
-        changes = {k: v for k, v in (("lane", lane), ("platform_profile", profile)) if v}
-        sim = dataclasses.replace(sim, sim=dataclasses.replace(sim.sim, **changes))
+        sim = with_world(sim, lane, profile)
         yaw = node.param("start_yaw", 0.0, float, lambda v: abs(v) <= math.pi, "in [-pi, pi] rad")
         self.auto_command = node.param("landing_command", True, bool)
         # The run ends with the touchdown report: the world stops stepping (its clock

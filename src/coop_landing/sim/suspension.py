@@ -25,6 +25,8 @@ import numpy as np
 
 from coop_landing.config import SuspensionConfig
 
+WHEEL_X_M, WHEEL_Y_M = 0.35, 0.38     # urdf/agv.urdf, half wheelbase and half track
+
 
 class Suspension:
     def __init__(self, cfg: SuspensionConfig, half_wheelbase_m: float,

@@ -25,12 +25,11 @@ from coop_landing.sim.deck_actuator import DeckActuator
 from coop_landing.sim.deck_stabiliser import DeckStabiliser
 from coop_landing.sim.platform_motion import PlatformMotion
 from coop_landing.sim.quad_model import QuadModel
-from coop_landing.sim.suspension import Suspension
+from coop_landing.sim.suspension import WHEEL_X_M, WHEEL_Y_M, Suspension
 from coop_landing.sim.terrain import Terrain
 
 URDF_DIR = share_dir() / "urdf"
 DECK_SURFACE_ABOVE_PIVOT_M = 0.03     # urdf/agv.urdf
-WHEEL_X_M, WHEEL_Y_M = 0.35, 0.38     # urdf/agv.urdf, half wheelbase and half track
 HEIGHTFIELD_STEP_M = 0.25
 GROUND_BEHIND_M = 25.0    # [m] heightfield extent behind the AGV's start
 GROUND_BEYOND_M = 25.0    # [m] past the end of the flat lane
