@@ -169,6 +169,16 @@ def test_landing_window(solver, bound_solver):
     assert short.t_f == 0.0 and np.all(np.isfinite(short.a_opt))
 
 
+def test_a_failure_under_a_window_that_does_not_bind_is_not_a_missed_window(solver):
+    """A platform nearly standing has a window of minutes: when the solver fails on such a
+    problem (a bad warm start) and the same problem without the window lands well inside
+    it, the cause is the solver, not the window (which would abort the landing)."""
+    long = dataclasses.replace(scenario(0.05, (-5.0, 5.0)), window_s=133.5)
+    status, reason = solver._classify_infeasible(long, {"window": 133.0}, "Restoration_Failed")
+    assert status is TerminalStatus.SOLVER_FAILED, reason
+    assert "133.500 s" in reason and "fits" in reason
+
+
 def test_warm_start_reaches_the_cold_solution():
     solver = TerminalStateSolver(CONFIG.planner, CONFIG.platform)
     first = solver.solve(scenario(1.0, (-5.0, 5.0)), warm_start=False)

@@ -476,7 +476,10 @@ class TerminalStateSolver:
 
     def _classify_infeasible(self, problem, margins, status_text):
         """Name the cause. With a landing window, the same problem is solved once more
-        without it: if that succeeds, the window is what made it infeasible."""
+        without it: if that succeeds with a touchdown after the window's end, the window
+        is what made it infeasible; if its touchdown fits the window, the windowed problem
+        was feasible and the solver failed on it (a platform nearly standing has a window
+        of minutes, which never binds)."""
         worst = min(margins, key=margins.get)
         if math.isfinite(problem.window_s):
             free = dataclasses.replace(problem, window_s=NO_WINDOW)
@@ -486,6 +489,11 @@ class TerminalStateSolver:
                                   lbg=self._lbg, ubg=self._ubg)
             if self._solver.stats()["success"]:
                 t_free = float(np.asarray(result["x"]).ravel()[0])
+                if t_free <= problem.window_s:
+                    return (TerminalStatus.SOLVER_FAILED,
+                            f"IPOPT: {status_text} with the landing window of "
+                            f"{problem.window_s:.3f} s, which T_f = {t_free:.3f} s without "
+                            f"it fits")
                 return (TerminalStatus.WINDOW_MISSED,
                         f"no feasible touchdown within the landing window of "
                         f"{problem.window_s:.3f} s (without it: T_f = {t_free:.3f} s)")
