@@ -12,6 +12,7 @@ gravity_m_s2: 9.81        # [m/s^2] gravity g in phi = atan2(a_x, a_z + g)
 t_f_min_s: 0.3            # [s] shortest landing duration considered
 t_f_max_s: 30.0           # [s] longest landing duration considered
 replan_period_s: 0.1      # [s] replanning period during the approach
+platform_accel_persistence_s: 1.0 # [s] the platform's estimated acceleration is taken to fade over this (guidance/reference.py platform_for_plan)
 solver_max_iter: 200      # [-] IPOPT iteration limit
 solver_tol: 1.0e-8        # [-] IPOPT convergence tolerance
 # Warm replans by real-time iteration (planning/rti.py): a few exact SQP steps from the

@@ -4,6 +4,7 @@ std_msgs/Header header           # stamp: time the estimate is valid at
 bool valid                       # initialised and finite
 geometry_msgs/Point position     # [m] deck centre
 geometry_msgs/Vector3 velocity   # [m/s] platform velocity
+geometry_msgs/Vector3 acceleration  # [m/s^2] platform acceleration (the EKF's a_p)
 float64 heading                  # [rad] platform yaw (radio)
 float64 sigma_relative           # [m] largest std of the relative position p_p - p_b
 float64 sigma_velocity           # [m/s] largest std of the platform velocity

@@ -5,7 +5,7 @@ import pytest
 
 from coop_landing.bench.estimator import R_WORLD_DRONE_CAM, evaluate
 from coop_landing.config import load_config
-from coop_landing.estimation.ekf import BidirectionalEKF
+from coop_landing.estimation.ekf import ACC, N, BidirectionalEKF
 
 CONFIG = load_config()
 
@@ -117,6 +117,64 @@ def test_a_biased_velocity_report_does_not_overrule_the_cameras():
     assert ekf.P[11, 11] == 0.0
 
 
+def test_the_platform_moves_at_its_acceleration_between_measurements():
+    ekf = BidirectionalEKF(CONFIG.estimator)
+    x = np.zeros(N)
+    x[3:6], x[6:9], x[ACC] = [1.0, 2.0, -0.5], [1.5, 0.2, 0.0], [-0.8, 0.3, 0.0]
+    x_new, _ = ekf._predict(x, np.zeros((N, N)), np.zeros(3), 0.5)
+    np.testing.assert_allclose(x_new[3:6], [1.0 + 0.75 - 0.1, 2.0 + 0.1 + 0.0375, -0.5],
+                               atol=1e-12)
+    np.testing.assert_allclose(x_new[6:9], [1.5 - 0.4, 0.2 + 0.15, 0.0], atol=1e-12)
+    np.testing.assert_allclose(x_new[ACC], x[ACC])
+
+
+def test_the_platform_s_covariance_grows_as_its_continuous_model_s():
+    """From P = 0, 100 steps over T: the white acceleration q (p: q T^3/3, v: q T) plus the
+    acceleration's random walk j through the triple integrator (p: j T^5/20, p-v: j T^4/8,
+    v: j T^3/3, p-a: j T^3/6, v-a: j T^2/2, a: j T) in the horizontal; no a_p vertically."""
+    cfg = CONFIG.estimator
+    q, j = cfg.q_platform_accel_m2_s3, cfg.q_platform_jerk_m2_s5
+    ekf = BidirectionalEKF(cfg)
+    x, P, T = np.zeros(N), np.zeros((N, N)), 1.7
+    for _ in range(100):
+        x, P = ekf._predict(x, P, np.zeros(3), T / 100)
+    px, vx, ax = 3, 6, 13
+    expected = {(px, px): q * T**3 / 3 + j * T**5 / 20, (px, vx): q * T**2 / 2 + j * T**4 / 8,
+                (vx, vx): q * T + j * T**3 / 3, (px, ax): j * T**3 / 6,
+                (vx, ax): j * T**2 / 2, (ax, ax): j * T,
+                (5, 5): q * T**3 / 3, (8, 8): q * T, (15, 15): 0.0}
+    for (r, c), value in expected.items():
+        assert P[r, c] == pytest.approx(value, rel=1e-9, abs=1e-15), (r, c)
+        assert P[c, r] == pytest.approx(value, rel=1e-9, abs=1e-15), (c, r)
+
+
+def test_a_braking_platform_s_acceleration_is_learnt():
+    """The AGV at 1.5 m/s brakes at 0.8 m/s^2 from t = 1 s on; velocity reports (3 cm/s)
+    at 20 Hz, the drone camera's fixes (2 cm) at 30 Hz, the drone hovering: a second into
+    the braking a_p has it within 0.15 m/s^2 and v_p the speed within 3 cm/s."""
+    cfg = CONFIG.estimator
+    ekf = BidirectionalEKF(cfg)
+    rng = np.random.default_rng(3)
+    ekf.initialise(0.0, np.zeros(3), np.array([5.0, 0.0, -4.0]), [1.5, 0.0, 0.0], 0.05, 0.03)
+    p, v, dt = np.array([5.0, 0.0, -4.0]), 1.5, 0.01
+    for k in range(1, 201):
+        t = k * dt
+        a = -0.8 if t > 1.0 else 0.0
+        p[0] += v * dt + a * dt**2 / 2
+        v += a * dt
+        ekf.predict_to(t, np.zeros(3))
+        ekf.update_drone_position(t, np.zeros(3), 0.01)
+        if k % 5 == 0:
+            ekf.update_platform_velocity(t, [v + rng.normal(0, 0.03), rng.normal(0, 0.03),
+                                             0.0], 0.03)
+        if k % 3 == 0:
+            ekf.update_relative_covariance(t, p + rng.normal(0, 0.02, 3), 0.02**2 * np.eye(3),
+                                           "drone_camera")
+    assert ekf.a_p[0] == pytest.approx(-0.8, abs=0.15)
+    assert ekf.v_p[0] == pytest.approx(v, abs=0.03)
+    assert ekf.a_p[2] == 0.0 and ekf.P[15, 15] == 0.0
+
+
 def rot_z(psi):
     c, s = np.cos(psi), np.sin(psi)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -125,13 +183,13 @@ def rot_z(psi):
 def test_the_turned_observation_s_jacobian_is_its_derivative():
     """z^p = R_z(psi_e) (p_p - p_b): the Jacobian at a state against central differences."""
     rng = np.random.default_rng(4)
-    x = rng.normal(0.0, 2.0, 13)
+    x = rng.normal(0.0, 2.0, N)
     x[12] = 0.3
     z = rng.normal(0.0, 1.0, 3)
     nu, H = BidirectionalEKF._turned(x, z)
     np.testing.assert_allclose(nu, z - rot_z(x[12]) @ (x[3:6] - x[0:3]), atol=1e-12)
-    for i in range(13):
-        dx = np.zeros(13)
+    for i in range(N):
+        dx = np.zeros(N)
         dx[i] = 1e-6
         numeric = (BidirectionalEKF._turned(x - dx, z)[0]
                    - BidirectionalEKF._turned(x + dx, z)[0]) / 2e-6

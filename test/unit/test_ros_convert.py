@@ -328,17 +328,23 @@ def test_camera_info_gives_k_and_the_distortion_it_names():
         camera_info_from_msg(CameraInfo(K=[0.0] * 9, D=[], distortion_model=""))
 
 
-def test_platform_estimate_round_trips_with_its_odometry_offset():
+def test_platform_estimate_round_trips_with_its_odometry_offset_and_acceleration():
     import dataclasses
 
     from coop_landing.estimation.estimate import Estimate, PlatformReport
     from coop_landing.ros.convert import estimate_from_msg, estimate_to_msg
 
     est = Estimate(4.0, np.array([3.0, 0.1, 0.6]), np.array([1.0, 0.0, 0.0]), 0.05, 0.02,
-                   0.03, 3.9, -0.2, 0.0, -0.3, 12.0, odometry_offset_m=0.07)
+                   0.03, 3.9, -0.2, 0.0, -0.3, 12.0, odometry_offset_m=0.07,
+                   a=np.array([-0.6, 0.1, 0.0]))
     report = PlatformReport(3.9, est.p, est.v, 0.05, -0.2, 0.0, -0.3, 12.0, 0.03, 0.05)
     back = estimate_from_msg(estimate_to_msg(4.0, est, report))
     assert back.odometry_offset_m == pytest.approx(0.07)
+    np.testing.assert_allclose(back.a, est.a)
+    nan = estimate_to_msg(4.0, est, report)
+    nan.acceleration.x = float("nan")
+    with pytest.raises(MessageError, match="acceleration"):
+        estimate_from_msg(nan)
     msg = estimate_to_msg(4.0, dataclasses.replace(est, odometry_offset_m=0.0), report)
     msg.odometry_offset = -0.1
     with pytest.raises(MessageError, match="odometry_offset"):

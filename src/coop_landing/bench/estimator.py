@@ -35,16 +35,21 @@ R_WORLD_PLATFORM_CAM = np.column_stack([[0.0, 1.0, 0.0], [-_s, 0.0, -_c], [-_c, 
 
 
 def truth(config: Config, speed: float, duration: float, dt: float, rng):
-    """Drone along a cooperative plan from [-5, 0, 5] m; platform at `speed` plus a random
-    walk in acceleration (sigma 0.3 m/s^2)."""
+    """Drone along a cooperative plan from [-5, 0, 5] m; platform at `speed` moving as the
+    filter models it: its horizontal acceleration a random walk (q_platform_jerk_m2_s5,
+    from the prior platform_accel_sigma_m_s2), a white acceleration on top
+    (q_platform_accel_m2_s3)."""
+    cfg = config.estimator
     planner = CooperativePlanner(config, contact_offset_m=config.quadrotor.gear_height_m)
     plan = planner.plan(0.0, DroneState(np.array([-5.0, 0.0, 5.0]), np.zeros(3)),
                         PlatformState(np.zeros(3), np.array([speed, 0.0, 0.0])))
     ts = np.arange(0.0, duration, dt)
     p_b, v_b, _, _ = plan.sample(ts)
     a_p = np.zeros((len(ts), 3))
-    a_p[:, :2] = np.cumsum(rng.normal(0, 0.3 * math.sqrt(dt), (len(ts), 2)), axis=0) * 0.5
-    v_p = np.array([speed, 0.0, 0.0]) + np.cumsum(a_p, axis=0) * dt
+    a_p[:, :2] = rng.normal(0, cfg.platform_accel_sigma_m_s2, 2) + np.cumsum(
+        rng.normal(0, math.sqrt(cfg.q_platform_jerk_m2_s5 * dt), (len(ts), 2)), axis=0)
+    white = rng.normal(0, math.sqrt(cfg.q_platform_accel_m2_s3 * dt), (len(ts), 3))
+    v_p = np.array([speed, 0.0, 0.0]) + np.cumsum(a_p * dt + white, axis=0)
     p_p = np.cumsum(v_p, axis=0) * dt
     return ts, p_b, v_b, p_p, v_p, a_p
 

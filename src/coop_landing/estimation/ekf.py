@@ -1,12 +1,18 @@
 """Bidirectional EKF of the paper's relative state estimation (Sec. IV-A.3, Eq. 11-12).
 
-State x = [p_b, p_p, v_p, b_v, psi_e] in the world frame (ENU) [m, m, m/s, m/s, rad]: the
-drone's and the platform's positions, and (beyond the paper) the platform's velocity, the
+State x = [p_b, p_p, v_p, b_v, psi_e, a_p] in the world frame (ENU) [m, m, m/s, m/s, rad,
+m/s^2]: the drone's and the platform's positions, and (beyond the paper) the platform's
+velocity and acceleration, the
 bias of the velocity the platform reports over the radio (its wheel slip and heading error:
 slow, so a report is v_p + b_v + white noise; b_v a random walk, q_report_bias_m2_s3, in the
 horizontal only: an AGV on the ground knows it does not climb), and the error of the AGV's
 own heading, psi_e = the heading it believes minus the true one (its IMU's alignment error
 and drift: a random walk, q_heading_error_rad2_s, from a prior of heading_error_sigma_rad).
+The platform moves as a constant-acceleration body: a_p is a random walk
+(q_platform_jerk_m2_s5, from a prior of platform_accel_sigma_m_s2; horizontal only, like
+b_v), with a white acceleration (q_platform_accel_m2_s3) on top for what it does not model
+(the suspension's heave on a rough lane). An AGV that speeds up or brakes is then predicted
+so: without a_p the drone saw it at a constant velocity and lagged every change of speed.
 Without b_v, 20 reports a second at their own sigma would pin v_p to the AGV's biased figure
 and overrule the cameras. The AGV turns z^p into the world with the heading it believes, so
 z^p = R_z(psi_e) (p_p - p_b): a bias shared by every z^p, which z^b (turned with the drone's
@@ -40,14 +46,15 @@ import numpy as np
 
 from coop_landing.config import EstimatorConfig
 
-N = 13
+N = 16
 PSI = 12                      # index of psi_e, the AGV's heading error
+ACC = slice(13, 16)           # a_p, the platform's acceleration
 I3 = np.eye(3)
 Z3 = np.zeros((3, 3))
 Z31 = np.zeros((3, 1))
-H_RELATIVE = np.hstack([-I3, I3, Z3, Z3, Z31])
-H_DRONE_POSITION = np.hstack([I3, Z3, Z3, Z3, Z31])
-H_PLATFORM_VELOCITY = np.hstack([Z3, Z3, I3, I3, Z31])
+H_RELATIVE = np.hstack([-I3, I3, Z3, Z3, Z31, Z3])
+H_DRONE_POSITION = np.hstack([I3, Z3, Z3, Z3, Z31, Z3])
+H_PLATFORM_VELOCITY = np.hstack([Z3, Z3, I3, I3, Z31, Z3])
 HORIZONTAL = np.diag([1.0, 1.0, 0.0])
 # Chi-square quantiles for 3 degrees of freedom.
 CHI2_3 = {0.95: 7.815, 0.99: 11.345, 0.999: 16.266, 0.9999: 21.108}
@@ -137,20 +144,22 @@ class BidirectionalEKF:
         heading_error_sigma_rad (config). turned: the relative observation is a z^p, turned
         into the world by the AGV's heading, so p_p = p_b + R_z(-psi_e) z: p_p carries the
         heading error's share, sigma_psi^2 (e_z x z)(e_z x z)^T, correlated with psi_e by
-        -sigma_psi^2 (e_z x z)."""
+        -sigma_psi^2 (e_z x z). The platform's acceleration starts at zero with
+        platform_accel_sigma_m_s2 in the horizontal."""
         values = np.concatenate([np.asarray(p_b, float), np.asarray(p_p, float),
                                  np.asarray(v_p, float), np.asarray(v_b, float)])
         if not (math.isfinite(t) and np.all(np.isfinite(values))):
             raise ValueError(f"initial state must be finite, got t={t} {values.tolist()}")
         self.t = t
-        self.x = np.concatenate([values[:9], np.zeros(4)])
+        self.x = np.concatenate([values[:9], np.zeros(N - 9)])
         self.u = values[9:].copy()
         sigma_pp = sigma_p_m if sigma_platform_m is None else sigma_platform_m
         if not (math.isfinite(sigma_pp) and sigma_pp > 0 and math.isfinite(sigma_v_m_s)):
             raise ValueError(f"initial sigmas must be finite and > 0, got {sigma_pp}, "
                              f"{sigma_v_m_s}")
         self.P = np.diag([sigma_p_m**2] * 3 + [sigma_pp**2] * 3 + [sigma_v_m_s**2] * 5
-                         + [0.0, self.cfg.heading_error_sigma_rad**2])
+                         + [0.0, self.cfg.heading_error_sigma_rad**2]
+                         + [self.cfg.platform_accel_sigma_m_s2**2] * 2 + [0.0])
         if relative_covariance is not None:
             C = np.asarray(relative_covariance, float)
             if C.shape != (3, 3) or not np.all(np.isfinite(C)):
@@ -184,6 +193,10 @@ class BidirectionalEKF:
         return self.x[6:9].copy()
 
     @property
+    def a_p(self) -> np.ndarray:
+        return self.x[ACC].copy()
+
+    @property
     def heading_error(self) -> float:
         """psi_e [rad]: the heading the AGV believes minus its true heading."""
         return float(self.x[PSI])
@@ -198,7 +211,8 @@ class BidirectionalEKF:
             return x, P
         cfg = self.cfg
         F = np.eye(N)
-        F[3:6, 6:9] = dt * I3
+        F[3:6, 6:9] = F[6:9, ACC] = dt * I3
+        F[3:6, ACC] = dt**2 / 2 * I3
         x = F @ x
         x[0:3] += u * dt
         Q = np.zeros((N, N))
@@ -209,6 +223,15 @@ class BidirectionalEKF:
         Q[6:9, 6:9] = q * dt * I3
         Q[9:12, 9:12] = cfg.q_report_bias_m2_s3 * dt * HORIZONTAL
         Q[PSI, PSI] = cfg.q_heading_error_rad2_s * dt
+        # a_p's random walk through the triple integrator (p_p, v_p, a_p), horizontal
+        j = cfg.q_platform_jerk_m2_s5 * HORIZONTAL
+        Q[3:6, 3:6] += j * dt**5 / 20
+        Q[3:6, 6:9] += j * dt**4 / 8
+        Q[6:9, 3:6] += j * dt**4 / 8
+        Q[6:9, 6:9] += j * dt**3 / 3
+        Q[3:6, ACC] = Q[ACC, 3:6] = j * dt**3 / 6
+        Q[6:9, ACC] = Q[ACC, 6:9] = j * dt**2 / 2
+        Q[ACC, ACC] = j * dt
         return x, F @ P @ F.T + Q
 
     @staticmethod

@@ -6,7 +6,7 @@ in-process runner, the nodes and the tools; frames: world ENU, angles FLU [rad].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -53,9 +53,9 @@ class PlatformReport:
 
 @dataclass(frozen=True)
 class Estimate:
-    """The platform as the drone knows it, valid at t [s]. report_t: stamp of the radio
-    report the deck figures come from (None: no radio, the unilateral baselines, whose
-    deck is level)."""
+    """The platform as the drone knows it, valid at t [s]: position p [m], velocity v
+    [m/s] and acceleration a [m/s^2] (world). report_t: stamp of the radio report the deck
+    figures come from (None: no radio, the unilateral baselines, whose deck is level)."""
 
     t: float
     p: np.ndarray
@@ -72,11 +72,13 @@ class Estimate:
     # estimate does not carry (estimator.anchor_to_odometry off): what a consumer's
     # "estimate minus odometry" misses of the EKF's relative position
     odometry_offset_m: float = 0.0
+    a: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def platform_at(self, t: float) -> PlatformState:
-        """Carried to t at its velocity (the estimate is valid at self.t)."""
+        """Carried to t at its acceleration (the estimate is valid at self.t)."""
         ahead = max(t - self.t, 0.0)
-        return PlatformState(self.p + self.v * ahead, self.v, heading_rad=self.heading,
+        return PlatformState(self.p + self.v * ahead + self.a * ahead**2 / 2,
+                             self.v + self.a * ahead, self.a.copy(), heading_rad=self.heading,
                              deck_pitch_rad=self.deck_pitch)
 
     @property

@@ -194,8 +194,8 @@ class EstimatorFront:
             return None
         shift = self._odometry_minus_p_b()
         anchored = self.config.anchor_to_odometry
-        p, v = ekf.p_p + (shift if anchored else 0.0), ekf.v_p.copy()
-        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
+        p, v, a = ekf.p_p + (shift if anchored else 0.0), ekf.v_p, ekf.a_p
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
             return None
         sigma_rel = largest_sigma(ekf.relative()[1])
         sigma_v = largest_sigma(ekf.P[6:9, 6:9])
@@ -205,6 +205,6 @@ class EstimatorFront:
             heading = math.atan2(v[1], v[0]) if math.hypot(v[0], v[1]) > \
                 HEADING_FROM_SPEED_M_S else 0.0
             return Estimate(ekf.t, p, v, heading, sigma_rel, sigma_v, None,
-                            odometry_offset_m=offset)
+                            odometry_offset_m=offset, a=a)
         return Estimate(ekf.t, p, v, r.heading, sigma_rel, sigma_v, r.t, r.pitch, r.pitch_rate,
-                        r.pitch_target, r.lane_remaining_m, odometry_offset_m=offset)
+                        r.pitch_target, r.lane_remaining_m, odometry_offset_m=offset, a=a)

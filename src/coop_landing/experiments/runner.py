@@ -31,7 +31,7 @@ from coop_landing.faults.spec import FaultSet
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.baselines import BaselineStep, with_method_camera
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.reference import window_end
+from coop_landing.guidance.reference import platform_for_plan, window_end
 from coop_landing.guidance.sequencer import (
     DONE,
     FlightCommand,
@@ -216,7 +216,9 @@ class LandingRun:
             return None
         window = None if est.report_t is None else window_end(
             est.report_t, est.lane_remaining_m, est.v, self.cfg.platform.deck_size_m)
-        new = self.planner().plan(t, start, est.platform_at(t), window_end_s=window,
+        platform = platform_for_plan(est, t, seq.plan,
+                                     self.cfg.planner.platform_accel_persistence_s)
+        new = self.planner().plan(t, start, platform, window_end_s=window,
                                   force_bias_m_s2=self.loop.feedback_bias)
         if closes_window(new):
             seq.window_closing(t, new.reason)
@@ -279,7 +281,8 @@ class LandingRun:
             self.est = Estimate(t, centre, d.platform_velocity, d.heading, 0.0, 0.0,
                                 None if r is None else r.t, d.pitch, d.pitch_rate,
                                 0.0 if r is None else r.pitch_target,
-                                None if r is None else r.lane_remaining_m)
+                                None if r is None else r.lane_remaining_m,
+                                a=d.platform_acceleration)
         return self.est
 
     def drone_camera(self, t: float, od) -> None:

@@ -3,12 +3,14 @@ replan starts from, and the landing window's end from the platform's lane report
 the in-process runner and the planner and controller nodes."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from coop_landing.config import SupervisorConfig
 from coop_landing.control.offboard import Reference
+from coop_landing.estimation.estimate import Estimate
 from coop_landing.planning.plan import DroneState, Plan, PlanKind, PlatformState
 
 
@@ -34,6 +36,49 @@ def plan_reference(t: float, plan: Plan, platform: PlatformState, deck_normal: n
     return Reference(target, np.asarray(platform.v_world, float) - touchdown_speed_m_s
                      * deck_normal, plan.terminal_acceleration, np.zeros(3),
                      yaw=platform.heading_rad)
+
+
+def platform_for_plan(estimate: Estimate, t: float, plan: Plan | None,
+                      persistence_s: float) -> PlatformState:
+    """The platform at t as stage one is to predict it over the landing, p + v T + a T^2 / 2
+    (planning/terminal.py), T the current plan's remaining time (its horizon; none or
+    ended: 0). An estimated acceleration does not last a whole landing (an AGV speeds up to
+    its cruise, brakes to its stop; the EKF's a_p has noise that T^2 / 2 would turn into
+    metres over a long approach): it is taken to fade as exp(-tau / persistence_s), and a
+    is the constant acceleration that puts the platform where that fading one does at T,
+    a 2 s (T - s (1 - exp(-T / s))) / T^2 (s = persistence_s; a as estimated as T -> 0:
+    the end of a landing gets the whole of it). Then braking that would stop the platform
+    and carry it backwards within T is reduced to the braking that stops it at T (an AGV on
+    its landing lane stops, it does not reverse)."""
+    platform = estimate.platform_at(t)
+    horizon = 0.0 if plan is None else max(plan.touchdown_time - t, 0.0)
+    a = np.asarray(platform.a_world, float) * persistence(horizon, persistence_s)
+    return dataclasses.replace(platform, a_world=no_reversal(platform.v_world, a, horizon))
+
+
+def persistence(horizon_s: float, persistence_s: float) -> float:
+    """2 s (T - s (1 - exp(-T / s))) / T^2 for T = horizon_s, s = persistence_s: the share
+    of an acceleration fading as exp(-t / s) that a constant one needs to cover the same
+    distance in T (1 at T = 0)."""
+    x = horizon_s / persistence_s
+    if x < 1e-4:
+        return 1.0 - x / 3.0
+    return 2.0 * (x - (1.0 - math.exp(-x))) / x**2
+
+
+def no_reversal(v: np.ndarray, a: np.ndarray, horizon_s: float) -> np.ndarray:
+    """a [m/s^2] with its component against the horizontal velocity v [m/s] reduced to
+    what stops the platform in horizon_s [s] (unchanged if it does not stop by then, or
+    horizon_s <= 0, or the platform is standing)."""
+    v, a = np.asarray(v, float), np.asarray(a, float).copy()
+    speed = math.hypot(v[0], v[1])
+    if horizon_s <= 0.0 or speed < 1e-6:
+        return a
+    u = np.array([v[0], v[1], 0.0]) / speed
+    along = float(a @ u)
+    if speed + along * horizon_s < 0.0:
+        a += (-speed / horizon_s - along) * u
+    return a
 
 
 def replan_start(rules: SupervisorConfig, t: float, plan: Plan | None, p_odom: np.ndarray,

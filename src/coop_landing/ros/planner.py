@@ -25,7 +25,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.reference import window_end
+from coop_landing.guidance.reference import platform_for_plan, window_end
 from coop_landing.guidance.sequencer import (
     acquisition_plan,
     camera_fixed,
@@ -174,7 +174,9 @@ class PlannerNode:
         window = window_end(est.report_t, est.lane_remaining_m, est.v,
                             self.cfg.platform.deck_size_m)
         wall = time.perf_counter()
-        new = self.planner().plan(t, start, est.platform_at(t), window_end_s=window,
+        platform = platform_for_plan(est, t, plan,
+                                     self.cfg.planner.platform_accel_persistence_s)
+        new = self.planner().plan(t, start, platform, window_end_s=window,
                                   force_bias_m_s2=self.bias)
         self.solve_ms.append(1e3 * (time.perf_counter() - wall))
         self.guard.values.update(first_solve_ms=f"{self.solve_ms[0]:.1f}",

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -52,7 +52,8 @@ class DeckTruth:
     """The deck as the world has it: surface centre [m], its velocity [m/s], the deck
     normal, its pitch and roll in the world and their rates [rad, rad/s] (joint angles plus
     the chassis's, first order; pitch about the platform's y, FLU sign),
-    the platform's heading [rad] and velocity [m/s], the deck orientation R_world_deck."""
+    the platform's heading [rad], velocity [m/s] and acceleration [m/s^2] (its speed
+    controller's), the deck orientation R_world_deck."""
 
     centre: np.ndarray
     velocity: np.ndarray
@@ -65,6 +66,7 @@ class DeckTruth:
     roll_rate: float
     heading: float
     platform_velocity: np.ndarray
+    platform_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 @dataclass(frozen=True)
@@ -300,15 +302,17 @@ class World:
         centre = pos + offset
         velocity = lin + np.cross(ang, offset)
         joints = p.getJointStates(self.agv, list(self.deck_joints), physicsClientId=self.cid)
-        v_plat = np.array([self.platform_speed * math.cos(self.platform_heading),
-                           self.platform_speed * math.sin(self.platform_heading), 0.0])
+        heading = np.array([math.cos(self.platform_heading),
+                            math.sin(self.platform_heading), 0.0])
+        v_plat = self.platform_speed * heading
+        accel = 0.0 if self.platform_motion is None else self.platform_motion.accel
         # The deck's attitude in the world: its joints plus the chassis (first order, as
         # the stabiliser compensates it: sim/deck_stabiliser.py).
         q, q_dot = self.suspension.q, self.suspension.q_dot
         return DeckTruth(centre, velocity, ang, R[:, 2].copy(), R,
                          joints[0][0] + float(q[1]), joints[1][0] + float(q[2]),
                          joints[0][1] + float(q_dot[1]), joints[1][1] + float(q_dot[2]),
-                         self.platform_heading, v_plat)
+                         self.platform_heading, v_plat, heading * accel)
 
     def link_pose(self, body: int, link_name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position and R_world_link of a named link (the cameras' mounts)."""

@@ -119,6 +119,8 @@ def estimate_to_msg(t: float, estimate: Estimate | None, report: PlatformReport 
         msg.valid = True
         msg.position.x, msg.position.y, msg.position.z = (float(c) for c in estimate.p)
         msg.velocity.x, msg.velocity.y, msg.velocity.z = (float(c) for c in estimate.v)
+        msg.acceleration.x, msg.acceleration.y, msg.acceleration.z = \
+            (float(c) for c in estimate.a)
         msg.sigma_relative = estimate.sigma_relative
         msg.sigma_velocity = estimate.sigma_velocity
         msg.odometry_offset = estimate.odometry_offset_m
@@ -151,10 +153,14 @@ def estimate_from_msg(msg) -> Estimate | None:
         if abs(angles[n]) > PITCH_LIMIT_RAD:
             raise MessageError(f"{kind}.{n}: {angles[n]} rad is beyond +-pi/2")
     lane = number(kind, "lane_remaining", msg.lane_remaining) if msg.lane_known else None
+    # A bag recorded before the field existed (session 20) carries none: the platform was
+    # predicted at a constant velocity then.
+    accel = xyz(kind, "acceleration", msg.acceleration) if hasattr(msg, "acceleration") \
+        else np.zeros(3)
     return Estimate(stamp(kind, "header.stamp", msg.header.stamp),
                     xyz(kind, "position", msg.position), xyz(kind, "velocity", msg.velocity),
                     angles["heading"], sig[0], sig[1],
                     stamp(kind, "report_stamp", msg.report_stamp), angles["deck_pitch"],
                     angles["deck_pitch_rate"], angles["deck_pitch_target"], lane,
-                    odometry_offset_m=offset)
+                    odometry_offset_m=offset, a=accel)
 
