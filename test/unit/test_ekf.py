@@ -5,7 +5,7 @@ import pytest
 
 from coop_landing.bench.estimator import R_WORLD_DRONE_CAM, evaluate
 from coop_landing.config import load_config
-from coop_landing.estimation.ekf import ACC, N, BidirectionalEKF
+from coop_landing.estimation.ekf import ACC, BidirectionalEKF, N
 
 CONFIG = load_config()
 
