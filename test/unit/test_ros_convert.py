@@ -1,6 +1,7 @@
 """Message conversions: round trips against the library's types, and fuzzing of every
 subscriber's conversion (100 000 random messages each): a result is finite or a
 MessageError names the field; no other exception escapes."""
+import dataclasses
 import math
 import random
 import zlib
@@ -36,8 +37,16 @@ FUZZ = 100_000
 def test_plan_round_trip_samples_the_same_trajectory():
     planner = CooperativePlanner(load_config(), contact_offset_m=0.12)
     plan = planner.plan(12.5, DroneState(np.array([-5.0, 0.0, 5.0]), np.zeros(3)),
-                        PlatformState(np.zeros(3), np.array([1.0, 0.0, 0.0])))
+                        PlatformState(np.zeros(3), np.array([1.0, 0.0, 0.0]),
+                                      np.array([-0.3, 0.05, 0.0])))
     back = plan_from_msg(plan_to_msg(plan))
+    # The platform it was made for: at touchdown, v + a T; a as given.
+    np.testing.assert_allclose(back.platform_acceleration, [-0.3, 0.05, 0.0])
+    np.testing.assert_allclose(back.platform_velocity,
+                               [1.0 - 0.3 * plan.t_f, 0.05 * plan.t_f, 0.0], atol=1e-12)
+    # A plan without it (a hold) says so, and comes back without it.
+    hold = plan_from_msg(plan_to_msg(dataclasses.replace(plan, platform_velocity=None)))
+    assert hold.platform_velocity is None and hold.platform_acceleration is None
     t = np.linspace(plan.t0, plan.touchdown_time, 57)
     for a, b in zip(plan.sample(t), back.sample(t), strict=True):
         assert np.allclose(a, b, atol=1e-9)

@@ -1,6 +1,7 @@
 """Supervisor decisions against closed-form deck kinematics (rate limit 0.6 rad/s, delay
 0.2 s, config/platform.yaml) and its bookkeeping."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from coop_landing.guidance.supervisor import (
     Supervisor,
 )
 from coop_landing.link.mavlink import VehicleOdometry
+from coop_landing.planning.plan import Feasibility, Plan, PlanKind, PlatformState
 
 CONFIG = load_config()
 PLATFORM, RULES = CONFIG.platform, CONFIG.supervisor
@@ -125,3 +127,45 @@ def test_odometry_jump_against_its_own_velocity():
     assert not d.jumped(od(0.01, 0.02))          # moved as its velocity says
     assert d.jumped(od(0.02, 0.04 + 0.5))        # half a metre more
     assert d.last_jump_m == pytest.approx(0.5)
+
+
+def planned_for(v_td, a, touchdown_time=10.0):
+    """A cooperative plan whose platform was to be at v_td at touchdown_time, accelerating at
+    a (only the fields the departure check reads)."""
+    return Plan(PlanKind.COOPERATIVE, "ok", 1, touchdown_time - 2.0, 2.0, 0.0, 0.0,
+                np.array([0.0, 2.0]), np.zeros((1, 6, 3)), np.zeros(3), np.zeros(3),
+                np.zeros(3), Feasibility.FEASIBLE, platform_velocity=np.asarray(v_td, float),
+                platform_acceleration=np.asarray(a, float))
+
+
+def platform(v, a):
+    return PlatformState(np.zeros(3), np.asarray(v, float), np.asarray(a, float))
+
+
+def test_a_platform_on_its_planned_motion_has_not_departed():
+    sup = Supervisor(CONFIG.platform, RULES)
+    plan = planned_for([1.0, 0.0, 0.0], [-0.5, 0.0, 0.0])
+    # 0.4 s before touchdown: 1.2 m/s braking at 0.5 -> 1.0 m/s at touchdown, as planned.
+    assert sup.departure(9.6, plan, platform([1.2, 0.0, 0.0], [-0.5, 0.0, 0.0])) is None
+    # A plan that does not say what it was made for is not judged.
+    assert sup.departure(9.6, replace(plan, platform_velocity=None),
+                         platform([3.0, 0.0, 0.0], [2.0, 0.0, 0.0])) is None
+
+
+def test_a_platform_that_speeds_up_or_brakes_off_the_plan_has_departed():
+    sup = Supervisor(CONFIG.platform, RULES)
+    plan = planned_for([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    dv = RULES.platform_departure_m_s
+    # Faster by a little more than the limit at the planned touchdown (a = 0 still).
+    reason = sup.departure(9.6, plan, platform([1.0 + 1.05 * dv, 0.0, 0.0], [0.0, 0.0, 0.0]))
+    assert reason is not None and "velocity at touchdown" in reason
+    assert sup.departure(9.6, plan, platform([1.0 + 0.95 * dv, 0.0, 0.0], [0.0, 0.0, 0.0])) \
+        is None
+    # Braking that the plan did not have, beyond the acceleration limit: the attitude.
+    da = RULES.platform_departure_m_s2
+    reason = sup.departure(10.0, plan, platform([1.0, 0.0, 0.0], [-1.05 * da, 0.0, 0.0]))
+    assert reason is not None and "acceleration" in reason
+    # Braking to a stop is predicted as a stop, not as reversing: 0.2 m/s braking at 1 m/s^2
+    # 0.4 s before touchdown is at 0 then, 1.0 off a plan for 1.0 m/s.
+    reason = sup.departure(9.6, plan, platform([0.2, 0.0, 0.0], [-1.0, 0.0, 0.0]))
+    assert "1.00 m/s off" in reason

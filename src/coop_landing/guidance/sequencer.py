@@ -16,7 +16,8 @@ acquire_fix_limit_s (no camera has fixed where the deck is: until then the drone
 where the cameras can find the deck of the AGV's fix, `acquisition_plan`, and a fix as
 coarse as a plain GNSS one never lands; with an RTK fix on both vehicles the relative
 sigma is that small without a camera, and the commit's commit_sigma_m decides),
-max_go_arounds go-arounds reached; then the commit checks, the commit, the motor cut, the dwell.
+max_go_arounds go-arounds reached; then the commit checks (with the platform's departure
+from the plan's motion), the commit, the motor cut, the dwell.
 An abort names its outcome (sim/touchdown.py's names: aborted, window_missed, target_lost).
 """
 from __future__ import annotations
@@ -284,7 +285,8 @@ class LandingSequencer:
             if sup.check_due(is_committed, height, sinking):
                 blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
                                              est.sigma_relative, is_committed,
-                                             est.odometry_offset_m)
+                                             est.odometry_offset_m) or \
+                    sup.departure(t, plan, platform)
                 if blocker is not None:
                     sup.going_around(t, blocker)
                     self.t_go_around = t

@@ -18,7 +18,9 @@ deck normal, so a go-around decided only commit_s out could start a few cm above
 deck; a slow, low approach (2.0 m/s from 16 m) gets a low decision height and waits for
 the platform camera until the commit.
 After a second go-around with a deck that has not moved at all, the next plans are for a
-level touchdown.
+level touchdown. On the same ticks the platform's motion is checked against the one the
+plan was made for (`departure`): an AGV that speeds up, brakes or starts again under a
+committed plan (which is no longer replanned) would be met at the wrong speed and attitude.
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from coop_landing.config import PlatformConfig, SupervisorConfig
+from coop_landing.guidance.reference import no_reversal
 
 
 class Phase(enum.IntEnum):
@@ -178,6 +181,30 @@ class Supervisor:
             return (f"odometry {odometry_offset_m:.3f} m off the estimator's drone position "
                     f"> {offset_max} m: the height above the deck is not known")
         return self.deck.mismatch(touchdown_time, deck_target) if committed else None
+
+    def departure(self, t: float, plan, platform) -> str | None:
+        """A reason to go around when the platform (PlatformState, carried to t) has left
+        the motion the plan was made for: its velocity at the planned touchdown, as now
+        predicted (at its acceleration, never into reverse), off the plan's by more than
+        platform_departure_m_s, or its acceleration - which the drone's attitude at
+        touchdown follows while the deck holds the plan's target - off by more than
+        platform_departure_m_s2 (horizontal). None when it has not, or the plan does not
+        say what it was made for (a hold, an old bag)."""
+        if plan.platform_velocity is None or plan.platform_acceleration is None:
+            return None
+        rules = self.rules
+        left = max(plan.touchdown_time - t, 0.0)
+        v, a = np.asarray(platform.v_world, float), np.asarray(platform.a_world, float)
+        v_td = v + no_reversal(v, a, left) * left
+        dv = float(np.linalg.norm((v_td - plan.platform_velocity)[:2]))
+        da = float(np.linalg.norm((a - plan.platform_acceleration)[:2]))
+        if dv > rules.platform_departure_m_s:
+            return (f"platform left the plan: its velocity at touchdown now {dv:.2f} m/s "
+                    f"off the planned > {rules.platform_departure_m_s} m/s")
+        if da > rules.platform_departure_m_s2:
+            return (f"platform left the plan: its acceleration {da:.2f} m/s^2 off the "
+                    f"planned > {rules.platform_departure_m_s2} m/s^2")
+        return None
 
     def decision_height(self, closing_speed_m_s: float) -> float:
         """Gear height [m] below which a go-around must be decided, at this closing speed
