@@ -8,8 +8,7 @@ deck_mismatch_rad: 0.026179938779914945  # [rad] predicted deck error at touchdo
 deck_level_rad: 0.008726646259971648  # [rad] a deck target or motion below this is none (0.5 deg)
 deck_start_tolerance_s: 0.15     # [s] a taken target must show motion this soon after the delay
 deck_moving_rad_s: 0.05          # [rad/s] reported rate above which the deck is moving
-platform_departure_m_s: 0.15     # [m/s] the platform's velocity at touchdown, as now predicted, this far (horizontal) from the plan's: go around
-platform_departure_m_s2: 0.25    # [m/s^2] its acceleration this far from the plan's (the drone's attitude follows it: about 1.5 deg): go around
+platform_departure_m_s: 0.15     # [m/s] the platform's velocity at touchdown, as now predicted, this far (horizontal) from the plan's: go around (guidance/supervisor.py departure)
 go_around_min_height_m: 0.12     # [m] gear above the deck below which no go-around
 go_around_brake_m_s2: 4.0        # [m/s^2] braking a go-around can count on (decision height)
 go_around_lag_s: 0.1             # [s] before a go-around starts (a tick, the FC's lag)

@@ -353,7 +353,6 @@ class SupervisorConfig:
     deck_start_tolerance_s: float = spec("s", 0.0, 2.0)
     deck_moving_rad_s: float = spec("rad/s", 0.0, 1.0)
     platform_departure_m_s: float = spec("m/s", 0.0, 5.0)
-    platform_departure_m_s2: float = spec("m/s^2", 0.0, 10.0)
     go_around_min_height_m: float = spec("m", 0.0, 2.0)
     go_around_brake_m_s2: float = spec("m/s^2", 0.1, 30.0)
     go_around_lag_s: float = spec("s", 0.0, 1.0)

@@ -2,6 +2,7 @@
 estimate carried at its acceleration, the fading acceleration's constant equivalent
 (guidance/reference.py persistence), no reversal of a braking platform, and what
 platform_for_plan hands stage one."""
+import dataclasses
 import math
 
 import numpy as np
@@ -72,11 +73,16 @@ def test_stage_one_gets_the_faded_acceleration_over_the_plan_s_remaining_time():
     platform = platform_for_plan(est, 10.0, plan_until(12.0), s)
     np.testing.assert_allclose(platform.a_world, [0.5 * persistence(2.0, s), 0.0, 0.0])
     np.testing.assert_allclose(platform.p_deck_world, est.p)
-    # No plan: the acceleration as estimated.
-    np.testing.assert_allclose(platform_for_plan(est, 10.0, None, s).a_world, est.a)
-    # A plan that has ended: as no plan.
+    # No landing plan (none, or a hold: the first plan of an approach), or one that has
+    # ended: no horizon to fade over, the platform at constant velocity.
+    np.testing.assert_allclose(platform_for_plan(est, 10.0, None, s).a_world, 0.0)
+    hold = dataclasses.replace(plan_until(12.0), kind=PlanKind.HOLD)
+    np.testing.assert_allclose(platform_for_plan(est, 10.0, hold, s).a_world, 0.0)
     np.testing.assert_allclose(platform_for_plan(est, 13.0, plan_until(12.0), s).a_world,
-                               est.a)
+                               0.0)
+    # Its position and velocity are still the estimate's, carried at its acceleration.
+    np.testing.assert_allclose(platform_for_plan(est, 10.5, None, s).v_world,
+                               est.v + est.a * 0.5)
 
 
 def test_a_braking_platform_is_planned_to_stop_not_to_reverse():

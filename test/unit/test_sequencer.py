@@ -200,6 +200,26 @@ def test_an_uncertain_position_below_the_decision_height_goes_around_and_replans
     assert phases(s)[-2:] == [Phase.GO_AROUND, Phase.APPROACH]
 
 
+def test_a_platform_that_speeds_up_under_the_committed_plan_goes_around():
+    """The plan was made for the platform at 1 m/s at its touchdown; the estimate now says
+    it goes 1 m/s faster by then than that by more than platform_departure_m_s."""
+    import dataclasses
+    s = sequencer()
+    s.command(0.0)
+    made_for = dataclasses.replace(plan(0.5, 3.0), platform_velocity=V.copy(),
+                                   platform_acceleration=np.zeros(3))
+    assert s.on_plan(0.5, made_for)
+    t = 3.5 - COMMIT_S + 0.05
+    s.on_deck_report(report(t, TARGET, 0.0, TARGET))
+    od = odometry(t, 0.5, v=[1.0, 0.0, -0.5])
+    same = s.step(t, od, estimate(t, pitch=TARGET), t)
+    assert same.phase is Phase.COMMIT and same.go_around is None
+    faster = dataclasses.replace(estimate(t + 0.01, pitch=TARGET),
+                                 v=V + [RULES.platform_departure_m_s + 0.02, 0.0, 0.0])
+    step = s.step(t + 0.01, od, faster, t + 0.01)
+    assert step.phase is Phase.GO_AROUND and "platform left the plan" in step.go_around
+
+
 def test_a_deck_that_cannot_reach_its_target_goes_around():
     s = approaching(t_f=3.0)
     t = 3.5 - COMMIT_S + 0.05

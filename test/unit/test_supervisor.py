@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from coop_landing.config import load_config
+from coop_landing.estimation.estimate import Estimate
+from coop_landing.guidance.reference import persistence, platform_for_plan
 from coop_landing.guidance.supervisor import (
     DeckReport,
     OdometryJumpDetector,
@@ -142,14 +144,37 @@ def platform(v, a):
     return PlatformState(np.zeros(3), np.asarray(v, float), np.asarray(a, float))
 
 
+PERSISTENCE_S = CONFIG.planner.platform_accel_persistence_s
+
+
 def test_a_platform_on_its_planned_motion_has_not_departed():
     sup = Supervisor(CONFIG.platform, RULES)
-    plan = planned_for([1.0, 0.0, 0.0], [-0.5, 0.0, 0.0])
-    # 0.4 s before touchdown: 1.2 m/s braking at 0.5 -> 1.0 m/s at touchdown, as planned.
-    assert sup.departure(9.6, plan, platform([1.2, 0.0, 0.0], [-0.5, 0.0, 0.0])) is None
+    plan = planned_for([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    assert sup.departure(9.6, plan, platform([1.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
+                         PERSISTENCE_S) is None
     # A plan that does not say what it was made for is not judged.
     assert sup.departure(9.6, replace(plan, platform_velocity=None),
-                         platform([3.0, 0.0, 0.0], [2.0, 0.0, 0.0])) is None
+                         platform([3.0, 0.0, 0.0], [2.0, 0.0, 0.0]), PERSISTENCE_S) is None
+
+
+def test_a_platform_braking_to_a_stop_as_planned_has_not_departed():
+    """The stop-and-go brake (1 m/s^2) from 0.4 m/s, planned 0.65 s before the touchdown
+    through platform_for_plan: along its true motion (stopped after 0.4 s) the check finds
+    the platform where the plan has it, every 10 ms to the touchdown."""
+    sup = Supervisor(CONFIG.platform, RULES)
+    touchdown, t0 = 10.0, 9.35
+    est = Estimate(t0, np.zeros(3), np.array([0.4, 0.0, 0.0]), 0.0, 0.02, 0.02, t0,
+                   a=np.array([-1.0, 0.0, 0.0]))
+    made = platform_for_plan(est, t0, planned_for(np.zeros(3), np.zeros(3), touchdown),
+                             PERSISTENCE_S)
+    T = touchdown - t0
+    plan = planned_for(made.v_world + made.a_world * T, made.a_world, touchdown)
+    np.testing.assert_allclose(plan.platform_velocity, 0.0, atol=1e-12)
+    for t in np.arange(t0, touchdown, 0.01):
+        v = 0.4 - (t - t0)
+        v, a = (v, -1.0) if v > 1e-9 else (0.0, 0.0)
+        assert sup.departure(t, plan, platform([v, 0.0, 0.0], [a, 0.0, 0.0]),
+                             PERSISTENCE_S) is None, t
 
 
 def test_a_platform_that_speeds_up_or_brakes_off_the_plan_has_departed():
@@ -157,15 +182,18 @@ def test_a_platform_that_speeds_up_or_brakes_off_the_plan_has_departed():
     plan = planned_for([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
     dv = RULES.platform_departure_m_s
     # Faster by a little more than the limit at the planned touchdown (a = 0 still).
-    reason = sup.departure(9.6, plan, platform([1.0 + 1.05 * dv, 0.0, 0.0], [0.0, 0.0, 0.0]))
+    reason = sup.departure(9.6, plan, platform([1.0 + 1.05 * dv, 0.0, 0.0], [0.0, 0.0, 0.0]),
+                           PERSISTENCE_S)
     assert reason is not None and "velocity at touchdown" in reason
-    assert sup.departure(9.6, plan, platform([1.0 + 0.95 * dv, 0.0, 0.0], [0.0, 0.0, 0.0])) \
-        is None
-    # Braking that the plan did not have, beyond the acceleration limit: the attitude.
-    da = RULES.platform_departure_m_s2
-    reason = sup.departure(10.0, plan, platform([1.0, 0.0, 0.0], [-1.05 * da, 0.0, 0.0]))
-    assert reason is not None and "acceleration" in reason
-    # Braking to a stop is predicted as a stop, not as reversing: 0.2 m/s braking at 1 m/s^2
-    # 0.4 s before touchdown is at 0 then, 1.0 off a plan for 1.0 m/s.
-    reason = sup.departure(9.6, plan, platform([0.2, 0.0, 0.0], [-1.0, 0.0, 0.0]))
-    assert "1.00 m/s off" in reason
+    assert sup.departure(9.6, plan, platform([1.0 + 0.95 * dv, 0.0, 0.0], [0.0, 0.0, 0.0]),
+                         PERSISTENCE_S) is None
+    # Braking the plan did not have: 0.2 m/s braking at 1 m/s^2 0.4 s before touchdown is
+    # predicted to stop (not to reverse), 1.0 m/s off a plan for 1.0 m/s.
+    reason = sup.departure(9.6, plan, platform([0.2, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+                           PERSISTENCE_S)
+    assert reason is not None and "1.00 m/s off" in reason
+    # The same braking from 1.0 m/s with 0.4 s left: 1.0 - 0.4 * persistence(0.4) * 1.0.
+    expected = 0.4 * persistence(0.4, PERSISTENCE_S)
+    reason = sup.departure(9.6, plan, platform([1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+                           PERSISTENCE_S)
+    assert f"{expected:.2f} m/s off" in reason

@@ -41,19 +41,31 @@ def plan_reference(t: float, plan: Plan, platform: PlatformState, deck_normal: n
 def platform_for_plan(estimate: Estimate, t: float, plan: Plan | None,
                       persistence_s: float) -> PlatformState:
     """The platform at t as stage one is to predict it over the landing, p + v T + a T^2 / 2
-    (planning/terminal.py), T the current plan's remaining time (its horizon; none or
-    ended: 0). An estimated acceleration does not last a whole landing (an AGV speeds up to
-    its cruise, brakes to its stop; the EKF's a_p has noise that T^2 / 2 would turn into
-    metres over a long approach): it is taken to fade as exp(-tau / persistence_s), and a
-    is the constant acceleration that puts the platform where that fading one does at T,
-    a 2 s (T - s (1 - exp(-T / s))) / T^2 (s = persistence_s; a as estimated as T -> 0:
-    the end of a landing gets the whole of it). Then braking that would stop the platform
-    and carry it backwards within T is reduced to the braking that stops it at T (an AGV on
-    its landing lane stops, it does not reverse)."""
+    (planning/terminal.py), with a = planned_acceleration over T, the current landing
+    plan's remaining time (its horizon). Without a landing plan (none yet, or a hold: the
+    first plan of an approach) there is no horizon to fade over, and the platform is
+    planned at constant velocity; the next replan has one."""
     platform = estimate.platform_at(t)
-    horizon = 0.0 if plan is None else max(plan.touchdown_time - t, 0.0)
-    a = np.asarray(platform.a_world, float) * persistence(horizon, persistence_s)
-    return dataclasses.replace(platform, a_world=no_reversal(platform.v_world, a, horizon))
+    landing = plan is not None and plan.kind is not PlanKind.HOLD
+    horizon = max(plan.touchdown_time - t, 0.0) if landing else 0.0
+    return dataclasses.replace(platform, a_world=planned_acceleration(
+        platform.v_world, platform.a_world, horizon, persistence_s))
+
+
+def planned_acceleration(v: np.ndarray, a: np.ndarray, horizon_s: float,
+                         persistence_s: float) -> np.ndarray:
+    """The constant acceleration [m/s^2] a landing of horizon_s [s] is planned with, from the
+    platform's velocity v [m/s] and estimated acceleration a: an estimated acceleration does
+    not last a whole landing (an AGV speeds up to its cruise, brakes to its stop; the EKF's
+    a_p has noise that T^2 / 2 would turn into metres over a long approach), so it is taken
+    to fade as exp(-tau / persistence_s), and the constant one covers the same distance in
+    T: a persistence(T) (a as estimated as T -> 0: the end of a landing gets the whole of
+    it); then braking that would stop the platform and carry it backwards within T is
+    reduced to the braking that stops it at T (no_reversal). No horizon (<= 0): zero."""
+    if horizon_s <= 0.0:
+        return np.zeros(3)
+    return no_reversal(v, np.asarray(a, float) * persistence(horizon_s, persistence_s),
+                       horizon_s)
 
 
 def persistence(horizon_s: float, persistence_s: float) -> float:

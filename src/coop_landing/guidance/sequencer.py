@@ -175,6 +175,7 @@ class LandingSequencer:
         self.gear_m = config.quadrotor.gear_height_m
         self.link_timeout_s = config.radio.link_timeout_s
         self.commit_checks = commit_checks
+        self.persistence_s = config.planner.platform_accel_persistence_s
         self.t_command: float | None = None
         self.plan: Plan | None = None
         self.replans = 0
@@ -286,7 +287,7 @@ class LandingSequencer:
                 blocker = sup.commit_blocker(plan.touchdown_time, plan.deck_target_rad,
                                              est.sigma_relative, is_committed,
                                              est.odometry_offset_m) or \
-                    sup.departure(t, plan, platform)
+                    sup.departure(t, plan, platform, self.persistence_s)
                 if blocker is not None:
                     sup.going_around(t, blocker)
                     self.t_go_around = t

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from coop_landing.config import PlatformConfig, SupervisorConfig
-from coop_landing.guidance.reference import no_reversal
+from coop_landing.guidance.reference import planned_acceleration
 
 
 class Phase(enum.IntEnum):
@@ -182,28 +182,23 @@ class Supervisor:
                     f"> {offset_max} m: the height above the deck is not known")
         return self.deck.mismatch(touchdown_time, deck_target) if committed else None
 
-    def departure(self, t: float, plan, platform) -> str | None:
+    def departure(self, t: float, plan, platform, persistence_s: float) -> str | None:
         """A reason to go around when the platform (PlatformState, carried to t) has left
         the motion the plan was made for: its velocity at the planned touchdown, as now
-        predicted (at its acceleration, never into reverse), off the plan's by more than
-        platform_departure_m_s, or its acceleration - which the drone's attitude at
-        touchdown follows while the deck holds the plan's target - off by more than
-        platform_departure_m_s2 (horizontal). None when it has not, or the plan does not
-        say what it was made for (a hold, an old bag)."""
-        if plan.platform_velocity is None or plan.platform_acceleration is None:
+        predicted the way the plan predicted it (planned_acceleration over the time left,
+        persistence_s), off the plan's (Plan.platform_velocity) by more than
+        platform_departure_m_s in the horizontal. None when it has not, or the plan does
+        not say what it was made for (a hold, an old bag)."""
+        if plan.platform_velocity is None:
             return None
-        rules = self.rules
         left = max(plan.touchdown_time - t, 0.0)
-        v, a = np.asarray(platform.v_world, float), np.asarray(platform.a_world, float)
-        v_td = v + no_reversal(v, a, left) * left
+        v = np.asarray(platform.v_world, float)
+        v_td = v + planned_acceleration(v, platform.a_world, left, persistence_s) * left
         dv = float(np.linalg.norm((v_td - plan.platform_velocity)[:2]))
-        da = float(np.linalg.norm((a - plan.platform_acceleration)[:2]))
-        if dv > rules.platform_departure_m_s:
+        limit = self.rules.platform_departure_m_s
+        if dv > limit:
             return (f"platform left the plan: its velocity at touchdown now {dv:.2f} m/s "
-                    f"off the planned > {rules.platform_departure_m_s} m/s")
-        if da > rules.platform_departure_m_s2:
-            return (f"platform left the plan: its acceleration {da:.2f} m/s^2 off the "
-                    f"planned > {rules.platform_departure_m_s2} m/s^2")
+                    f"off the planned > {limit} m/s")
         return None
 
     def decision_height(self, closing_speed_m_s: float) -> float:
