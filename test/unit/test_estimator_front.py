@@ -59,6 +59,28 @@ def test_unilateral_sensing_starts_at_the_first_detection_after_the_command():
     assert est is not None and est.report_t is None and est.deck_pitch == 0.0
 
 
+def test_unilateral_sensing_tracks_the_platform_at_a_constant_velocity():
+    """The baselines' EKF has no acceleration: a_p stays zero with zero covariance however
+    its fixes move; the bidirectional one learns it."""
+    for bidirectional in (False, True):
+        f = front(bidirectional)
+        f.start(1.0)
+        if bidirectional:
+            f.on_platform_report(report(1.0))
+        for k in range(1, 121):                      # the deck braking at 1 m/s^2 for 1.2 s
+            t = 1.0 + 0.01 * k
+            f.on_odometry(odometry(t))
+            if k % 3 == 0:
+                x = (t - 1.0) - 0.5 * (t - 1.0)**2      # deck minus drone along x
+                f.on_detection(t, np.array([0.0, 0.0, 5.0]) + np.array([-0.0, -x, 0.0]))
+        est = f.estimate()
+        if bidirectional:
+            assert f.ekf.P[13, 13] > 0.0
+        else:
+            np.testing.assert_array_equal(est.a, 0.0)
+            assert f.ekf.P[13, 13] == 0.0 and f.ekf.P[14, 14] == 0.0
+
+
 def test_the_tag_prediction_inverts_the_drone_camera_measurement():
     f = front()
     assert f.tag_prediction(1.0, 0) is None                  # no EKF yet

@@ -18,10 +18,15 @@ what the drone really receives, in one object for the in-process runner and the 
 - z^b from the drone's downward camera (the tag in the camera frame): rotated into the
   world with the drone's own attitude (odometry, not the simulator's). Unilateral sensing
   (the baselines, no radio) starts the EKF at the first such detection, platform velocity
-  unknown, and takes the heading from the estimated velocity.
+  unknown, and takes the heading from the estimated velocity. Their papers track the
+  platform at a constant velocity, and so does their EKF: no acceleration state (a_p held
+  at zero, its prior and random walk zeroed). A drone camera alone would give a_p only from
+  the second difference of its fixes: session 20 measured falanga's 1.0 m/s landing turn
+  unsafe with it.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -58,6 +63,9 @@ HEADING_FROM_SPEED_M_S = 0.3     # unilateral: heading from the velocity above t
 class EstimatorFront:
     def __init__(self, config: EstimatorConfig, rules: SupervisorConfig,
                  drone_camera_tilt_rad: float, fx_px: float, bidirectional: bool = True) -> None:
+        if not bidirectional:
+            config = dataclasses.replace(config, q_platform_jerk_m2_s5=0.0,
+                                         platform_accel_sigma_m_s2=0.0)
         self.config, self.rules = config, rules
         self.R_body_optical = drone_camera_rotation(drone_camera_tilt_rad)
         self.fx_px = fx_px
