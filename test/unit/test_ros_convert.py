@@ -4,6 +4,7 @@ MessageError names the field; no other exception escapes."""
 import dataclasses
 import math
 import random
+import types
 import zlib
 
 import numpy as np
@@ -47,6 +48,16 @@ def test_plan_round_trip_samples_the_same_trajectory():
     # A plan without it (a hold) says so, and comes back without it.
     hold = plan_from_msg(plan_to_msg(dataclasses.replace(plan, platform_velocity=None)))
     assert hold.platform_velocity is None and hold.platform_acceleration is None
+    # A message recorded before the fields existed (a bag of session 19) has none of them.
+    msg = plan_to_msg(plan)
+    old = types.SimpleNamespace(**{name: getattr(msg, name) for name in msg.__slots__
+                                   if not name.startswith("platform_")
+                                   or name == "platform_heading"})
+    old.STATUS_OK, old.STATUS_HOLD = LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD
+    before = plan_from_msg(old)
+    assert before.platform_velocity is None and before.platform_acceleration is None
+    for a, b in zip(plan.sample(plan.t0 + 0.5), before.sample(plan.t0 + 0.5), strict=True):
+        assert np.allclose(a, b, atol=1e-9)
     t = np.linspace(plan.t0, plan.touchdown_time, 57)
     for a, b in zip(plan.sample(t), back.sample(t), strict=True):
         assert np.allclose(a, b, atol=1e-9)
