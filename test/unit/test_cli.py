@@ -113,3 +113,30 @@ def test_experiment_commands_bad_arguments_exit_2_with_one_line():
         assert result.returncode == 2, (args, result.stderr)
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr
         assert "Traceback" not in result.stderr
+
+
+def test_the_world_options_reach_the_simulation_config_or_exit_2():
+    """--lane and --platform-profile replace sim.yaml's values (commands/common.py); an
+    unknown class or profile (curve is not built) is refused in one line."""
+    import argparse
+
+    from coop_landing.commands.common import add_world_options, with_world_options
+    from coop_landing.config import load_sim_config
+
+    parser = argparse.ArgumentParser()
+    add_world_options(parser)
+    sim = load_sim_config()
+    chosen = with_world_options(sim, parser.parse_args(["--lane", "C", "--platform-profile",
+                                                        "stop-and-go"]))
+    assert (chosen.sim.lane, chosen.sim.platform_profile) == ("C", "stop-and-go")
+    kept = with_world_options(sim, parser.parse_args([]))
+    assert (kept.sim.lane, kept.sim.platform_profile) == (sim.sim.lane,
+                                                          sim.sim.platform_profile)
+    for args in (["simulate", "--platform-speed", "1.0", "--start", "-5,0,5", "--lane", "F"],
+                 ["table", "1", "--platform-profile", "curve"],
+                 ["lane", "--speeds", "1.0,-2"],
+                 ["lane", "--seeds", "0"]):
+        result = run(*args)
+        assert result.returncode == 2, (args, result.stderr)
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "Traceback" not in result.stderr
