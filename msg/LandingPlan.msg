@@ -18,9 +18,8 @@ geometry_msgs/Point touchdown_point        # [m] predicted deck centre at touchd
 geometry_msgs/Vector3 terminal_velocity    # [m/s]
 geometry_msgs/Vector3 terminal_acceleration  # [m/s^2] a_opt rotated into the world
 float64 platform_heading        # [rad] yaw of the platform's plane of travel
-bool platform_known             # the next two are set (a cooperative plan)
+bool platform_known             # platform_velocity is set (a cooperative plan)
 geometry_msgs/Vector3 platform_velocity      # [m/s] the platform's velocity at touchdown, as planned
-geometry_msgs/Vector3 platform_acceleration  # [m/s^2] the constant acceleration it was planned with
 # Piecewise quintic (K segments): on segment k, with tau = t - t0 - knots[k] in
 # [0, knots[k+1] - knots[k]], p_axis(t) = sum_i coeffs_axis[6 k + i] * tau^i, i = 0..5.
 float64[] knots        # [s] K + 1 values, knots[0] = 0, knots[K] = t_f

@@ -41,13 +41,12 @@ def test_plan_round_trip_samples_the_same_trajectory():
                         PlatformState(np.zeros(3), np.array([1.0, 0.0, 0.0]),
                                       np.array([-0.3, 0.05, 0.0])))
     back = plan_from_msg(plan_to_msg(plan))
-    # The platform it was made for: at touchdown, v + a T; a as given.
-    np.testing.assert_allclose(back.platform_acceleration, [-0.3, 0.05, 0.0])
+    # The platform it was made for: at touchdown, v + a T.
     np.testing.assert_allclose(back.platform_velocity,
                                [1.0 - 0.3 * plan.t_f, 0.05 * plan.t_f, 0.0], atol=1e-12)
     # A plan without it (a hold) says so, and comes back without it.
     hold = plan_from_msg(plan_to_msg(dataclasses.replace(plan, platform_velocity=None)))
-    assert hold.platform_velocity is None and hold.platform_acceleration is None
+    assert hold.platform_velocity is None
     # A message recorded before the fields existed (a bag of session 19) has none of them.
     msg = plan_to_msg(plan)
     old = types.SimpleNamespace(**{name: getattr(msg, name) for name in msg.__slots__
@@ -55,7 +54,7 @@ def test_plan_round_trip_samples_the_same_trajectory():
                                    or name == "platform_heading"})
     old.STATUS_OK, old.STATUS_HOLD = LandingPlan.STATUS_OK, LandingPlan.STATUS_HOLD
     before = plan_from_msg(old)
-    assert before.platform_velocity is None and before.platform_acceleration is None
+    assert before.platform_velocity is None
     for a, b in zip(plan.sample(plan.t0 + 0.5), before.sample(plan.t0 + 0.5), strict=True):
         assert np.allclose(a, b, atol=1e-9)
     t = np.linspace(plan.t0, plan.touchdown_time, 57)

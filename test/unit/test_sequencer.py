@@ -206,8 +206,7 @@ def test_a_platform_that_speeds_up_under_the_committed_plan_goes_around():
     import dataclasses
     s = sequencer()
     s.command(0.0)
-    made_for = dataclasses.replace(plan(0.5, 3.0), platform_velocity=V.copy(),
-                                   platform_acceleration=np.zeros(3))
+    made_for = dataclasses.replace(plan(0.5, 3.0), platform_velocity=V.copy())
     assert s.on_plan(0.5, made_for)
     t = 3.5 - COMMIT_S + 0.05
     s.on_deck_report(report(t, TARGET, 0.0, TARGET))

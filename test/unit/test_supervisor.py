@@ -131,13 +131,12 @@ def test_odometry_jump_against_its_own_velocity():
     assert d.last_jump_m == pytest.approx(0.5)
 
 
-def planned_for(v_td, a, touchdown_time=10.0):
-    """A cooperative plan whose platform was to be at v_td at touchdown_time, accelerating at
-    a (only the fields the departure check reads)."""
+def planned_for(v_td, touchdown_time=10.0):
+    """A cooperative plan whose platform was to be at v_td at touchdown_time (only the
+    fields the departure check reads)."""
     return Plan(PlanKind.COOPERATIVE, "ok", 1, touchdown_time - 2.0, 2.0, 0.0, 0.0,
                 np.array([0.0, 2.0]), np.zeros((1, 6, 3)), np.zeros(3), np.zeros(3),
-                np.zeros(3), Feasibility.FEASIBLE, platform_velocity=np.asarray(v_td, float),
-                platform_acceleration=np.asarray(a, float))
+                np.zeros(3), Feasibility.FEASIBLE, platform_velocity=np.asarray(v_td, float))
 
 
 def platform(v, a):
@@ -149,7 +148,7 @@ PERSISTENCE_S = CONFIG.planner.platform_accel_persistence_s
 
 def test_a_platform_on_its_planned_motion_has_not_departed():
     sup = Supervisor(CONFIG.platform, RULES)
-    plan = planned_for([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    plan = planned_for([1.0, 0.0, 0.0])
     assert sup.departure(9.6, plan, platform([1.0, 0.0, 0.0], [0.0, 0.0, 0.0]),
                          PERSISTENCE_S) is None
     # A plan that does not say what it was made for is not judged.
@@ -165,10 +164,10 @@ def test_a_platform_braking_to_a_stop_as_planned_has_not_departed():
     touchdown, t0 = 10.0, 9.35
     est = Estimate(t0, np.zeros(3), np.array([0.4, 0.0, 0.0]), 0.0, 0.02, 0.02, t0,
                    a=np.array([-1.0, 0.0, 0.0]))
-    made = platform_for_plan(est, t0, planned_for(np.zeros(3), np.zeros(3), touchdown),
+    made = platform_for_plan(est, t0, planned_for(np.zeros(3), touchdown),
                              PERSISTENCE_S)
     T = touchdown - t0
-    plan = planned_for(made.v_world + made.a_world * T, made.a_world, touchdown)
+    plan = planned_for(made.v_world + made.a_world * T, touchdown)
     np.testing.assert_allclose(plan.platform_velocity, 0.0, atol=1e-12)
     for t in np.arange(t0, touchdown, 0.01):
         v = 0.4 - (t - t0)
@@ -179,7 +178,7 @@ def test_a_platform_braking_to_a_stop_as_planned_has_not_departed():
 
 def test_a_platform_that_speeds_up_or_brakes_off_the_plan_has_departed():
     sup = Supervisor(CONFIG.platform, RULES)
-    plan = planned_for([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    plan = planned_for([1.0, 0.0, 0.0])
     dv = RULES.platform_departure_m_s
     # Faster by a little more than the limit at the planned touchdown (a = 0 still).
     reason = sup.departure(9.6, plan, platform([1.0 + 1.05 * dv, 0.0, 0.0], [0.0, 0.0, 0.0]),

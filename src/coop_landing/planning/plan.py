@@ -109,11 +109,9 @@ class Plan:
     # plus the tilt of the rotor-drag compensation at the terminal velocity
     deck_target_rad: float = 0.0
     status: PlanStatus = PlanStatus.OK
-    # The platform the plan was made for: its velocity at touchdown [m/s] and the constant
-    # acceleration it was predicted with [m/s**2] (world). None: not known (a hold, or a
-    # plan from a bag recorded before session 20)
+    # The platform the plan was made for: its velocity at touchdown [m/s] (world). None:
+    # not known (a hold, or a plan from a bag recorded before session 20)
     platform_velocity: np.ndarray | None = None
-    platform_acceleration: np.ndarray | None = None
 
     @property
     def touchdown_time(self) -> float:

@@ -238,7 +238,6 @@ class CooperativePlanner:
             terminal_velocity=v_T, terminal_acceleration=a_T,
             platform_velocity=np.asarray(platform.v_world, float)
             + np.asarray(platform.a_world, float) * T,
-            platform_acceleration=np.asarray(platform.a_world, float).copy(),
             feasibility=Feasibility(int(verdict[mine].max())), stage_one=solution,
             t_f_time_optimal=bound, stage_two_margins=margins,
             deck_target_rad=touchdown_pitch(self.controller_model, v_T, a_T + bias,

@@ -56,12 +56,10 @@ def plan_to_msg(plan: Plan, frame_id: str = "world") -> LandingPlan:
     for target, value in ((msg.terminal_velocity, plan.terminal_velocity),
                           (msg.terminal_acceleration, plan.terminal_acceleration)):
         target.x, target.y, target.z = (float(c) for c in value)
-    msg.platform_known = plan.platform_velocity is not None and \
-        plan.platform_acceleration is not None
+    msg.platform_known = plan.platform_velocity is not None
     if msg.platform_known:
-        for target, value in ((msg.platform_velocity, plan.platform_velocity),
-                              (msg.platform_acceleration, plan.platform_acceleration)):
-            target.x, target.y, target.z = (float(c) for c in value)
+        v = msg.platform_velocity
+        v.x, v.y, v.z = (float(c) for c in plan.platform_velocity)
     msg.platform_heading = plan.heading_rad
     msg.knots = [float(k) for k in plan.knots]
     c = np.asarray(plan.coeffs)          # (K, 6, 3)
@@ -90,10 +88,9 @@ def plan_from_msg(msg) -> Plan:
     if abs(phi) > PITCH_LIMIT_RAD:
         raise MessageError(f"{kind}.phi_opt: {phi} rad is beyond +-pi/2")
     heading = number(kind, "platform_heading", msg.platform_heading)
-    # A bag recorded before these fields existed (session 20) has none: not known.
-    known = bool(getattr(msg, "platform_known", False))
-    platform = {n: xyz(kind, n, getattr(msg, n)) if known else None
-                for n in ("platform_velocity", "platform_acceleration")}
+    # A bag recorded before the field existed (session 20) has none: not known.
+    platform_v = xyz(kind, "platform_velocity", msg.platform_velocity) \
+        if getattr(msg, "platform_known", False) else None
     return Plan(
         kind=PlanKind.COOPERATIVE if msg.status == LandingPlan.STATUS_OK else PlanKind.HOLD,
         reason=msg.reason, sequence=int(msg.sequence), t0=t0, t_f=t_f, phi_opt=phi,
@@ -101,7 +98,8 @@ def plan_from_msg(msg) -> Plan:
         touchdown_point=xyz(kind, "touchdown_point", msg.touchdown_point),
         terminal_velocity=xyz(kind, "terminal_velocity", msg.terminal_velocity),
         terminal_acceleration=xyz(kind, "terminal_acceleration", msg.terminal_acceleration),
-        feasibility=Feasibility.FEASIBLE, deck_target_rad=phi, **platform,
+        feasibility=Feasibility.FEASIBLE, deck_target_rad=phi,
+        platform_velocity=platform_v,
         # The cause of a hold travels in `reason` only (the message has no field for it).
         status=PlanStatus.OK if msg.status == LandingPlan.STATUS_OK else PlanStatus.HOLD)
 
