@@ -9,8 +9,14 @@ import numpy as np
 import pytest
 from scipy.integrate import dblquad
 
+from coop_landing.config import load_config
 from coop_landing.estimation.estimate import Estimate
-from coop_landing.guidance.reference import no_reversal, persistence, platform_for_plan
+from coop_landing.guidance.reference import (
+    no_reversal,
+    persistence,
+    planner_inputs,
+    platform_for_plan,
+)
 from coop_landing.planning.plan import Feasibility, Plan, PlanKind
 
 
@@ -92,3 +98,14 @@ def test_a_braking_platform_is_planned_to_stop_not_to_reverse():
     v_T = platform.v_world + platform.a_world * T
     assert v_T[0] == pytest.approx(0.0, abs=1e-12)
     assert platform.a_world[0] == pytest.approx(-1.0 / 3.0)
+
+
+def test_a_replan_s_inputs_are_the_faded_platform_and_the_lane_s_window():
+    config = load_config()
+    est = dataclasses.replace(estimate([2.0, 0.0, 0.0], [0.5, 0.0, 0.0]), lane_remaining_m=9.0)
+    platform, window = planner_inputs(config, 10.0, est, plan_until(12.0))
+    s = config.planner.platform_accel_persistence_s
+    np.testing.assert_allclose(platform.a_world, [0.5 * persistence(2.0, s), 0.0, 0.0])
+    assert window == pytest.approx(10.0 + (9.0 - 0.5 * config.platform.deck_size_m) / 2.0)
+    # No lane report (the unilateral baselines): no window.
+    assert planner_inputs(config, 10.0, estimate([2.0, 0.0, 0.0], [0.0] * 3), None)[1] is None

@@ -31,7 +31,7 @@ from coop_landing.faults.spec import FaultSet
 from coop_landing.guidance import METHODS
 from coop_landing.guidance.baselines import BaselineStep, with_method_camera
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.reference import platform_for_plan, window_end
+from coop_landing.guidance.reference import planner_inputs
 from coop_landing.guidance.sequencer import (
     DONE,
     FlightCommand,
@@ -214,10 +214,7 @@ class LandingRun:
         start = replan_from(self.rules, t, seq.plan, od)
         if start is None:
             return None
-        window = None if est.report_t is None else window_end(
-            est.report_t, est.lane_remaining_m, est.v, self.cfg.platform.deck_size_m)
-        platform = platform_for_plan(est, t, seq.plan,
-                                     self.cfg.planner.platform_accel_persistence_s)
+        platform, window = planner_inputs(self.cfg, t, est, seq.plan)
         new = self.planner().plan(t, start, platform, window_end_s=window,
                                   force_bias_m_s2=self.loop.feedback_bias)
         if closes_window(new):

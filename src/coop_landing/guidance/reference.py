@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from coop_landing.config import SupervisorConfig
+from coop_landing.config import Config, SupervisorConfig
 from coop_landing.control.offboard import Reference
 from coop_landing.estimation.estimate import Estimate
 from coop_landing.planning.plan import DroneState, Plan, PlanKind, PlatformState
@@ -36,6 +36,18 @@ def plan_reference(t: float, plan: Plan, platform: PlatformState, deck_normal: n
     return Reference(target, np.asarray(platform.v_world, float) - touchdown_speed_m_s
                      * deck_normal, plan.terminal_acceleration, np.zeros(3),
                      yaw=platform.heading_rad)
+
+
+def planner_inputs(config: Config, t: float, estimate: Estimate, plan: Plan | None
+                   ) -> tuple[PlatformState, float | None]:
+    """What a replan at t hands the planner from the estimate, in every host (the runner,
+    the planner node, the replay): the platform as stage one is to predict it
+    (platform_for_plan, over the current plan's horizon) and the latest touchdown time
+    (window_end; None without a lane report)."""
+    window = window_end(estimate.report_t, estimate.lane_remaining_m, estimate.v,
+                        config.platform.deck_size_m)
+    return platform_for_plan(estimate, t, plan,
+                             config.planner.platform_accel_persistence_s), window
 
 
 def platform_for_plan(estimate: Estimate, t: float, plan: Plan | None,
@@ -107,11 +119,11 @@ def replan_start(rules: SupervisorConfig, t: float, plan: Plan | None, p_odom: n
     return DroneState(p_odom, v_odom, a)
 
 
-def window_end(report_t: float, lane_remaining_m: float | None, v_platform: np.ndarray,
+def window_end(report_t: float | None, lane_remaining_m: float | None, v_platform: np.ndarray,
                deck_size_m: float) -> float | None:
     """Latest touchdown time [s]: the deck's rear edge must still be in the landing lane.
     None without a lane report or when the platform is (nearly) standing."""
-    if lane_remaining_m is None:
+    if lane_remaining_m is None or report_t is None:
         return None
     speed = float(np.linalg.norm(np.asarray(v_platform, float)[:2]))
     if speed < 0.1:

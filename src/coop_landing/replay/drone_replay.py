@@ -25,7 +25,7 @@ import numpy as np
 from coop_landing.config import Config
 from coop_landing.estimation.front import EstimatorFront
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.reference import platform_for_plan, window_end
+from coop_landing.guidance.reference import planner_inputs
 from coop_landing.guidance.sequencer import (
     LandingSequencer,
     acquisition_plan,
@@ -178,10 +178,7 @@ class DroneReplay:
         start = replan_from(self.rules, t, seq.plan, od)
         if start is None:
             return
-        window = window_end(est.report_t, est.lane_remaining_m, est.v,
-                            self.cfg.platform.deck_size_m)
-        platform = platform_for_plan(est, t, seq.plan,
-                                     self.cfg.planner.platform_accel_persistence_s)
+        platform, window = planner_inputs(self.cfg, t, est, seq.plan)
         new = self.planner().plan(t, start, platform, window_end_s=window,
                                   force_bias_m_s2=self.bias)
         # What the planner node publishes: the window's closing, or a plan it takes

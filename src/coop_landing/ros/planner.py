@@ -25,7 +25,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from coop_landing.guidance.falanga import level_deck_config
-from coop_landing.guidance.reference import platform_for_plan, window_end
+from coop_landing.guidance.reference import planner_inputs
 from coop_landing.guidance.sequencer import (
     acquisition_plan,
     camera_fixed,
@@ -171,11 +171,8 @@ class PlannerNode:
         if start is None:
             rospy.logwarn_throttle(1.0, f"planner: odometry {t - od.t:.2f} s old: no replan")
             return
-        window = window_end(est.report_t, est.lane_remaining_m, est.v,
-                            self.cfg.platform.deck_size_m)
+        platform, window = planner_inputs(self.cfg, t, est, plan)
         wall = time.perf_counter()
-        platform = platform_for_plan(est, t, plan,
-                                     self.cfg.planner.platform_accel_persistence_s)
         new = self.planner().plan(t, start, platform, window_end_s=window,
                                   force_bias_m_s2=self.bias)
         self.solve_ms.append(1e3 * (time.perf_counter() - wall))
