@@ -14,7 +14,7 @@ find_package(catkin REQUIRED COMPONENTS
 # The library lives in src/coop_landing and is importable without ROS.
 catkin_python_setup()
 
-file(GLOB COOP_MSGS RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
+file(GLOB COOP_MSGS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
 add_message_files(FILES ${COOP_MSGS})
 add_service_files(FILES Land.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)

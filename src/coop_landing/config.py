@@ -316,8 +316,11 @@ class DeckControlConfig:
     """The platform's tilt control, Eq. 17-24 and phi_opt tracking
     (config/deck_control.yaml)."""
 
+    servo: bool = spec("")
     servo_gain_1_s: float = spec("1/s", 0.0, 50.0)
     servo_damping: float = spec("", 0.0, 10.0)
+    servo_tilt_max_rad: float = spec("rad", 0.0, 1.0)
+    servo_aid_max_age_s: float = spec("s", 0.01, 5.0)
     track_margin_s: float = spec("s", 0.0, 5.0)
     level_on_link_loss: bool = spec("")
     level_after_touchdown: bool = spec("")
@@ -435,6 +438,7 @@ class RadioConfig:
     loss: float = spec("", 0.0, 1.0)
     bandwidth_bps: float = spec("bit/s", 100.0, 1.0e7)
     platform_state_rate_hz: float = spec("Hz", 0.5, 100.0)
+    servo_aid_rate_hz: float = spec("Hz", 0.5, 100.0)
     link_timeout_s: float = spec("s", 0.1, 10.0)
 
 

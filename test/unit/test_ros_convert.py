@@ -14,8 +14,8 @@ from geometry_msgs.msg import PoseStamped, Quaternion
 from nav_msgs.msg import Odometry
 
 from coop_landing.config import load_config
-from coop_landing.link.frames import rot_to_quat
-from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation
+from coop_landing.link.frames import rot_to_quat, rot_zyx
+from coop_landing.msg import DeckCommand, DeckState, LandingPlan, RelativeObservation, ServoAid
 from coop_landing.perception.roi import TagPrediction
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.ros.convert import (
@@ -28,6 +28,8 @@ from coop_landing.ros.convert import (
     pose_from_msg,
     quaternion_matrix,
     relative_observation_from_msg,
+    servo_aid_from_msg,
+    servo_aid_to_msg,
     tag_prediction_from_msg,
     tag_prediction_to_msg,
 )
@@ -211,6 +213,14 @@ def _random(rng, kind):
                              if rng.random() < 0.5 else _wild(rng, 36))
         m.twist.covariance[0] = _wild(rng)
         return m, lambda msg: tag_prediction_from_msg(msg, 3)[2]
+    if kind == "servo_aid":
+        m = ServoAid()
+        m.header.stamp, m.measured = _stamp(rng), _stamp(rng)
+        for v in (m.camera_position, m.relative_velocity, m.camera_angular_velocity):
+            v.x, v.y, v.z = _wild(rng, 3)
+        o = m.camera_orientation
+        o.x, o.y, o.z, o.w = _wild(rng, 4) if rng.random() < 0.5 else (0.0, 0.0, 0.0, 1.0)
+        return m, lambda msg: servo_aid_from_msg(msg)[1]
     m = RelativeObservation()
     m.header.stamp = _stamp(rng)
     m.source = int(rng.integers(0, 4))
@@ -233,7 +243,7 @@ def _finite(out) -> bool:
 
 
 @pytest.mark.parametrize("kind", ["odometry", "plan", "deck_state", "deck_command",
-                                  "relative_observation", "tag_prediction"])
+                                  "relative_observation", "tag_prediction", "servo_aid"])
 def test_fuzz_subscriber_conversions(kind):
     rng = _Rng(zlib.crc32(kind.encode()))
     accepted = rejected = 0
@@ -371,3 +381,21 @@ def test_platform_estimate_round_trips_with_its_odometry_offset_and_acceleration
     msg.odometry_offset = float("nan")
     with pytest.raises(MessageError, match="odometry_offset"):
         estimate_from_msg(msg)
+
+
+def test_servo_aid_round_trips_and_refuses_what_no_landing_has():
+    from coop_landing.platform.servo_aid import ServoAid as Aid
+    R = rot_zyx(0.1, -1.2, 0.3)
+    aid = Aid(4.25, np.array([-6.0, 0.5, 3.0]), np.array([1.5, 0.0, -0.4]), R,
+              np.array([0.0, 0.2, -0.1]))
+    t, back = servo_aid_from_msg(servo_aid_to_msg(4.3, aid))
+    assert t == pytest.approx(4.3) and back.t == pytest.approx(4.25)
+    for name in ("p_cam", "v_rel", "R_cam", "omega_cam"):
+        np.testing.assert_allclose(getattr(back, name), getattr(aid, name), atol=1e-9)
+    far = servo_aid_to_msg(4.3, dataclasses.replace(aid, p_cam=np.array([2e4, 0.0, 0.0])))
+    with pytest.raises(MessageError, match="ServoAid.camera_position"):
+        servo_aid_from_msg(far)
+    bent = servo_aid_to_msg(4.3, aid)
+    bent.camera_orientation.w += 0.1
+    with pytest.raises(MessageError, match="ServoAid.orientation"):
+        servo_aid_from_msg(bent)

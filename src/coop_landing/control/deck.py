@@ -20,6 +20,10 @@ facing the camera (its normal along the line of sight) with the same centre and 
 orientation: driving e to zero turns the tag towards the drone's camera, which is what
 keeps it detectable at the large viewing angles of an aggressive approach.
 
+In a landing (platform/deck_side.py) the law runs on the platform with the image predicted
+from the drone's shared camera pose (platform/servo_aid.py) for when its command takes
+effect, and its rates are integrated into the joints' attitude commands.
+
 Tracking. Before touchdown the deck must sit at phi_opt: given the actuation delay and the
 rate limit, `time_to_reach` says how long that takes, and the controller switches from the
 servo to tracking when the touchdown is that close (plus a margin).
@@ -58,6 +62,12 @@ def projection_jacobian(X_c: np.ndarray, fx: float, fy: float) -> np.ndarray:
     """d pi / d X_c for one point in the camera frame (2 x 3)."""
     X, Y, Z = X_c
     return np.array([[fx / Z, 0.0, -fx * X / Z**2], [0.0, fy / Z, -fy * Y / Z**2]])
+
+
+def camera_matrix(camera) -> np.ndarray:
+    """K of a camera's intrinsics (config.CameraConfig)."""
+    return np.array([[camera.fx_px, 0.0, camera.cx_px], [0.0, camera.fy_px, camera.cy_px],
+                     [0.0, 0.0, 1.0]])
 
 
 def project(K: np.ndarray, X_c: np.ndarray) -> np.ndarray:
@@ -139,24 +149,29 @@ class DeckTiltController:
             rates = rates * (limit / np.max(np.abs(rates)))
         return ServoOutput(rates, e, saturated)
 
-    def time_to_reach(self, pitch_now: float, pitch_target: float) -> float:
-        """[s] delay plus the rate-limited travel: Eq. 2i's bound for this deck."""
-        return (self.platform.actuation_delay_s
-                + abs(pitch_target - pitch_now) / self.platform.tilt_rate_max_rad_s)
+    def time_to_reach(self, pitch_now: float, pitch_target: float,
+                      roll_now: float = 0.0) -> float:
+        """[s] delay plus the rate-limited travel (Eq. 2i's bound for this deck) to the
+        target pitch with the roll back at level: the joints move together, each at the
+        rate limit."""
+        travel = max(abs(pitch_target - pitch_now), abs(roll_now))
+        return self.platform.actuation_delay_s + travel / self.platform.tilt_rate_max_rad_s
 
     def mode_for(self, t: float, touchdown_time: float | None, pitch_now: float,
-                 phi_opt: float | None, landing: bool = True) -> DeckMode:
-        """SERVO while there is time, TRACK once the deck must start moving to phi_opt,
-        LEVEL without a plan and, for a landing plan with level_after_touchdown, from the
-        actuation delay before touchdown_time + level_after_touchdown_s on (so that the
-        deck starts to move then). A hold's touchdown_time (landing False) is only the end
-        of the hold: the deck keeps tracking its target after it."""
+                 phi_opt: float | None, landing: bool = True,
+                 roll_now: float = 0.0) -> DeckMode:
+        """SERVO while there is time, TRACK once the deck must start moving to phi_opt
+        (with its roll back to level: the servo's excursion counts), LEVEL without a plan
+        and, for a landing plan with level_after_touchdown, from the actuation delay before
+        touchdown_time + level_after_touchdown_s on (so that the deck starts to move then).
+        A hold's touchdown_time (landing False) is only the end of the hold: the deck keeps
+        tracking its target after it."""
         if touchdown_time is None or phi_opt is None:
             return DeckMode.LEVEL
         if landing and self.cfg.level_after_touchdown and t >= touchdown_time + \
                 self.cfg.level_after_touchdown_s - self.platform.actuation_delay_s:
             return DeckMode.LEVEL
-        needed = self.time_to_reach(pitch_now, phi_opt) + self.cfg.track_margin_s
+        needed = self.time_to_reach(pitch_now, phi_opt, roll_now) + self.cfg.track_margin_s
         return DeckMode.TRACK if touchdown_time - t <= needed else DeckMode.SERVO
 
 

@@ -45,6 +45,7 @@ from coop_landing.perception.extrinsics import (
     drone_camera_rotation,
 )
 from coop_landing.perception.roi import TagPrediction
+from coop_landing.platform.servo_aid import ServoAid, servo_aid
 
 
 def positive_definite(C: np.ndarray) -> bool:
@@ -180,6 +181,19 @@ class EstimatorFront:
         v_cam = R_wc.T @ v_rel - np.cross(omega_cam,
                                           p_cam + self.R_body_optical.T @ T_BODY_DRONE_CAMERA)
         return TagPrediction(tag_id, p_cam, R_wc.T @ S @ R_wc, normal, v_cam)
+
+    def servo_aid(self, t: float) -> ServoAid | None:
+        """The drone camera's pose and motion relative to the deck at t [s] for the deck's
+        visual servo (platform/servo_aid.py): the EKF's relative position carried to t at the
+        relative velocity, attitude and rates from odometry, in the yaw frame of the AGV's
+        reported heading. None before the EKF has started or without a report."""
+        od, ekf, r = self.od, self.ekf, self.report
+        if od is None or r is None or not ekf.initialised:
+            return None
+        rel, _ = ekf.relative()
+        v_rel = ekf.v_p - od.v
+        return servo_aid(t, rel + v_rel * (t - ekf.t), v_rel, od.R, od.omega_body, r.heading,
+                         self.R_body_optical, T_BODY_DRONE_CAMERA)
 
     def _odometry_minus_p_b(self) -> np.ndarray:
         """[m] The latest odometry (carried to the EKF's time) minus the EKF's drone

@@ -1,8 +1,8 @@
 """The in-process runner's platform: what the platform's nodes do in the graph (radio_link's
 platform end, tilt_servo, platform_observer), around the same library objects - plan
-summaries in, the deck's decision (platform/deck_side.py), its state on schedule and z^p
-(platform/reports.py) out. A passive platform (the unilateral baselines) sends nothing and
-keeps its deck level."""
+summaries and servo aids in, the deck's decision (platform/deck_side.py), its state on
+schedule and z^p (platform/reports.py) out. A passive platform (the unilateral baselines)
+sends nothing and keeps its deck level."""
 from __future__ import annotations
 
 from coop_landing.config import Config
@@ -15,7 +15,9 @@ from coop_landing.platform.reports import (
     StateSchedule,
     platform_state_fields,
     relative_observation,
+    reported_target,
 )
+from coop_landing.platform.servo_aid import ServoAid
 from coop_landing.sim.harness import SimHarness
 
 
@@ -36,20 +38,27 @@ class PlatformHost:
         for message in self.radio.at_platform(t):
             if message.kind is MessageType.PLAN_SUMMARY:
                 self.side.on_plan(t, PlanSummary.from_fields(message.fields))
+            elif message.kind is MessageType.SERVO_AID:
+                try:
+                    self.side.on_servo_aid(ServoAid.from_fields(message.stamp_s,
+                                                                message.fields))
+                except ValueError:
+                    continue          # the graph's InputGuard refuses it the same way
         if not self.active:
             return
         deck, lane, accel, fix = self.harness.deck_state(t)
         if self.schedule.due(t, deck.platform_velocity):
             self.radio.to_drone(t, MessageType.PLATFORM_STATE, t, platform_state_fields(
                 deck.centre, deck.platform_velocity, deck.heading, deck.pitch, deck.roll,
-                deck.pitch_rate, deck.roll_rate, accel, lane, self.side.target or 0.0,
+                deck.pitch_rate, deck.roll_rate, accel, lane,
+                reported_target(self.side.commanded_mode, self.side.target),
                 fix.position_sigma_m, fix.velocity_sigma_m_s))
         if self.detector is not None and t + 1e-9 >= self.next_frame:
             self.next_frame = max(self.next_frame + self.camera_period_s, t)
             self.camera(t, deck.centre, accel)
-        command = self.side.step(t, deck.pitch)
+        command = self.side.step(t, deck.pitch, deck.roll)
         if command is not None:
-            self.harness.command_deck(command.mode, command.pitch)
+            self.harness.command_deck(command.mode, command.pitch, command.roll)
 
     def camera(self, t: float, deck_centre, accel: float) -> None:
         frame = self.harness.capture("platform", t)

@@ -3,6 +3,8 @@
 fig4a: the cooperative landing's trajectory at each speed of Table I (relative to the deck).
 fig5: the methods side by side at one speed (height above the deck and distance behind it).
 fig6: one landing: trajectory, drone pitch against deck pitch and phi_opt, alignment error.
+eq24: the deck's visual servo on and off (experiments/servo_ablation.py): by range to the
+deck, the viewing angle, the detection rate of in-view frames and the pose error, per case.
 Trace keys (runner): t [s], p [m] (drone), deck_p [m], quad_pitch, deck_pitch, phi_opt [rad].
 """
 from __future__ import annotations
@@ -118,6 +120,33 @@ def replay(reports: list[dict], command_t: float, path: Path, title: str = "") -
         a.grid(True, alpha=0.3)
         if a.get_legend_handles_labels()[0]:
             a.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def eq24(cases: list[tuple[str, dict, dict]], path: Path) -> Path:
+    """cases: (label, binned with the servo on, binned with it off) (servo_ablation.binned)."""
+    fig, axes = plt.subplots(3, len(cases), figsize=(4.2 * len(cases), 8.0), sharex=True,
+                             squeeze=False)
+    rows = (("view_deg", "viewing angle [deg]"), ("rate", "detection rate (in view)"),
+            ("error_m", "median pose error [m]"))
+    for col, (label, on, off) in enumerate(cases):
+        for row, (key, name) in enumerate(rows):
+            a = axes[row][col]
+            a.plot(on["range_m"], on[key], "o-", label="Eq. 24 servo on")
+            a.plot(off["range_m"], off[key], "s--", label="servo off (level deck)")
+            if key == "error_m":
+                a.set_yscale("log")
+            if key == "rate":
+                a.set_ylim(-0.05, 1.05)
+            if col == 0:
+                a.set_ylabel(name)
+            if row == 0:
+                a.set_title(label, fontsize=9)
+            if row == 2:
+                a.set_xlabel("range drone camera - deck [m]")
+            a.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("The deck's visual servo (Eq. 24): what the drone camera sees on the approach")
     return _save(fig, path)
 
 

@@ -25,6 +25,7 @@ def run_safely(config: Config, sim: SimConfig, scenario: Scenario,
         return failed_result(f"exception: {type(exc).__name__}: {exc}")
     if not keep_trace:
         result.trace = {}      # results cross processes small unless a plot needs them
+        result.camera_log = []
     return result
 
 

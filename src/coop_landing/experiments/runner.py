@@ -22,6 +22,7 @@ from coop_landing.control.offboard import OffboardLoop, Reference
 from coop_landing.estimation.ekf import CHI2_3
 from coop_landing.estimation.estimate import Estimate, PlatformReport
 from coop_landing.estimation.front import EstimatorFront
+from coop_landing.experiments.camera_log import CameraSample, camera_sample
 from coop_landing.experiments.fc_failsafe import watch_failsafe
 from coop_landing.experiments.platform_host import PlatformHost
 from coop_landing.experiments.radio_pair import RadioPair
@@ -49,6 +50,7 @@ from coop_landing.link.mavlink import HandshakePhase, MavlinkClient
 from coop_landing.link.radio import MessageType, unpack_covariance
 from coop_landing.perception.tags import TagDetector
 from coop_landing.planning.planner import CooperativePlanner, Plan
+from coop_landing.platform.servo_aid import AidSchedule
 from coop_landing.sim.cameras import CameraMode
 from coop_landing.sim.harness import SimHarness
 from coop_landing.sim.touchdown import Outcome
@@ -113,8 +115,10 @@ class LandingRun:
         self.est: Estimate | None = None
         self.t_command = math.inf
         self._next = {"drone_cam": 0.0, "plan": 0.0}
+        self.aid_schedule = AidSchedule(config.radio.servo_aid_rate_hz)
         self.estimate_error: tuple[float, float] | None = None   # [m] error, sigma
         self.nees: list[float] = []      # the EKF's relative NEES each tick of the approach
+        self.camera_log: list[CameraSample] = []     # each drone camera frame (scoring)
 
     # -- loop -----------------------------------------------------------------------------
     def tick(self, reference: Reference, cut: bool = False) -> None:
@@ -269,6 +273,10 @@ class LandingRun:
                 self.due("drone_cam", t, 1.0 / self.cfg.camera.drone.rate_hz):
             self.drone_camera(t, od)
         self.est = self.front.estimate()
+        if self.bidirectional and self.aid_schedule.due(t):
+            aid = self.front.servo_aid(t)
+            if aid is not None:
+                self.radio.to_platform(t, MessageType.SERVO_AID, t, aid.fields())
         if self.truth:
             # The true relative position, given in the odometry's frame: the drone flies
             # its odometry (with odometry truth, the deck's true centre).
@@ -286,6 +294,9 @@ class LandingRun:
         frame = self.harness.capture("drone", t)
         found, _ = self.detector.detect(frame.image, frame.camera.K, prediction=(
             self.front.tag_prediction(frame.stamp, self.cfg.platform.tag_id)))
+        self.camera_log.append(camera_sample(t - self.t_command, frame,
+                                             self.harness.world.deck_truth(),
+                                             found[0].p_cam_tag if found else None))
         if not found:
             return
         obs = self.detection_faults.apply(t, found[0])
@@ -357,5 +368,6 @@ class LandingRun:
             result.nees_mean = float(np.mean(self.nees))
             result.nees_within_95 = float(np.mean(np.array(self.nees) <= CHI2_3[0.95]))
         result.detector_searches = self.detector.counts.as_dict() if self.detector else {}
+        result.camera_log = self.camera_log
         return result
 

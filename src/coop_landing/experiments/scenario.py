@@ -42,6 +42,8 @@ class Result:
     estimate_sigma_m: float | None = None     # the estimate's relative sigma then
     nees_mean: float | None = None            # the EKF's relative NEES over the approach (3 dof)
     nees_within_95: float | None = None       # share of its samples <= chi2_3(0.95) = 7.815
+    # the drone camera's frames after the landing command (truth, for scoring): CameraSample
+    camera_log: list = field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -59,7 +61,8 @@ def failed_result(reason: str) -> Result:
 
 def result_dict(result: Result, scenario: Scenario, method: str) -> dict:
     """The DESIGN.md `simulate --json` object."""
-    out = {k: v for k, v in dataclasses.asdict(result).items() if k != "trace"}
+    out = {k: v for k, v in dataclasses.asdict(result).items()
+           if k not in ("trace", "camera_log")}
     out.update(success=result.success, outcome=result.outcome.value, method=method,
                platform_speed_mps=scenario.platform_speed_mps, start=list(scenario.start),
                seed=scenario.seed, camera=scenario.camera.value,

@@ -95,10 +95,13 @@ class DeckWatch:
         if r is None:
             return None
         error = target - r.pitch
-        moving = r.rate * error > 0.0 and abs(r.rate) > rules.deck_moving_rad_s
+        seen = self.target_seen
+        # Before the platform takes a target its deck may be moving in SERVO (Eq. 24, the
+        # tag turned towards the drone camera): that motion says nothing of its tracking.
+        moving = seen is not None and r.rate * error > 0.0 and \
+            abs(r.rate) > rules.deck_moving_rad_s
         left = touchdown_time - r.t
         delay, rate = self.platform.actuation_delay_s, self.platform.tilt_rate_max_rad_s
-        seen = self.target_seen
         if moving:            # at the rate it reports (a slow deck shows here)
             travel = abs(r.rate) * max(left, 0.0)
         elif seen is not None:

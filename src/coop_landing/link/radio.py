@@ -18,7 +18,9 @@ Frame (little-endian):
               float32 keeps them to microseconds on any clock (ROS wall time included).
               The packing keeps the downlink's offered load (PLATFORM_STATE at
               radio/platform_state_rate_hz, RELATIVE_OBSERVATION at the upward camera's
-              30 Hz) under 80 % of the 19.2 kbit/s air rate (docs/RESULTS.md, session 15)
+              30 Hz) under 80 % of the 19.2 kbit/s air rate (docs/RESULTS.md, session 15),
+              and the uplink's (PLAN_SUMMARY at each replan, SERVO_AID at
+              radio/servo_aid_rate_hz) too
     crc       2 bytes   CRC-16/CCITT-FALSE over version .. payload
 
 The decoder takes bytes in any chunking (a serial port delivers them so), resynchronises
@@ -39,8 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 SYNC = b"\xa5\x5a"
-FRAME_VERSION = 5        # 2: time fields relative to the stamp; 3: sigmas; 4: packed fields;
-                         # 5: PLAN_SUMMARY.landing
+FRAME_VERSION = 6        # 2: time fields relative to the stamp; 3: sigmas; 4: packed fields;
+                         # 5: PLAN_SUMMARY.landing; 6: SERVO_AID
 HEADER = struct.Struct("<BBHIB")        # version, type, sequence, stamp_ms, length
 HEADER_SIZE = len(SYNC) + HEADER.size
 CRC_SIZE = 2
@@ -59,6 +61,7 @@ class MessageType(enum.IntEnum):
     DECK_COMMAND = 2
     RELATIVE_OBSERVATION = 3
     PLAN_SUMMARY = 4
+    SERVO_AID = 5
 
 
 MM, MRAD = 1e-3, 1e-4                   # [m] and [rad] steps of the integer fields
@@ -101,6 +104,12 @@ LAYOUTS = {
         Field.of("plan_sequence", 1, "f"), Field.of("phi_opt", 1, "f"), Field.of("t_f", 1, "f"),
         Field.of("touchdown_time", 1, "f"), Field.of("touchdown_point", 3, "f"),
         Field.of("landing", 1, "B", 1.0)),     # 1: the plan ends on the deck; 0: a hold
+    # The drone's camera for the deck's visual servo (platform/servo_aid.py), in the AGV's
+    # yaw frame: its position from the deck centre, its velocity relative to the deck, its
+    # attitude (quaternion x, y, z, w) and its angular velocity in its own frame.
+    MessageType.SERVO_AID: (
+        Field.of("p_cam", 3, "e"), Field.of("v_rel", 3, "h", MM),
+        Field.of("q_cam", 4, "h", CORRELATION), Field.of("omega_cam", 3, "e")),
 }
 # Absolute times [s] on the sender's clock, sent relative to the frame's stamp.
 TIME_FIELDS = frozenset({"needed_by", "touchdown_time"})

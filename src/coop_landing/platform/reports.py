@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from coop_landing.config import EstimatorConfig
+from coop_landing.control.deck import DeckMode
 from coop_landing.estimation.ekf import observation_covariance
 from coop_landing.link.radio import LANE_UNKNOWN_M, POSITION_UNKNOWN_SIGMA_M
 
@@ -39,6 +40,13 @@ class StateSchedule:
         self.last_v = np.asarray(v_platform, float).copy()
         self.next_t = (math.floor(t / self.period_s + 1e-6) + 1) * self.period_s
         return True
+
+
+def reported_target(mode, target: float | None) -> float:
+    """The deck target PLATFORM_STATE carries [rad]: the last command's when it was TRACK,
+    else 0 (level; the servo's attitude is no target: the drone's deck checks,
+    guidance/supervisor.py DeckWatch, judge the tracking of phi_opt only)."""
+    return float(target) if mode is DeckMode.TRACK and target is not None else 0.0
 
 
 def platform_state_fields(p: np.ndarray, v: np.ndarray, heading: float, pitch: float,

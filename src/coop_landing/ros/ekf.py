@@ -5,7 +5,9 @@ in: `landing_command` (the estimate starts there), `mavros/odometry` (drives the
 prediction; position pseudo-measurement at 10 Hz), `tag_detections` (z^b, drone camera),
 `radio/platform_state` (platform velocity, deck report), `radio/relative_observation`
 (z^p from the platform's upward camera);
-out: `platform_estimate` (PlatformEstimate) at the odometry rate; `tag_prediction`
+out: `platform_estimate` (PlatformEstimate) at the odometry rate; `servo_aid` (ServoAid:
+the drone camera's pose relative to the deck for the deck's visual servo, at
+radio/servo_aid_rate_hz, platform/servo_aid.py; the radio carries it); `tag_prediction`
 (nav_msgs/Odometry in `~camera_frame`, default drone/camera_optical: where the deck tag
 should be in the drone camera, its normal and velocity there, for the detector's region of
 interest; ros/convert/camera.py) at each odometry once the EKF runs.
@@ -19,13 +21,21 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
 from coop_landing.estimation.front import EstimatorFront
-from coop_landing.msg import DeckState, PlatformEstimate, RelativeObservation, TagDetectionArray
+from coop_landing.msg import (
+    DeckState,
+    PlatformEstimate,
+    RelativeObservation,
+    ServoAid,
+    TagDetectionArray,
+)
+from coop_landing.platform.servo_aid import AidSchedule
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     estimate_to_msg,
     odometry_from_msg,
     platform_report_from_msg,
     relative_observation_from_msg,
+    servo_aid_to_msg,
     tag_detections_from_msg,
     tag_prediction_to_msg,
 )
@@ -44,6 +54,8 @@ class EkfNode:
         self.guard = node.InputGuard(self.cfg)
         self.pub = rospy.Publisher("platform_estimate", PlatformEstimate, **node.FAST)
         self.pub_prediction = rospy.Publisher("tag_prediction", Odometry, **node.FAST)
+        self.pub_aid = rospy.Publisher("servo_aid", ServoAid, queue_size=10, tcp_nodelay=True)
+        self.aid_schedule = AidSchedule(c.radio.servo_aid_rate_hz)
         for topic, kind, callback in (
                 ("mavros/odometry", Odometry, self.on_odometry),
                 ("tag_detections", TagDetectionArray, self.on_detections),
@@ -64,8 +76,11 @@ class EkfNode:
         od = odometry_from_msg(msg)
         with self.lock:
             self.front.on_odometry(od)
+            aid = self.front.servo_aid(od.t) if self.aid_schedule.due(od.t) else None
             self.publish(od.t)
             prediction = self.front.tag_prediction(od.t, self.tag_id)
+        if aid is not None:
+            self.pub_aid.publish(servo_aid_to_msg(od.t, aid))
         if prediction is not None:
             self.pub_prediction.publish(tag_prediction_to_msg(od.t, prediction,
                                                                   self.camera_frame))

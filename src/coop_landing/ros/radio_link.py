@@ -1,12 +1,14 @@
 """Node `radio_link`: one end of the drone<->platform radio (the paper's LoRa), one on each
 side; the only thing that crosses between the two namespaces.
 
-`~side: drone` sends each landing plan's summary (PLAN_SUMMARY) and publishes what arrives
+`~side: drone` sends each landing plan's summary (PLAN_SUMMARY) and each `servo_aid`
+(SERVO_AID, the drone camera's pose for the deck's visual servo) and publishes what arrives
 as `radio/platform_state` (DeckState) and `radio/relative_observation`;
 `~side: platform` sends `deck/state` at `radio/platform_state_rate_hz` (PLATFORM_STATE; at
 once when the platform's velocity changes: platform/reports.py's StateSchedule) and
 every `relative_observation` (z^p), and publishes arriving plans as `radio/plan_summary`
-(DeckCommand, mode TRACK: the drone's request). Frames are coop_landing.link.radio's
+(DeckCommand, mode TRACK: the drone's request) and servo aids as `radio/servo_aid`
+(ServoAid stamped with its arrival). Frames are coop_landing.link.radio's
 (CRC, version, sequence); the decoder drops and counts malformed or replayed ones
 (~diagnostics). `~transport: serial` uses the modem on `radio/serial_port`; `emulated` (sim)
 sends UDP datagrams to the other end through the link model (latency, jitter, loss,
@@ -39,10 +41,16 @@ from coop_landing.msg import (
     DeckState,
     LandingPlan,
     RelativeObservation,
+    ServoAid,
     SupervisorStatus,
 )
 from coop_landing.platform.deck_side import PlanSummary
-from coop_landing.platform.reports import StateSchedule, platform_state_fields
+from coop_landing.platform.reports import (
+    StateSchedule,
+    platform_state_fields,
+    reported_target,
+)
+from coop_landing.platform.servo_aid import ServoAid as ServoAidData
 from coop_landing.ros import node
 from coop_landing.ros.convert import (
     deck_command_to_msg,
@@ -51,6 +59,8 @@ from coop_landing.ros.convert import (
     radio_relative_to_msg,
     radio_state_to_msg,
     relative_observation_from_msg,
+    servo_aid_from_msg,
+    servo_aid_to_msg,
 )
 
 TICK_S = 0.01           # [s] delivery resolution (the in-process runner's control period)
@@ -101,10 +111,13 @@ class RadioLinkNode:
             self.pub_rel = rospy.Publisher("radio/relative_observation", RelativeObservation,
                                            queue_size=10, tcp_nodelay=True)
             subs = (("landing_plan", LandingPlan, self.on_plan),
-                    ("supervisor/status", SupervisorStatus, self.on_status))
+                    ("supervisor/status", SupervisorStatus, self.on_status),
+                    ("servo_aid", ServoAid, self.on_servo_aid))
         else:
             self.pub_plan = rospy.Publisher("radio/plan_summary", DeckCommand, queue_size=10,
                                             tcp_nodelay=True, latch=True)
+            self.pub_aid = rospy.Publisher("radio/servo_aid", ServoAid, queue_size=10,
+                                           tcp_nodelay=True)
             subs = (("deck/state", DeckState, self.on_deck_state),
                     ("relative_observation", RelativeObservation, self.on_relative))
         for topic, kind, callback in subs:
@@ -146,6 +159,10 @@ class RadioLinkNode:
         plan = plan_from_msg(msg)
         self.send(MessageType.PLAN_SUMMARY, plan.t0, plan.summary_fields())
 
+    def on_servo_aid(self, msg) -> None:
+        _, aid = servo_aid_from_msg(msg)
+        self.send(MessageType.SERVO_AID, aid.t, aid.fields())
+
     # -- platform end ------------------------------------------------------------------------
     def on_deck_state(self, msg) -> None:
         d = deck_state_from_msg(msg)
@@ -153,7 +170,8 @@ class RadioLinkNode:
             return
         self.send(MessageType.PLATFORM_STATE, d["t"], platform_state_fields(
             d["p"], d["v"], d["heading"], d["pitch"], d["roll"], d["pitch_rate"],
-            d["roll_rate"], d["accel_norm"], d["lane_remaining_m"], d["pitch_target"],
+            d["roll_rate"], d["accel_norm"], d["lane_remaining_m"],
+            reported_target(d["mode"], d["pitch_target"]),
             d["position_sigma_m"], d["velocity_sigma_m_s"]))
 
     def on_relative(self, msg) -> None:
@@ -197,6 +215,13 @@ class RadioLinkNode:
             self.pub_plan.publish(deck_command_to_msg(
                 t, DeckMode.TRACK, summary.pitch_target, summary.touchdown_time,
                 summary.sequence, touchdown=summary.landing))
+        elif self.side == "platform" and message.kind is MessageType.SERVO_AID:
+            try:
+                aid = ServoAidData.from_fields(message.stamp_s, f)
+            except ValueError as exc:
+                self.guard.reject("radio", str(exc))
+                return
+            self.pub_aid.publish(servo_aid_to_msg(t, aid))
         else:
             self.guard.reject("radio", f"{message.kind.name} is not for the {self.side} end")
 

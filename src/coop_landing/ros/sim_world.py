@@ -136,9 +136,10 @@ class SimWorldNode:
         if self.link:      # the tilt servo's answer, whether or not the command is good
             self.link.deck_command(msg.header.stamp.to_sec())
         command = deck_command_from_msg(msg)
-        if abs(command["pitch_target"]) > self.cfg.platform.tilt_max_rad + 1e-9:
-            raise MessageError(f"DeckCommand.pitch_target: {command['pitch_target']:.3f} rad "
-                               f"beyond the deck's {self.cfg.platform.tilt_max_rad} rad")
+        for name in ("pitch_target", "roll_target"):
+            if abs(command[name]) > self.cfg.platform.tilt_max_rad + 1e-9:
+                raise MessageError(f"DeckCommand.{name}: {command[name]:.3f} rad "
+                                   f"beyond the deck's {self.cfg.platform.tilt_max_rad} rad")
         self._deck_commands.append(command)
 
     def on_pilot_mode(self, msg) -> None:
@@ -201,7 +202,8 @@ class SimWorldNode:
                 self._deck_commands[0]["t"], self.world.t)):
             command = self._deck_commands.popleft()
         if command is not None:
-            self.harness.command_deck(command["mode"], command["pitch_target"])
+            self.harness.command_deck(command["mode"], command["pitch_target"],
+                                      command["roll_target"])
 
     def landing_command(self, t: float) -> None:
         if self.auto_command and self.t_command is None and self.operator.command(

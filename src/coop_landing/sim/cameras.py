@@ -19,6 +19,7 @@ import cv2
 import numpy as np
 
 from coop_landing.config import CameraConfig, CamerasConfig
+from coop_landing.control.deck import camera_matrix
 from coop_landing.perception.extrinsics import (  # noqa: F401 (re-exported)
     R_LINK_OPTICAL,
     T_BODY_DRONE_CAMERA,
@@ -52,8 +53,7 @@ class PinholeCamera:
     def __init__(self, cfg: CameraConfig, name: str) -> None:
         self.cfg = cfg
         self.name = name
-        self.K = np.array([[cfg.fx_px, 0.0, cfg.cx_px], [0.0, cfg.fy_px, cfg.cy_px],
-                           [0.0, 0.0, 1.0]])
+        self.K = camera_matrix(cfg)
         self.size = (cfg.width_px, cfg.height_px)
         n, f = cfg.near_m, cfg.far_m
         self.gl_projection = p.computeProjectionMatrix(

@@ -54,6 +54,7 @@ class SimHarness:
         self.agv = AgvLocalisation(self.sim.agv, np.random.default_rng([seed, 23]))
         self.t_command: float | None = None
         self.deck_target = 0.0                 # [rad] the deck's last command
+        self.deck_roll_target = 0.0            # [rad] and its roll
         self.deck_mode = DeckMode.LEVEL
         self.target_at_contact: float | None = None
         self.trace = {"t": [], "p": [], "deck_p": [], "deck_pitch": [], "quad_pitch": [],
@@ -98,15 +99,17 @@ class SimHarness:
             return self.rig.capture_occluded(name)
         return self.rig.capture(name)
 
-    def command_deck(self, mode: DeckMode, pitch_rad: float) -> None:
-        """A deck joint command (TRACK: to pitch_rad; otherwise level); a stuck actuator
-        takes none."""
+    def command_deck(self, mode: DeckMode, pitch_rad: float, roll_rad: float = 0.0) -> None:
+        """A deck joint command (TRACK: to pitch_rad, roll level; SERVO: to both angles;
+        LEVEL: level); a stuck actuator takes none."""
         self.deck_mode = mode
-        target = pitch_rad if mode is DeckMode.TRACK else 0.0
-        if self.faults.get("deck_stuck") or abs(target - self.deck_target) <= 1e-6:
+        target = (pitch_rad, 0.0) if mode is DeckMode.TRACK else \
+            (pitch_rad, roll_rad) if mode is DeckMode.SERVO else (0.0, 0.0)
+        if self.faults.get("deck_stuck") or (abs(target[0] - self.deck_target) <= 1e-6
+                                             and abs(target[1] - self.deck_roll_target) <= 1e-6):
             return
-        self.deck_target = target
-        self.world.deck.command(self.world.t, target, 0.0)
+        self.deck_target, self.deck_roll_target = target
+        self.world.deck.command(self.world.t, *target)
 
     def deck_state(self, t: float):
         """(deck, landing lane left [m], |a_p| [m/s**2], fix): what the platform's encoders,

@@ -33,6 +33,8 @@ from coop_landing.ros.convert.platform import (
     radio_relative_to_msg,
     radio_state_to_msg,
     relative_observation_from_msg,
+    servo_aid_from_msg,
+    servo_aid_to_msg,
 )
 
 __all__ = [
@@ -41,6 +43,7 @@ __all__ = [
     "image_from_msg", "odometry_from_msg", "plan_from_msg", "plan_to_msg",
     "platform_report_from_msg", "pose_from_msg", "quaternion_matrix",
     "radio_relative_to_msg", "radio_state_to_msg",
-    "relative_observation_from_msg", "tag_detections_from_msg", "tag_prediction_from_msg",
+    "relative_observation_from_msg", "servo_aid_from_msg", "servo_aid_to_msg",
+    "tag_detections_from_msg", "tag_prediction_from_msg",
     "tag_prediction_to_msg",
 ]

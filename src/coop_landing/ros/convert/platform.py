@@ -1,5 +1,5 @@
 """Platform-side messages: deck state and commands, the radio's platform report, the
-relative observation z^p."""
+relative observation z^p, the drone's servo aid."""
 from __future__ import annotations
 
 import math
@@ -9,13 +9,16 @@ from genpy import Time
 
 from coop_landing.control.deck import DeckMode
 from coop_landing.estimation.estimate import PlatformReport
+from coop_landing.link.frames import rot_to_quat
 from coop_landing.link.radio import LANE_UNKNOWN_M, POSITION_UNKNOWN_SIGMA_M, unpack_covariance
-from coop_landing.msg import DeckCommand, DeckState, RelativeObservation
+from coop_landing.msg import DeckCommand, DeckState, RelativeObservation, ServoAid
+from coop_landing.platform.servo_aid import ServoAid as ServoAidData
 from coop_landing.ros.convert.checks import (
     PITCH_LIMIT_RAD,
     MessageError,
     covariance,
     number,
+    quaternion_matrix,
     stamp,
     xyz,
 )
@@ -79,10 +82,10 @@ def deck_command_from_msg(msg) -> dict:
 
 
 def deck_command_to_msg(t: float, mode: DeckMode, pitch: float, needed_by: float,
-                        sequence: int, touchdown: bool = True) -> DeckCommand:
+                        sequence: int, touchdown: bool = True, roll: float = 0.0) -> DeckCommand:
     msg = DeckCommand()
     msg.header.stamp = Time.from_sec(t)
-    msg.mode, msg.pitch_target, msg.roll_target = int(mode), float(pitch), 0.0
+    msg.mode, msg.pitch_target, msg.roll_target = int(mode), float(pitch), float(roll)
     msg.needed_by = Time.from_sec(max(needed_by, 0.0))
     msg.plan_sequence = int(sequence) & 0xFFFFFFFF
     msg.touchdown = bool(touchdown)
@@ -156,3 +159,43 @@ def relative_observation_from_msg(msg) -> tuple[float, int, np.ndarray, np.ndarr
     C = covariance(kind, "covariance", msg.covariance, 3)
     return stamp(kind, "header.stamp", msg.header.stamp), int(msg.source), p, C
 
+
+
+# -- ServoAid --------------------------------------------------------------------------------
+SERVO_AID_RANGE_M = 1e4       # [m] a camera farther from the deck than this is not believed
+SERVO_AID_SPEED_M_S = 100.0   # [m/s] nor a relative speed above this
+SERVO_AID_RATE_RAD_S = 50.0   # [rad/s] nor an angular rate above this
+
+
+def servo_aid_to_msg(t: float, aid: ServoAidData) -> ServoAid:
+    """header.stamp t [s] (made or arrived), measured: the aid's own time."""
+    msg = ServoAid()
+    msg.header.stamp = Time.from_sec(t)
+    msg.measured = Time.from_sec(max(aid.t, 0.0))
+    p, v, w = aid.p_cam, aid.v_rel, aid.omega_cam
+    msg.camera_position.x, msg.camera_position.y, msg.camera_position.z = (float(x) for x in p)
+    msg.relative_velocity.x, msg.relative_velocity.y, msg.relative_velocity.z = \
+        (float(x) for x in v)
+    q = rot_to_quat(aid.R_cam)
+    o = msg.camera_orientation
+    o.x, o.y, o.z, o.w = (float(x) for x in q)
+    a = msg.camera_angular_velocity
+    a.x, a.y, a.z = (float(x) for x in w)
+    return msg
+
+
+def servo_aid_from_msg(msg) -> tuple[float, ServoAidData]:
+    """(header stamp [s], the aid), checked: finite, a unit quaternion, values a landing can
+    have."""
+    kind = "ServoAid"
+    p = xyz(kind, "camera_position", msg.camera_position)
+    v = xyz(kind, "relative_velocity", msg.relative_velocity)
+    w = xyz(kind, "camera_angular_velocity", msg.camera_angular_velocity)
+    for name, value, limit in (("camera_position", p, SERVO_AID_RANGE_M),
+                               ("relative_velocity", v, SERVO_AID_SPEED_M_S),
+                               ("camera_angular_velocity", w, SERVO_AID_RATE_RAD_S)):
+        if float(np.max(np.abs(value))) > limit:
+            raise MessageError(f"{kind}.{name}: {value.tolist()} beyond +-{limit:g}")
+    R = quaternion_matrix(kind, msg.camera_orientation)
+    return (stamp(kind, "header.stamp", msg.header.stamp),
+            ServoAidData(stamp(kind, "measured", msg.measured), p, v, R, w))
