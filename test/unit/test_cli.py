@@ -107,6 +107,9 @@ def test_experiment_commands_bad_arguments_exit_2_with_one_line():
                  ["montecarlo", "--trials", "10", "--fault", "deck_delay"],
                  ["montecarlo", "--trials", "ten"],
                  ["table", "1", "--jobs", "-1"],
+                 ["table", "2", "--seeds", "0"],
+                 ["table", "1", "--seeds", "3"],
+                 ["figures", "--out", "/tmp/x", "--servo-seeds", "0"],
                  ["faults", "--jobs", "100"],
                  ["figures", "--out", "/tmp/x", "--speed", "-3"]):
         result = run(*args)

@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from coop_landing.experiments import plots, servo_ablation
     from coop_landing.experiments.pool import run_many, run_tasks
     from coop_landing.experiments.scenario import Scenario
-    from coop_landing.experiments.tables import BASELINE_TIME_LIMIT_S, TABLE1, TABLE2_METHODS
+    from coop_landing.experiments.tables import BASELINE_TIME_LIMIT_S, PAPER_METHODS, TABLE1
     from coop_landing.sim.cameras import CameraMode
 
     config, sim = load_config(args.config_dir), load_sim_config(args.config_dir)
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     table1 = [Scenario(v, start, camera, args.seed) for v, start, _ in TABLE1]
     methods = [Scenario(args.speed, (-5.0, 0.0, 5.0), camera, args.seed,
                         20.0 if m == "proposed" else BASELINE_TIME_LIMIT_S, m)
-               for m in TABLE2_METHODS]
+               for m in PAPER_METHODS]
     ablation = servo_ablation.tasks(config, sim, args.servo_seeds, camera)
     with user_errors():
         results = run_many(config, sim, table1 + methods, args.jobs, keep_trace=True,

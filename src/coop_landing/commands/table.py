@@ -22,6 +22,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("number", choices=["1", "2"], help="which table")
     parser.add_argument("--camera", choices=("fast", "render", "truth"), default="fast")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, default=1, metavar="N",
+                        help="table 2: seeds per cell, --seed to --seed + N - 1 (default 1)")
     add_world_options(parser)
     add_jobs_option(parser)
     parser.add_argument("--json", metavar="FILE|-", help="write the rows as JSON")
@@ -33,6 +35,10 @@ def run(args: argparse.Namespace) -> int:
     from coop_landing.experiments import tables
     from coop_landing.sim.cameras import CameraMode
 
+    if not 1 <= args.seeds <= 100:
+        raise UsageError(f"--seeds: {args.seeds} is outside 1..100")
+    if args.seeds > 1 and args.number == "1":
+        raise UsageError("--seeds: table 1 has one seed (table 2 takes several)")
     if args.number == "2" and args.camera == "truth":
         raise UsageError("table 2 needs camera images (ibvs servoes on them): "
                          "--camera fast or render")
@@ -40,13 +46,15 @@ def run(args: argparse.Namespace) -> int:
     sim = with_world_options(load_sim_config(args.config_dir), args)
     build, show = ((tables.table1, tables.format_table1) if args.number == "1"
                    else (tables.table2, tables.format_table2))
+    extra = {"seeds": args.seeds} if args.number == "2" else {}
     with user_errors():
         rows = build(config, sim, CameraMode(args.camera), args.seed, jobs=args.jobs,
-                     scheduler=args.scheduler, progress=ProgressBar.for_args(args))
+                     scheduler=args.scheduler, progress=ProgressBar.for_args(args), **extra)
     if args.json != "-":
         print(f"lane: {sim.sim.lane}, platform profile: {sim.sim.platform_profile}")
         print(show(rows))
     write_json({"table": int(args.number), "camera": args.camera, "seed": args.seed,
+                "seeds": args.seeds,
                 "lane": sim.sim.lane, "platform_profile": sim.sim.platform_profile,
                 "rows": rows}, args.json)
     return 0

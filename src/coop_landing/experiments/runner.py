@@ -30,6 +30,7 @@ from coop_landing.experiments.scenario import Result, Scenario, _failed
 from coop_landing.faults.detection import DetectionFaults
 from coop_landing.faults.spec import FaultSet
 from coop_landing.guidance import METHODS
+from coop_landing.guidance.ablations import ablation_config, cooperative, platform_camera
 from coop_landing.guidance.baselines import BaselineStep, with_method_camera
 from coop_landing.guidance.falanga import level_deck_config
 from coop_landing.guidance.reference import planner_inputs
@@ -61,7 +62,7 @@ HANDSHAKE_LIMIT_S = 5.0
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     if scenario.method not in METHODS:
         raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
-    config = with_method_camera(config, scenario.method)
+    config = with_method_camera(ablation_config(config, scenario.method), scenario.method)
     harness = SimHarness(config, sim, FaultSet.parse(scenario.faults), scenario.camera,
                          seed=scenario.seed)
     twr = harness.sim.sim.selected_airframe.thrust_to_weight
@@ -89,7 +90,7 @@ class LandingRun:
                                  disarm_at_touchdown=c.disarm_at_touchdown)
         # proposed: bidirectional (platform state, z^p, deck tilt over the radio); falanga:
         # the same planner on a level deck, drone-only sensing (guidance/baselines.py).
-        self.bidirectional = scenario.method == "proposed"
+        self.bidirectional = cooperative(scenario.method)
         self.truth = scenario.camera is CameraMode.TRUTH
         tilt = config.camera.drone_camera_tilt_rad
         self.baseline = BaselineStep.for_method(scenario.method, config, self.truth)
@@ -104,7 +105,7 @@ class LandingRun:
             config if self.bidirectional else level_deck_config(config), contact_offset_m=offset)}
         self.radio = RadioPair(config.radio, scenario.seed, harness.faults.get("radio_dead"))
         self.platform = PlatformHost(config, harness, self.radio, self.bidirectional,
-                                     not self.truth)
+                                     not self.truth and platform_camera(scenario.method))
         self.detection_faults = DetectionFaults(harness.faults)
         self.detector = None if self.truth else TagDetector(
             config.perception, config.estimator,

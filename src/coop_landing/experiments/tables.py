@@ -4,17 +4,24 @@ Table I: the cooperative method at the paper's speeds and starts (extended with 
 3.0 m/s): desired pitch (phi_opt of the final plan), drone and deck pitch at touchdown,
 landing time, the time-optimal bound of Eq. 2 for the start state, and their ratio.
 Table II: landing time per method and speed (same starts), each failure named by its
-outcome and reason, next to the paper's Table II.
+outcome and reason, next to the paper's Table II; beside the paper's four methods the
+cooperative method's ablations (guidance/ablations.py: without Eq. 24, without the platform
+camera, on a level deck). With several seeds per cell: landings k/N with their Wilson
+interval, the median time, the failures by mechanism.
 
 Runs are independent processes' worth of work: `jobs` > 1 spreads them over a pool.
 """
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
 
 from coop_landing.config import Config, SimConfig
+from coop_landing.experiments.montecarlo import wilson
 from coop_landing.experiments.pool import run_many
 from coop_landing.experiments.scenario import Scenario
+from coop_landing.guidance.ablations import ABLATIONS, cooperative
 from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
 from coop_landing.sim.cameras import CameraMode
 
@@ -38,7 +45,8 @@ TABLE2_PAPER = {
     1.5: {"proposed": 3.855, "falanga": None, "hover_descend": None, "ibvs": None},
     2.0: {"proposed": 4.564, "falanga": None, "hover_descend": None, "ibvs": None},
 }
-TABLE2_METHODS = ("proposed", "falanga", "hover_descend", "ibvs")
+PAPER_METHODS = ("proposed", "falanga", "hover_descend", "ibvs")
+TABLE2_METHODS = (*PAPER_METHODS, *ABLATIONS)
 BASELINE_TIME_LIMIT_S = 120.0   # the slow baselines get time; the landing lane still ends
 
 
@@ -107,30 +115,49 @@ def format_table1(rows: list[dict]) -> str:
 
 
 def table2(config: Config, sim: SimConfig, camera: CameraMode, seed: int = 0,
-           jobs: int = 1, scheduler: str | None = None, progress=None) -> list[dict]:
-    scenarios = [Scenario(speed, start, camera, seed,
-                          time_limit_s=20.0 if method == "proposed" else BASELINE_TIME_LIMIT_S,
+           jobs: int = 1, scheduler: str | None = None, progress=None,
+           seeds: int = 1) -> list[dict]:
+    """One row per speed, method and seed (seed, seed + 1, ... seed + seeds - 1)."""
+    scenarios = [Scenario(speed, start, camera, s,
+                          time_limit_s=20.0 if cooperative(method) else BASELINE_TIME_LIMIT_S,
                           method=method)
-                 for speed, start, _ in TABLE1 for method in TABLE2_METHODS]
+                 for speed, start, _ in TABLE1 for method in TABLE2_METHODS
+                 for s in range(seed, seed + seeds)]
     results = run_many(config, sim, scenarios, jobs, progress, scheduler=scheduler)
     rows = []
     for scenario, result in zip(scenarios, results, strict=True):
         paper = TABLE2_PAPER.get(scenario.platform_speed_mps)
         rows.append({
             "platform_speed_mps": scenario.platform_speed_mps, "start": list(scenario.start),
-            "method": scenario.method, "outcome": result.outcome.value,
-            "reason": result.reason,
+            "method": scenario.method, "seed": scenario.seed,
+            "outcome": result.outcome.value, "reason": result.reason,
+            "mechanism": mechanism(result.outcome.value, result.reason),
             "landing_time_s": result.landing_time_s if result.success else None,
             "pitch_error_deg": result.pitch_error_deg,
             "touchdown_normal_speed_mps": result.touchdown_normal_speed_mps,
+            "touchdown_tangential_speed_mps": result.touchdown_tangential_speed_mps,
             "detections": result.detections,
-            "paper_landing_time_s": paper[scenario.method] if paper else None,
-            "paper_row": paper is not None,
+            "paper_landing_time_s": paper.get(scenario.method) if paper else None,
+            "paper_row": paper is not None and scenario.method in paper,
         })
     return rows
 
 
+def mechanism(outcome: str, reason: str) -> str:
+    """A failure's mechanism in a few words: the violated part of the touchdown standard
+    for a contact outside it ("tangential speed", "pitch mismatch", "gear ... over the
+    deck's edge"), else the outcome."""
+    head = "outside the touchdown standard: "
+    if outcome == "unsafe" and head in reason:
+        first = reason.split(head, 1)[1].split(";")[0]
+        return "unsafe: " + " ".join(w for w in first.split() if not any(
+            c.isdigit() for c in w) and w not in (">", "<", "m/s", "deg", "cm"))
+    return outcome
+
+
 def format_table2(rows: list[dict]) -> str:
+    if len({r["seed"] for r in rows}) > 1:
+        return format_table2_seeds(rows)
     speeds = sorted({r["platform_speed_mps"] for r in rows})
     cell = {(r["platform_speed_mps"], r["method"]): r for r in rows}
     head = "speed  start      " + "".join(f"{m:<24s}" for m in TABLE2_METHODS)
@@ -153,8 +180,39 @@ def format_table2(rows: list[dict]) -> str:
             if r["landing_time_s"] is None:
                 notes.append(f"  {speed:.1f} m/s {m}: {r['outcome']}: {r['reason']}")
         lines.append(text)
-    lines.append("paper: x = mission not completed, - = speed not in the paper's table")
+    lines.append("paper: x = mission not completed, - = speed or method not in the paper's "
+                 "table")
     if notes:
         lines.append("failures:")
         lines.extend(notes)
+    return "\n".join(lines)
+
+
+def format_table2_seeds(rows: list[dict]) -> str:
+    """Several seeds per cell: per speed and method the landings within the standard k/N
+    with the 95 % Wilson interval, the median landing time of those, the failures by
+    mechanism; then each method's total over the speeds."""
+    speeds = sorted({r["platform_speed_mps"] for r in rows})
+    cells: dict = {}
+    for r in rows:
+        cells.setdefault((r["platform_speed_mps"], r["method"]), []).append(r)
+    lines = ["speed  method              landed  95 % interval  median time [s]  failures"]
+    totals: dict = {}
+    for speed in speeds:
+        for m in TABLE2_METHODS:
+            cell = cells.get((speed, m), [])
+            if not cell:
+                continue
+            landed = [r for r in cell if r["landing_time_s"] is not None]
+            lo, hi = wilson(len(landed), len(cell))
+            k, n = totals.get(m, (0, 0))
+            totals[m] = (k + len(landed), n + len(cell))
+            failures = Counter(r["mechanism"] for r in cell if r["landing_time_s"] is None)
+            time = f"{np.median([r['landing_time_s'] for r in landed]):.2f}" if landed else "-"
+            lines.append(f"{speed:<5.1f}  {m:<18s}  {len(landed)}/{len(cell):<4d}  "
+                         f"{100 * lo:4.0f}-{100 * hi:3.0f} %      {time:>6s}           "
+                         + ", ".join(f"{why} {c}" for why, c in failures.most_common()))
+    lines.append("all speeds: " + "; ".join(
+        f"{m} {k}/{n} ({100 * wilson(k, n)[0]:.0f}-{100 * wilson(k, n)[1]:.0f} %)"
+        for m, (k, n) in totals.items()))
     return "\n".join(lines)

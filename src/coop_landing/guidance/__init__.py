@@ -1,3 +1,7 @@
-"""Guidance: the cooperative method and the baselines of Table II."""
+"""Guidance: the cooperative method, its ablations (ablations.py) and the baselines of
+Table II."""
 
-METHODS = ("proposed", "falanga", "hover_descend", "ibvs")
+from coop_landing.guidance.ablations import ABLATIONS
+
+BASELINES = ("falanga", "hover_descend", "ibvs")
+METHODS = ("proposed", *BASELINES, *ABLATIONS)

@@ -17,6 +17,7 @@ import numpy as np
 from coop_landing.config import Config
 from coop_landing.control.offboard import Reference
 from coop_landing.estimation.estimate import Estimate
+from coop_landing.guidance.ablations import cooperative
 from coop_landing.guidance.common import GuidanceInput, TagSighting, UnilateralWatch
 from coop_landing.guidance.hover_descend import HoverDescend
 from coop_landing.guidance.ibvs import Ibvs
@@ -27,7 +28,7 @@ from coop_landing.perception.extrinsics import drone_camera_rotation
 def with_method_camera(config: Config, method: str) -> Config:
     """The configuration a method flies with: the baselines' papers look (nearly) straight
     down (baselines.yaml drone_camera_tilt_rad), the proposed method forward (camera.yaml)."""
-    if method == "proposed":
+    if cooperative(method):
         return config
     camera = dataclasses.replace(config.camera,
                                  drone_camera_tilt_rad=config.baselines.drone_camera_tilt_rad)
@@ -41,8 +42,9 @@ class BaselineStep:
 
     @classmethod
     def for_method(cls, method: str, config: Config, truth: bool) -> BaselineStep | None:
-        """None for the proposed method (the sequencer and the planner alone)."""
-        if method == "proposed":
+        """None for the proposed method and its ablations (the sequencer and the planner
+        alone)."""
+        if cooperative(method):
             return None
         tilt, gear = config.camera.drone_camera_tilt_rad, config.quadrotor.gear_height_m
         watch = None if truth else UnilateralWatch(config.baselines)

@@ -1,0 +1,58 @@
+"""The cooperative method's ablations (guidance/ablations.py) and Table II's summary over
+seeds (experiments/tables.py): what each ablation takes out of the configuration, the
+failure mechanism named from a reason, and the per-cell k/N with its Wilson interval."""
+from coop_landing.config import load_config
+from coop_landing.experiments.montecarlo import wilson
+from coop_landing.experiments.tables import TABLE2_METHODS, format_table2, mechanism
+from coop_landing.guidance import METHODS
+from coop_landing.guidance.ablations import (
+    ABLATIONS,
+    ablation_config,
+    cooperative,
+    platform_camera,
+)
+from coop_landing.guidance.baselines import with_method_camera
+
+CONFIG = load_config()
+
+
+def test_each_ablation_takes_out_one_mechanism():
+    assert CONFIG.deck_control.servo and CONFIG.platform.tilt_max_rad > 0.0
+    assert ablation_config(CONFIG, "proposed") is CONFIG
+    no_servo = ablation_config(CONFIG, "no_eq24")
+    assert not no_servo.deck_control.servo and no_servo.platform == CONFIG.platform
+    level = ablation_config(CONFIG, "level_deck")
+    assert level.platform.tilt_max_rad == 0.0 and not level.deck_control.servo
+    assert ablation_config(CONFIG, "no_platform_camera") is CONFIG
+    assert not platform_camera("no_platform_camera") and platform_camera("no_eq24")
+    for method in ABLATIONS:
+        assert cooperative(method) and method in METHODS and method in TABLE2_METHODS
+        # the cooperative method's forward camera, not the baselines' downward one
+        assert with_method_camera(CONFIG, method) is CONFIG
+    assert not cooperative("falanga")
+
+
+def test_a_failure_is_named_by_the_part_of_the_standard_it_broke():
+    assert mechanism("unsafe", "touched the deck outside the touchdown standard: tangential "
+                     "speed 0.55 m/s > 0.50") == "unsafe: tangential speed"
+    assert mechanism("unsafe", "touched the deck outside the touchdown standard: pitch "
+                     "mismatch 2.31 deg > 2.00; normal speed 0.6 m/s > 0.5") == \
+        "unsafe: pitch mismatch"
+    assert mechanism("target_lost", "no detection for 3 s") == "target_lost"
+
+
+def test_several_seeds_per_cell_give_k_of_n_with_the_wilson_interval():
+    def row(method, seed, time, outcome="landed", reason=""):
+        return {"platform_speed_mps": 1.0, "start": [-5.0, 0.0, 5.0], "method": method,
+                "seed": seed, "outcome": outcome, "reason": reason,
+                "mechanism": mechanism(outcome, reason), "landing_time_s": time}
+    rows = [row("proposed", s, 3.0 + 0.1 * s) for s in range(5)] + \
+        [row("no_eq24", s, 3.1) for s in range(3)] + \
+        [row("no_eq24", s, None, "unsafe", "touched the deck outside the touchdown "
+             "standard: tangential speed 0.6 m/s > 0.5") for s in (3, 4)]
+    text = format_table2(rows)
+    lo, hi = wilson(3, 5)
+    assert "proposed            5/5" in text and "3.20" in text
+    assert f"no_eq24             3/5     {100 * lo:4.0f}-{100 * hi:3.0f} %" in text
+    assert "unsafe: tangential speed 2" in text
+    assert "proposed 5/5" in text and "no_eq24 3/5" in text
