@@ -3,6 +3,7 @@ servo: true                    # [bool] Eq. 24 turns the tag towards the drone c
 servo_gain_1_s: 10.0           # [1/s] image-error gain K_p of Eq. 24
 servo_damping: 0.05            # [-] damping of the pseudo-inverse J_p^+ (near-singular views)
 servo_tilt_max_rad: 0.5236     # [rad] the servo's attitude limit (each joint; the deck's own is platform/tilt_max_rad)
+servo_view_max_rad: 1.0472     # [rad] turn the tag only until the drone camera sees it within this of its normal (60 deg; 0: facing)
 servo_aid_max_age_s: 0.5       # [s] the drone's last SERVO_AID older than this: the servo holds its attitude
 track_margin_s: 0.8            # [s] switch to phi_opt this long before the deck must be there
 level_on_link_loss: true       # [bool] level the deck when the radio link goes silent

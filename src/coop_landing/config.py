@@ -320,6 +320,7 @@ class DeckControlConfig:
     servo_gain_1_s: float = spec("1/s", 0.0, 50.0)
     servo_damping: float = spec("", 0.0, 10.0)
     servo_tilt_max_rad: float = spec("rad", 0.0, 1.0)
+    servo_view_max_rad: float = spec("rad", 0.0, 1.5)
     servo_aid_max_age_s: float = spec("s", 0.01, 5.0)
     track_margin_s: float = spec("s", 0.0, 5.0)
     level_on_link_loss: bool = spec("")

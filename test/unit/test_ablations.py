@@ -1,6 +1,8 @@
 """The cooperative method's ablations (guidance/ablations.py) and Table II's summary over
 seeds (experiments/tables.py): what each ablation takes out of the configuration, the
 failure mechanism named from a reason, and the per-cell k/N with its Wilson interval."""
+import contextlib
+
 from coop_landing.config import load_config
 from coop_landing.experiments.montecarlo import wilson
 from coop_landing.experiments.tables import TABLE2_METHODS, format_table2, mechanism
@@ -56,3 +58,28 @@ def test_several_seeds_per_cell_give_k_of_n_with_the_wilson_interval():
     assert f"no_eq24             3/5     {100 * lo:4.0f}-{100 * hi:3.0f} %" in text
     assert "unsafe: tangential speed 2" in text
     assert "proposed 5/5" in text and "no_eq24 3/5" in text
+
+
+def test_an_ablation_changes_the_landing_not_the_world(monkeypatch):
+    """level_deck holds the deck level by its own side (planner and platform at tilt limit
+    0); the world's deck keeps its joints' range, so its stabiliser still holds it level on
+    a jolting chassis."""
+    from coop_landing.config import load_sim_config
+    from coop_landing.experiments import runner
+    from coop_landing.experiments.scenario import Scenario
+    from coop_landing.sim.camera_mode import CameraMode
+
+    seen = {}
+
+    class StopError(Exception):
+        pass
+
+    def harness(config, *args, **kwargs):
+        seen["world"] = config
+        raise StopError
+
+    monkeypatch.setattr(runner, "SimHarness", harness)
+    with contextlib.suppress(StopError):
+        runner.run_landing(CONFIG, load_sim_config(),
+                           Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST, method="level_deck"))
+    assert seen["world"].platform.tilt_max_rad == CONFIG.platform.tilt_max_rad

@@ -1,5 +1,6 @@
 """Eq. 17-24 on a kinematic deck with a moving drone: the image error goes to zero from an
 offset, the joint rates respect the limit, and the tracking switch honours Eq. 2i."""
+import dataclasses
 import math
 
 import numpy as np
@@ -10,6 +11,8 @@ from coop_landing.control.deck import DeckMode, DeckTiltController, ServoGeometr
 from coop_landing.link.frames import rot_zyx
 
 CONFIG = load_config()
+# z_d facing the camera (the default turns the tag only to servo_view_max_rad)
+FACING = dataclasses.replace(CONFIG.deck_control, servo_view_max_rad=0.0)
 K = np.array([[615.0, 0, 320.0], [0, 615.0, 240.0], [0, 0, 1]])
 H = CONFIG.platform.tag_size_m / 2
 CORNERS = np.array([[H, H, 0.03], [H, -H, 0.03], [-H, -H, 0.03], [-H, H, 0.03]])
@@ -27,7 +30,7 @@ def look_at(p_cam, target):
 
 
 def run(drone_start, drone_v, platform_v, seconds=4.0, dt=0.01):
-    ctrl = DeckTiltController(CONFIG.deck_control, CONFIG.platform)
+    ctrl = DeckTiltController(FACING, CONFIG.platform)
     pitch = roll = 0.0
     p_deck = np.array([0.0, 0.0, 0.6])
     p_drone = np.array(drone_start, float)

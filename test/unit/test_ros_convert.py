@@ -397,5 +397,5 @@ def test_servo_aid_round_trips_and_refuses_what_no_landing_has():
         servo_aid_from_msg(far)
     bent = servo_aid_to_msg(4.3, aid)
     bent.camera_orientation.w += 0.1
-    with pytest.raises(MessageError, match="ServoAid.orientation"):
+    with pytest.raises(MessageError, match="ServoAid.camera_orientation"):
         servo_aid_from_msg(bent)

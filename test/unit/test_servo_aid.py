@@ -30,6 +30,10 @@ from coop_landing.platform.servo_aid import AidSchedule, ServoAid, servo_aid
 
 CONFIG = load_config()
 P = CONFIG.platform
+# Most tests turn the tag to face the camera (z_d at 0 deg); the default turns it only until
+# it is seen within deck_control/servo_view_max_rad (test_..._only_as_far_as_...).
+FACING = dataclasses.replace(CONFIG, deck_control=dataclasses.replace(
+    CONFIG.deck_control, servo_view_max_rad=0.0))
 
 
 def looking_at(p_cam, target=(0.0, 0.0, 0.0)):
@@ -152,7 +156,7 @@ def test_the_aid_schedule_falls_on_the_clocks_multiples():
 def test_the_servo_turns_the_tag_to_face_the_camera(p_cam):
     """Before any plan, a fresh aid: the deck's normal ends within a few degrees of the
     line of sight (facing is a flat optimum of the corner error, test_deck_servo)."""
-    side = DeckSide(CONFIG)
+    side = DeckSide(FACING)
     pitch, roll = run_servo(side, p_cam)
     assert side.mode is DeckMode.SERVO
     level_off = angle_deg(normal(0.0, 0.0), np.asarray(p_cam))
@@ -164,15 +168,15 @@ def test_the_servo_turns_the_tag_to_face_the_camera(p_cam):
 def test_the_servo_stops_at_its_attitude_limit():
     """A camera 80 deg off the deck normal: the deck goes to the servo's limit and stays."""
     limit = math.radians(20.0)
-    cfg = dataclasses.replace(CONFIG, deck_control=dataclasses.replace(
-        CONFIG.deck_control, servo_tilt_max_rad=limit))
+    cfg = dataclasses.replace(FACING, deck_control=dataclasses.replace(
+        FACING.deck_control, servo_tilt_max_rad=limit))
     pitch, roll = run_servo(DeckSide(cfg), (-11.3, 0.0, 2.0))
     assert pitch == pytest.approx(-limit) and abs(roll) < 1e-6
 
 
 def test_the_servo_off_keeps_the_deck_level_until_track():
-    cfg = dataclasses.replace(CONFIG, deck_control=dataclasses.replace(
-        CONFIG.deck_control, servo=False))
+    cfg = dataclasses.replace(FACING, deck_control=dataclasses.replace(
+        FACING.deck_control, servo=False))
     side = DeckSide(cfg)
     assert run_servo(side, (-2.0, 1.0, 6.0), seconds=1.0) == (0.0, 0.0)
     assert side.mode is DeckMode.LEVEL
@@ -184,7 +188,7 @@ def test_the_servo_off_keeps_the_deck_level_until_track():
 
 
 def test_a_stale_aid_holds_the_servo_then_without_a_plan_the_deck_levels():
-    side = DeckSide(CONFIG)
+    side = DeckSide(FACING)
     pitch, roll = run_servo(side, (-2.0, 1.0, 6.0), seconds=2.0)
     t = 2.0 + 0.5 * CONFIG.deck_control.servo_aid_max_age_s
     assert side.step(t, pitch, roll) is None and side.mode is DeckMode.SERVO    # held
@@ -198,7 +202,7 @@ def test_track_starts_early_enough_for_the_servos_pitch_and_roll():
     ctrl = DeckTiltController(CONFIG.deck_control, P)
     assert ctrl.time_to_reach(-0.1, -0.2, roll_now=0.4) == pytest.approx(
         P.actuation_delay_s + 0.4 / P.tilt_rate_max_rad_s)
-    side = DeckSide(CONFIG)
+    side = DeckSide(FACING)
     pitch, roll = run_servo(side, (-2.0, 2.0, 4.0), seconds=3.0)
     assert abs(roll) > 0.2
     phi, touchdown = -0.3, 10.0
@@ -215,7 +219,7 @@ def test_track_starts_early_enough_for_the_servos_pitch_and_roll():
 
 
 def test_the_platform_reports_no_target_while_servoing():
-    side = DeckSide(CONFIG)
+    side = DeckSide(FACING)
     run_servo(side, (-2.0, 0.0, 6.0), seconds=1.0)
     assert side.commanded_mode is DeckMode.SERVO
     assert reported_target(side.commanded_mode, side.target) == 0.0
@@ -227,7 +231,7 @@ def test_deck_delay_holds_the_deck_level_before_and_for_s_after_its_first_track(
     """Paper Experiment 3: the deck "initially maintained a horizontal attitude": no servo
     motion, then tracking S s after it first wanted to track."""
     from coop_landing.faults.actuation import ActuationHold
-    side = DeckSide(CONFIG, ActuationHold(1.5))
+    side = DeckSide(FACING, ActuationHold(1.5))
     assert run_servo(side, (-2.0, 0.0, 6.0), seconds=1.0) == (0.0, 0.0)
     side.on_plan(1.0, PlanSummary(-0.2, 2.2, 1))
     assert side.step(1.0, 0.0) is None and side.mode is DeckMode.TRACK     # held
@@ -273,3 +277,86 @@ def test_the_ablation_summary_counts_what_the_frames_say():
     b = binned([r])
     k = int(np.digitize(9.0, [0.5, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 17.0])) - 1
     assert b["rate"][k] == pytest.approx(1.0)       # 8 and 9 m: both detected
+
+
+def test_a_silent_drone_levels_the_deck_even_while_its_aids_still_come():
+    """Plans stop (the planner died; an abort sends none) while the EKF's aids go on: once
+    the radio has been silent for its timeout before the planned touchdown the deck levels,
+    the servo does not take it again."""
+    side = DeckSide(FACING)
+    side.on_plan(0.0, PlanSummary(-0.2, 8.0, 1))
+    t, pitch, roll = 0.0, 0.0, 0.0
+    modes = []
+    while t < 3.0:
+        side.on_servo_aid(aid_at(t, (-2.0, 1.0, 6.0)))
+        command = side.step(t, pitch, roll)
+        if command is not None:
+            pitch, roll = command.pitch, command.roll
+        modes.append(side.mode)
+        t += 0.01
+    assert DeckMode.SERVO in modes[:50]
+    assert modes[-1] is DeckMode.LEVEL and (pitch, roll) == (0.0, 0.0)
+
+
+def test_once_tracking_the_deck_stays_on_its_target():
+    """The switch to TRACK from the measured attitude; the joints still run the servo's
+    queued commands for the actuation delay; then a replan puts the touchdown 1.5 s later,
+    which alone would mean SERVO again: the deck keeps tracking (no TRACK/SERVO chatter,
+    the target the drone sees reported stays)."""
+    side = DeckSide(FACING)
+    run_servo(side, (-2.0, 0.0, 6.0), seconds=0.05)
+    phi, touchdown = -0.3, 5.0
+    measured = -0.15                                     # the servo on its way to phi
+    need = P.actuation_delay_s + abs(phi - measured) / P.tilt_rate_max_rad_s + \
+        CONFIG.deck_control.track_margin_s
+    t = touchdown - need + 0.005
+    side.on_plan(t - 0.1, PlanSummary(phi, touchdown, 1))
+    side.on_servo_aid(aid_at(t, (-2.0, 0.0, 6.0)))
+    command = side.step(t, measured, 0.0)
+    assert command.mode is DeckMode.TRACK and command.pitch == phi
+    for k in range(1, 20):                                # 0.2 s of lag, deck still moving
+        side.on_servo_aid(aid_at(t + 0.01 * k, (-2.0, 0.0, 6.0)))
+        assert side.step(t + 0.01 * k, measured - 0.006 * k, 0.0) is None
+        assert side.mode is DeckMode.TRACK
+    later = t + 0.2
+    side.on_plan(later, PlanSummary(phi, touchdown + 1.5, 2))
+    side.on_servo_aid(aid_at(later, (-2.0, 0.0, 6.0)))
+    assert side.step(later + 0.01, phi, 0.0) is None and side.mode is DeckMode.TRACK
+    assert reported_target(side.commanded_mode, side.target) == phi
+
+
+def test_the_aids_yaw_frame_is_the_chassis_the_reported_heading_less_its_error():
+    """The EKF's heading error psi_e: the chassis is at the reported heading minus psi_e, and
+    the aid is turned into it (the deck's joints turn about the chassis axes)."""
+    c = CONFIG
+    f = EstimatorFront(c.estimator, c.supervisor, c.camera.drone_camera_tilt_rad,
+                       c.camera.drone.fx_px)
+    heading = 0.7
+    R_body = rot_zyx(0.0, 0.2, heading)
+    od = VehicleOdometry(1.06, np.array([-3.94, 0.0, 5.0]), np.array([1.0, 0.0, 0.0]),
+                         R_body, np.zeros(3))
+    f.start(1.0)
+    f.on_platform_report(PlatformReport(1.05, np.array([1.05, 0.0, 0.6]),
+                                        np.array([1.0, 0.0, 0.0]), heading, 0.0, 0.0, 0.0,
+                                        12.0, 0.3, 0.05))
+    f.on_odometry(od)
+    f.ekf.x[12] = 0.03                                  # psi_e (estimation/ekf.py PSI)
+    aid = f.servo_aid(f.ekf.t)
+    chassis = rot_zyx(0.0, 0.0, heading - 0.03)
+    rel, _ = f.ekf.relative()
+    np.testing.assert_allclose(chassis @ aid.p_cam, -rel + R_body @ T_BODY_DRONE_CAMERA,
+                               atol=1e-9)
+    np.testing.assert_allclose(chassis @ aid.R_cam, R_body @ f.R_body_optical, atol=1e-12)
+
+
+def test_the_servo_turns_the_tag_only_as_far_as_the_view_limit_asks():
+    """Default z_d: a camera 80 deg off the level normal gets the tag turned until it is
+    seen at servo_view_max_rad (60 deg), the pitch about 20 deg towards it; a camera 45 deg
+    off (the tag seen well) leaves the deck level."""
+    view_max = math.degrees(CONFIG.deck_control.servo_view_max_rad)
+    far = np.array([-11.3, 0.0, 2.0])
+    pitch, roll = run_servo(DeckSide(CONFIG), far)
+    seen = angle_deg(normal(pitch, roll), far)
+    assert angle_deg(normal(0.0, 0.0), far) > 79.0
+    assert seen == pytest.approx(view_max, abs=4.0) and abs(roll) < 1e-6
+    assert run_servo(DeckSide(CONFIG), (-5.0, 0.0, 5.0)) == (0.0, 0.0)

@@ -18,7 +18,11 @@ is solved for the deck's two joints (roll about its x, pitch about its y) with a
 pseudo-inverse and saturated at the deck's rate limit. z_d is the tag as it would appear
 facing the camera (its normal along the line of sight) with the same centre and in-plane
 orientation: driving e to zero turns the tag towards the drone's camera, which is what
-keeps it detectable at the large viewing angles of an aggressive approach.
+keeps it detectable at the large viewing angles of an aggressive approach. It turns it only
+as far as `deck_control/servo_view_max_rad` asks (the tag seen within that angle of its
+normal; 0: facing): where the level tag is already seen within it the deck stays level (a
+fully facing servo cost landings where detection did not need it, docs/RESULTS.md
+session 21).
 
 In a landing (platform/deck_side.py) the law runs on the platform with the image predicted
 from the drone's shared camera pose (platform/servo_aid.py) for when its command takes
@@ -97,12 +101,29 @@ class ServoOutput:
     saturated: bool
 
 
-def desired_corners(g: ServoGeometry) -> np.ndarray:
-    """z_d: the tag turned to face the camera about its centre, (4, 2) pixels."""
+def desired_normal(sight: np.ndarray, view_max_rad: float) -> np.ndarray:
+    """The tag normal z_d asks for: the level normal (world up) turned towards the line of
+    sight `sight` (tag to camera) just enough that the camera sees the tag within
+    view_max_rad of its normal (0: facing the camera; level when it already does)."""
+    s = sight / np.linalg.norm(sight)
+    up = np.array([0.0, 0.0, 1.0])
+    view = math.acos(float(np.clip(s @ up, -1.0, 1.0)))
+    if view <= view_max_rad:
+        return up
+    side = s - (s @ up) * up
+    if float(np.linalg.norm(side)) < 1e-12:
+        return s
+    side /= np.linalg.norm(side)
+    turn = view - view_max_rad
+    return math.cos(turn) * up + math.sin(turn) * side
+
+
+def desired_corners(g: ServoGeometry, view_max_rad: float = 0.0) -> np.ndarray:
+    """z_d: the tag turned about its centre towards the camera (desired_normal), (4, 2)
+    pixels."""
     corners_w = g.p_world_deck + g.corners_deck @ g.R_world_deck.T
     centre = corners_w.mean(axis=0)
-    sight = g.p_world_cam - centre
-    n_d = sight / np.linalg.norm(sight)
+    n_d = desired_normal(g.p_world_cam - centre, view_max_rad)
     x_tag = g.R_world_deck[:, 0]
     x_d = x_tag - (x_tag @ n_d) * n_d
     x_d /= np.linalg.norm(x_d)
@@ -120,7 +141,8 @@ class DeckTiltController:
         self.cfg = cfg
         self.platform = platform
 
-    def servo(self, g: ServoGeometry, corners_px: np.ndarray | None = None) -> ServoOutput:
+    def servo(self, g: ServoGeometry, corners_px: np.ndarray | None = None,
+              view_max_rad: float | None = None) -> ServoOutput:
         """Eq. 24. corners_px: the measured corners (4, 2) in the order of corners_deck;
         without a measurement they are predicted from the geometry."""
         fx, fy = g.K[0, 0], g.K[1, 1]
@@ -130,7 +152,8 @@ class DeckTiltController:
             return ServoOutput(np.zeros(2), np.zeros(8), False)  # tag behind the camera
         z = (np.array([project(g.K, x) for x in X_c]) if corners_px is None
              else np.asarray(corners_px, float))
-        e = (z - desired_corners(g)).ravel()
+        view = self.cfg.servo_view_max_rad if view_max_rad is None else view_max_rad
+        e = (z - desired_corners(g, view)).ravel()
         J_trans, J_omega, J_p = [], [], []
         for x_c, x_p in zip(X_c, g.corners_deck, strict=True):
             d_pi = projection_jacobian(x_c, fx, fy)

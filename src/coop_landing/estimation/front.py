@@ -186,14 +186,17 @@ class EstimatorFront:
         """The drone camera's pose and motion relative to the deck at t [s] for the deck's
         visual servo (platform/servo_aid.py): the EKF's relative position carried to t at the
         relative velocity, attitude and rates from odometry, in the yaw frame of the AGV's
-        reported heading. None before the EKF has started or without a report."""
+        chassis: its reported heading less the EKF's estimate of that heading's error
+        psi_e (the deck's joints turn about the chassis axes). None before the EKF has
+        started or without a report."""
         od, ekf, r = self.od, self.ekf, self.report
         if od is None or r is None or not ekf.initialised:
             return None
         rel, _ = ekf.relative()
         v_rel = ekf.v_p - od.v
-        return servo_aid(t, rel + v_rel * (t - ekf.t), v_rel, od.R, od.omega_body, r.heading,
-                         self.R_body_optical, T_BODY_DRONE_CAMERA)
+        return servo_aid(t, rel + v_rel * (t - ekf.t), v_rel, od.R, od.omega_body,
+                         r.heading - ekf.heading_error, self.R_body_optical,
+                         T_BODY_DRONE_CAMERA)
 
     def _odometry_minus_p_b(self) -> np.ndarray:
         """[m] The latest odometry (carried to the EKF's time) minus the EKF's drone

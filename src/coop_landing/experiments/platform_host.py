@@ -42,8 +42,9 @@ class PlatformHost:
                 try:
                     self.side.on_servo_aid(ServoAid.from_fields(message.stamp_s,
                                                                 message.fields))
-                except ValueError:
-                    continue          # the graph's InputGuard refuses it the same way
+                except ValueError:    # the graph's InputGuard refuses it the same way
+                    self.radio.refused["SERVO_AID received"] = \
+                        self.radio.refused.get("SERVO_AID received", 0) + 1
         if not self.active:
             return
         deck, lane, accel, fix = self.harness.deck_state(t)

@@ -62,23 +62,28 @@ HANDSHAKE_LIMIT_S = 5.0
 def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     if scenario.method not in METHODS:
         raise ValueError(f"unknown method {scenario.method!r} (known: {METHODS})")
-    config = with_method_camera(ablation_config(config, scenario.method), scenario.method)
+    config = with_method_camera(config, scenario.method)
+    # The world is the same for every method; an ablation changes the landing's side only
+    # (a level_deck's deck is still the stabilised one, held level).
     harness = SimHarness(config, sim, FaultSet.parse(scenario.faults), scenario.camera,
                          seed=scenario.seed)
     twr = harness.sim.sim.selected_airframe.thrust_to_weight
     client = MavlinkClient(f"udpout:127.0.0.1:{harness.vehicle.fc.port}", twr * 9.81,
                            vehicle_clock_offset_s=0.0)     # the FC stamps in sim time too
     try:
-        return LandingRun(harness, scenario, client).run()
+        return LandingRun(harness, scenario, client,
+                          ablation_config(config, scenario.method)).run()
     finally:
         client.close()
         harness.close()
 
 
 class LandingRun:
-    def __init__(self, harness: SimHarness, scenario: Scenario, client: MavlinkClient) -> None:
+    def __init__(self, harness: SimHarness, scenario: Scenario, client: MavlinkClient,
+                 config: Config | None = None) -> None:
+        """config: the landing's (drone and platform), default the world's."""
         self.harness, self.scenario, self.client = harness, scenario, client
-        self.cfg = config = harness.config
+        self.cfg = config = config or harness.config
         self.vehicle = harness.vehicle
         self.gear = config.quadrotor.gear_height_m
         c = config.controller

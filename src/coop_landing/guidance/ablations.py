@@ -7,8 +7,9 @@ mechanism's.
 - `no_platform_camera`: the platform's upward camera off: no z^p, the relative position
   from the drone camera alone (and the AGV's own localisation);
 - `level_deck`: the platform's radio state and z^p, but a deck held level (the planner's
-  tilt limit 0, so phi_opt = 0, and no servo): isolates what tilting the deck buys from
-  having the platform's state.
+  and the platform's tilt limit 0, so phi_opt = 0; no servo; the world's deck still the
+  stabilised one, held level against the chassis): against `no_eq24` it isolates what
+  tilting the deck to phi_opt buys, beside having the platform's state.
 
 The fourth ablation of the issue, a passive deck fixed at phi_opt, needs a planner whose
 terminal pitch is pinned to a fixed non-zero deck angle; it is not built."""

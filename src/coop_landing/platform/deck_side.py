@@ -1,10 +1,11 @@
 """The platform's deck decisions, in one object for the in-process runner and the
 `tilt_servo` node: the drone's plan summaries and servo aids (radio) in, deck commands out.
 
-SERVO (Eq. 24, deck_control/servo): the deck turns its tag towards the drone camera, from
-the drone's camera pose shared over the radio (platform/servo_aid.py), before the drone has
-a plan and while a plan leaves time; its attitude (pitch and roll) is the law's rates
-integrated from the last command, within deck_control/servo_tilt_max_rad, and held while
+SERVO (Eq. 24, deck_control/servo): the deck turns its tag towards the drone camera (as
+far as deck_control/servo_view_max_rad asks, control/deck.py), from the drone's camera pose
+shared over the radio (platform/servo_aid.py), before the drone's first plan and while a
+plan leaves time (not again once it tracks); its attitude (pitch and roll) is the law's
+rates integrated from the last command, within deck_control/servo_tilt_max_rad, and held while
 the drone's last aid is older than deck_control/servo_aid_max_age_s. TRACK phi_opt (roll
 level) once the deck must start moving to reach it by the touchdown (delay plus the
 rate-limited travel of both joints plus `deck_control/track_margin_s`, control/deck.py);
@@ -116,15 +117,17 @@ class DeckSide:
         if link_lost_before_touchdown(t, plan and plan.touchdown_time, self.plan_t,
                                       self.config):
             plan = None                       # the drone has gone quiet: level the deck
-        # While servoing, the deck is where the servo last sent it by the time a new
-        # command takes effect: TRACK's travel starts from there.
-        pitch, roll = self.servo_attitude if self.mode is DeckMode.SERVO and \
-            self.servo_attitude is not None else (pitch_now, roll_now)
-        mode = self.ctrl.mode_for(t, plan.touchdown_time if plan else None, pitch,
+        # TRACK's travel from the measured attitude, as the drone's deck check has it
+        # (guidance/supervisor.py DeckWatch; the servo's motion still queued in the
+        # actuation delay is within track_margin_s).
+        mode = self.ctrl.mode_for(t, plan.touchdown_time if plan else None, pitch_now,
                                   plan.pitch_target if plan else None,
-                                  landing=plan.landing if plan else False, roll_now=roll)
-        if mode is DeckMode.LEVEL and plan is None and self._aid_fresh(t):
-            mode = DeckMode.SERVO             # no plan yet: make the tag seen
+                                  landing=plan.landing if plan else False, roll_now=roll_now)
+        if mode is DeckMode.SERVO and self.mode is DeckMode.TRACK:
+            mode = DeckMode.TRACK             # once tracking, the deck keeps to its target
+        if mode is DeckMode.LEVEL and self.plan is None and self._aid_fresh(t):
+            mode = DeckMode.SERVO             # no plan yet: make the tag seen (never after
+            #                                   one: a silent drone's deck levels)
         entering = mode is DeckMode.SERVO and self.mode is not DeckMode.SERVO
         self.mode = mode
         if mode is DeckMode.SERVO:

@@ -43,12 +43,13 @@ def stamp(kind: str, name: str, stamp) -> float:
     return t
 
 
-def quaternion_matrix(kind: str, q) -> np.ndarray:
-    """R from a geometry_msgs quaternion (x, y, z, w); near-unit ones are renormalised."""
-    xyzw = vector(kind, "orientation", [q.x, q.y, q.z, q.w], 4)
+def quaternion_matrix(kind: str, q, name: str = "orientation") -> np.ndarray:
+    """R from a geometry_msgs quaternion (x, y, z, w) in field `name`; near-unit ones are
+    renormalised."""
+    xyzw = vector(kind, name, [q.x, q.y, q.z, q.w], 4)
     n = math.hypot(*xyzw)
     if abs(n - 1.0) > QUATERNION_TOLERANCE:
-        raise MessageError(f"{kind}.orientation: quaternion norm {n:.4g} is not 1")
+        raise MessageError(f"{kind}.{name}: quaternion norm {n:.4g} is not 1")
     return frames.quat_to_rot(xyzw)
 
 

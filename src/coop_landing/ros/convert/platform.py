@@ -196,6 +196,6 @@ def servo_aid_from_msg(msg) -> tuple[float, ServoAidData]:
                                ("camera_angular_velocity", w, SERVO_AID_RATE_RAD_S)):
         if float(np.max(np.abs(value))) > limit:
             raise MessageError(f"{kind}.{name}: {value.tolist()} beyond +-{limit:g}")
-    R = quaternion_matrix(kind, msg.camera_orientation)
+    R = quaternion_matrix(kind, msg.camera_orientation, "camera_orientation")
     return (stamp(kind, "header.stamp", msg.header.stamp),
             ServoAidData(stamp(kind, "measured", msg.measured), p, v, R, w))
