@@ -83,3 +83,19 @@ def test_an_ablation_changes_the_landing_not_the_world(monkeypatch):
         runner.run_landing(CONFIG, load_sim_config(),
                            Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST, method="level_deck"))
     assert seen["world"].platform.tilt_max_rad == CONFIG.platform.tilt_max_rad
+
+
+def test_a_level_decks_plans_ask_the_deck_for_level():
+    """The deck target is the drone's touchdown attitude (phi_opt plus drag and feedback
+    effort) within the deck's tilt limit: 0 for a level deck, which the platform takes
+    (the drone's deck check then sees it tracking)."""
+    import numpy as np
+
+    from coop_landing.planning.planner import CooperativePlanner, DroneState, PlatformState
+    level = ablation_config(CONFIG, "level_deck")
+    drone = DroneState(np.array([-5.0, 0.0, 5.0]), np.zeros(3))
+    platform = PlatformState(np.zeros(3), np.array([1.0, 0.0, 0.0]))
+    tilted = CooperativePlanner(CONFIG, contact_offset_m=0.12).plan(0.0, drone, platform)
+    flat = CooperativePlanner(level, contact_offset_m=0.12).plan(0.0, drone, platform)
+    assert tilted.deck_target_rad < -0.2
+    assert abs(flat.phi_opt) < 1e-6 and flat.deck_target_rad == 0.0

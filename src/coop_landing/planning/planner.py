@@ -240,8 +240,14 @@ class CooperativePlanner:
             + np.asarray(platform.a_world, float) * T,
             feasibility=Feasibility(int(verdict[mine].max())), stage_one=solution,
             t_f_time_optimal=bound, stage_two_margins=margins,
-            deck_target_rad=touchdown_pitch(self.controller_model, v_T, a_T + bias,
-                                            platform.heading_rad))
+            deck_target_rad=self._deck_target(v_T, a_T + bias, platform.heading_rad))
+
+    def _deck_target(self, v_T: np.ndarray, a_T: np.ndarray, heading_rad: float) -> float:
+        """The deck's target [rad]: the attitude the drone will fly at touchdown, within the
+        deck's tilt limit (a level deck, tilt_max_rad 0, is asked for level)."""
+        limit = self.config.platform.tilt_max_rad
+        return float(np.clip(touchdown_pitch(self.controller_model, v_T, a_T, heading_rad),
+                             -limit, limit))
 
     def _limits(self, prims: Primitives, samples: int = 40):
         """Per primitive: (meets every limit, Mueller verdict, peak speed, peak accel).
