@@ -99,3 +99,41 @@ def test_a_level_decks_plans_ask_the_deck_for_level():
     flat = CooperativePlanner(level, contact_offset_m=0.12).plan(0.0, drone, platform)
     assert tilted.deck_target_rad < -0.2
     assert abs(flat.phi_opt) < 1e-6 and flat.deck_target_rad == 0.0
+
+
+def test_the_landing_flies_the_worlds_faulted_link(monkeypatch):
+    """A fault's radio conditions (radio_latency, radio_loss) are the harness's config: the
+    landing's side must get them too, the ablations changing only their own part."""
+    import dataclasses
+    import types
+
+    from coop_landing.config import load_sim_config
+    from coop_landing.experiments import runner
+    from coop_landing.experiments.scenario import Scenario
+    from coop_landing.sim.camera_mode import CameraMode
+
+    seen = {}
+
+    class Harness:
+        def __init__(self, config, sim, faults, camera, seed):
+            self.config = dataclasses.replace(config, radio=dataclasses.replace(
+                config.radio, latency_s=0.5))               # as apply_faults would
+            self.sim = types.SimpleNamespace(sim=types.SimpleNamespace(
+                selected_airframe=types.SimpleNamespace(thrust_to_weight=2.0)))
+            self.vehicle = types.SimpleNamespace(fc=types.SimpleNamespace(port=14999))
+
+        def close(self):
+            pass
+
+    class Run:
+        def __init__(self, harness, scenario, client, config):
+            seen["config"] = config
+
+        def run(self):
+            return None
+
+    monkeypatch.setattr(runner, "SimHarness", Harness)
+    monkeypatch.setattr(runner, "LandingRun", Run)
+    runner.run_landing(CONFIG, load_sim_config(),
+                       Scenario(1.0, (-5.0, 0.0, 5.0), CameraMode.FAST, method="no_eq24"))
+    assert seen["config"].radio.latency_s == 0.5 and not seen["config"].deck_control.servo

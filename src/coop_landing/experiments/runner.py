@@ -71,8 +71,9 @@ def run_landing(config: Config, sim: SimConfig, scenario: Scenario) -> Result:
     client = MavlinkClient(f"udpout:127.0.0.1:{harness.vehicle.fc.port}", twr * 9.81,
                            vehicle_clock_offset_s=0.0)     # the FC stamps in sim time too
     try:
+        # harness.config: the world's with the faults' link, camera and wind conditions
         return LandingRun(harness, scenario, client,
-                          ablation_config(config, scenario.method)).run()
+                          ablation_config(harness.config, scenario.method)).run()
     finally:
         client.close()
         harness.close()
