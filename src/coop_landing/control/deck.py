@@ -141,8 +141,7 @@ class DeckTiltController:
         self.cfg = cfg
         self.platform = platform
 
-    def servo(self, g: ServoGeometry, corners_px: np.ndarray | None = None,
-              view_max_rad: float | None = None) -> ServoOutput:
+    def servo(self, g: ServoGeometry, corners_px: np.ndarray | None = None) -> ServoOutput:
         """Eq. 24. corners_px: the measured corners (4, 2) in the order of corners_deck;
         without a measurement they are predicted from the geometry."""
         fx, fy = g.K[0, 0], g.K[1, 1]
@@ -152,8 +151,7 @@ class DeckTiltController:
             return ServoOutput(np.zeros(2), np.zeros(8), False)  # tag behind the camera
         z = (np.array([project(g.K, x) for x in X_c]) if corners_px is None
              else np.asarray(corners_px, float))
-        view = self.cfg.servo_view_max_rad if view_max_rad is None else view_max_rad
-        e = (z - desired_corners(g, view)).ravel()
+        e = (z - desired_corners(g, self.cfg.servo_view_max_rad)).ravel()
         J_trans, J_omega, J_p = [], [], []
         for x_c, x_p in zip(X_c, g.corners_deck, strict=True):
             d_pi = projection_jacobian(x_c, fx, fy)

@@ -170,9 +170,7 @@ class EstimatorFront:
         od, ekf, r = self.od, self.ekf, self.report
         if od is None or not ekf.initialised:
             return None
-        rel, S = ekf.relative()
-        v_rel = ekf.v_p - od.v
-        rel = rel + v_rel * (t - ekf.t)
+        rel, v_rel, S = self._relative_at(t)
         R_wc = od.R @ self.R_body_optical
         normal = None if r is None else R_wc.T @ deck_normal(r.pitch, r.heading)
         p_cam = R_wc.T @ (rel - od.R @ T_BODY_DRONE_CAMERA)
@@ -181,6 +179,14 @@ class EstimatorFront:
         v_cam = R_wc.T @ v_rel - np.cross(omega_cam,
                                           p_cam + self.R_body_optical.T @ T_BODY_DRONE_CAMERA)
         return TagPrediction(tag_id, p_cam, R_wc.T @ S @ R_wc, normal, v_cam)
+
+    def _relative_at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(deck centre minus drone [m], its rate [m/s], the EKF's relative covariance) at t
+        [s]: the EKF's relative position carried from its time at the relative velocity
+        (the platform's estimate less the drone's odometry velocity)."""
+        rel, S = self.ekf.relative()
+        v_rel = self.ekf.v_p - self.od.v
+        return rel + v_rel * (t - self.ekf.t), v_rel, S
 
     def servo_aid(self, t: float) -> ServoAid | None:
         """The drone camera's pose and motion relative to the deck at t [s] for the deck's
@@ -192,9 +198,8 @@ class EstimatorFront:
         od, ekf, r = self.od, self.ekf, self.report
         if od is None or r is None or not ekf.initialised:
             return None
-        rel, _ = ekf.relative()
-        v_rel = ekf.v_p - od.v
-        return servo_aid(t, rel + v_rel * (t - ekf.t), v_rel, od.R, od.omega_body,
+        rel, v_rel, _ = self._relative_at(t)
+        return servo_aid(t, rel, v_rel, od.R, od.omega_body,
                          r.heading - ekf.heading_error, self.R_body_optical,
                          T_BODY_DRONE_CAMERA)
 

@@ -7,7 +7,6 @@ the world). Scored against truth (experiments/camera_log.py): per frame the view
 the range, in view or not, detected or not, the pose error."""
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -37,15 +36,15 @@ GRAZING_DEG = 70.0      # beyond this the level deck's tag is rarely detected
 
 def tasks(config: Config, sim: SimConfig, seeds: int, camera: CameraMode):
     """(task, case, servo on) for each case x servo on/off x seed; a task is run_tasks'
-    (config, sim, scenario)."""
+    (config, sim, scenario); servo off is the no_eq24 ablation (guidance/ablations.py)."""
     out = []
     for case in CASES:
         world = with_world(sim, lane=case.lane)
         for servo in (True, False):
-            cfg = dataclasses.replace(config, deck_control=dataclasses.replace(
-                config.deck_control, servo=servo))
             for seed in range(seeds):
-                out.append(((cfg, world, Scenario(case.speed_m_s, case.start, camera, seed)),
+                out.append(((config, world, Scenario(case.speed_m_s, case.start, camera, seed,
+                                                     method="proposed" if servo
+                                                     else "no_eq24")),
                             case, servo))
     return out
 
@@ -65,7 +64,6 @@ class Summary:
     first_range_m: float
     first_t_s: float
     far_error_m: float
-    outcomes: tuple[str, ...]
 
 
 def summarise(results: list[Result]) -> Summary:
@@ -80,8 +78,7 @@ def summarise(results: list[Result]) -> Summary:
                    sum(s.detected for s in grazing),
                    float(np.median([s.range_m for s in firsts])) if firsts else math.nan,
                    float(np.median([s.t for s in firsts])) if firsts else math.nan,
-                   float(np.median(far)) if far else math.nan,
-                   tuple(r.outcome.value for r in results))
+                   float(np.median(far)) if far else math.nan)
 
 
 def binned(results: list[Result]) -> dict[str, np.ndarray]:

@@ -78,7 +78,6 @@ class DeckSide:
         self.hold = hold or ActuationHold(None)
         self.plan: PlanSummary | None = None
         self.plan_t = -math.inf
-        self.target: float | None = None
         self.mode = DeckMode.LEVEL
         self.aid: ServoAid | None = None
         self.commanded: tuple[float, float] | None = None   # last (pitch, roll) sent [rad]
@@ -100,6 +99,13 @@ class DeckSide:
         if refusal is None:
             self.plan, self.plan_t = summary, t
         return refusal
+
+    @property
+    def target(self) -> float | None:
+        """The last TRACK or LEVEL command's pitch [rad] (None: none, or the servo's since)."""
+        if self.commanded is None or self.commanded_mode is DeckMode.SERVO:
+            return None
+        return self.commanded[0]
 
     def on_servo_aid(self, aid: ServoAid) -> None:
         """The drone's camera pose (SERVO_AID); an older one than the last is ignored."""
@@ -139,7 +145,7 @@ class DeckSide:
             return None
         if not self.hold.accepts(t):
             return None
-        self.target, self.commanded, self.commanded_mode = target, (target, 0.0), mode
+        self.commanded, self.commanded_mode = (target, 0.0), mode
         return DeckCommand(mode, target, plan.touchdown_time if plan else 0.0,
                            plan.sequence if plan else 0)
 
